@@ -1,0 +1,3 @@
+from mrscore.cli import main
+
+main()

@@ -1,0 +1,16 @@
+"""The typer application that every CLI module registers its verbs on."""
+
+from __future__ import annotations
+
+import typer
+
+app = typer.Typer(
+    name="mrscore",
+    help=(
+        "Benchmark multi-robot exploration: validate setups, run the reference simulator, "
+        "score foreign logs, report and publish results."
+    ),
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)

@@ -1,0 +1,131 @@
+"""RunLog v1 in memory: the one record of a run that the simulator writes, every adapter
+produces and the scorer reads. The on-disk layout lives in :mod:`mrscore.runlog.io`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Literal, Protocol
+
+from pydantic import Field
+
+from mrscore.maps.grid import OccupancyGrid
+from mrscore.spec.base import SpecModel
+from mrscore.trajectories.trajectory import PoseSource, Trajectory
+
+#: The robot name used for a fleet-wide merged map.
+MERGED = "merged"
+
+RunStatus = Literal["completed", "timeout", "failed", "foreign"]
+ClockSource = Literal["simulation", "header", "record", "wall", "file"]
+
+
+class AlgorithmInfo(SpecModel):
+    """What produced the run."""
+
+    explorer: str | None = None
+    merger: str | None = None
+    name: str | None = None
+    version: str | None = None
+
+
+class RunMeta(SpecModel):
+    """Metadata of a run (``runlog.json`` on disk)."""
+
+    kind: Literal["runlog"] = "runlog"
+    spec_version: Literal[1] = 1
+    run_id: str
+    setup_id: str
+    setup_hash: str
+    algorithm: AlgorithmInfo = AlgorithmInfo()
+    seed: int | None = None
+    run_index: int | None = None
+    clock: ClockSource = "simulation"
+    status: RunStatus = "completed"
+    error: str | None = None
+    robots: tuple[str, ...] = Field(default=())
+    start_time_s: float | None = None
+    end_time_s: float | None = None
+    sim_time_s: float | None = None
+    wall_time_s: float | None = None
+    software: dict[str, str] = Field(default_factory=dict)
+    notes: dict[str, Any] = Field(default_factory=dict)
+
+
+@dataclass(frozen=True, eq=False)
+class MapSnapshot:
+    """The map of one robot (or :data:`MERGED`) at time ``t_s``."""
+
+    t_s: float
+    robot: str
+    grid: OccupancyGrid
+
+
+@dataclass(frozen=True)
+class RunEvent:
+    """Something that happened: a goal, a map exchange, a collision, a door."""
+
+    t_s: float
+    kind: str
+    robot: str | None = None
+    data: dict[str, Any] = field(default_factory=dict)
+
+
+class MapSource(Protocol):
+    """Map snapshots, possibly read lazily from disk."""
+
+    def robots(self) -> Sequence[str]:
+        """Names that have snapshots (robots and possibly :data:`MERGED`)."""
+        ...
+
+    def times(self, robot: str) -> Sequence[float]:
+        """Snapshot times of ``robot``, increasing."""
+        ...
+
+    def snapshot(self, robot: str, index: int) -> MapSnapshot:
+        """The ``index``-th snapshot of ``robot``."""
+        ...
+
+    def __iter__(self) -> Iterator[MapSnapshot]:
+        """All snapshots, ordered by time."""
+        ...
+
+
+class InMemoryMaps:
+    """A :class:`MapSource` over a list of snapshots."""
+
+    def __init__(self, snapshots: Sequence[MapSnapshot] = ()) -> None:
+        self._by_robot: dict[str, list[MapSnapshot]] = {}
+        for snap in sorted(snapshots, key=lambda s: s.t_s):
+            self._by_robot.setdefault(snap.robot, []).append(snap)
+
+    def add(self, snap: MapSnapshot) -> None:
+        lst = self._by_robot.setdefault(snap.robot, [])
+        if lst and snap.t_s < lst[-1].t_s:
+            msg = f"map snapshots of {snap.robot!r} must be added in time order"
+            raise ValueError(msg)
+        lst.append(snap)
+
+    def robots(self) -> Sequence[str]:
+        return list(self._by_robot)
+
+    def times(self, robot: str) -> Sequence[float]:
+        return [s.t_s for s in self._by_robot.get(robot, [])]
+
+    def snapshot(self, robot: str, index: int) -> MapSnapshot:
+        return self._by_robot[robot][index]
+
+    def __iter__(self) -> Iterator[MapSnapshot]:
+        allsnaps = [s for lst in self._by_robot.values() for s in lst]
+        return iter(sorted(allsnaps, key=lambda s: s.t_s))
+
+
+@dataclass
+class RunLog:
+    """One run: metadata, trajectories per robot and source, map snapshots, events."""
+
+    meta: RunMeta
+    trajectories: dict[str, dict[PoseSource, Trajectory]]
+    maps: MapSource
+    events: list[RunEvent] = field(default_factory=list)

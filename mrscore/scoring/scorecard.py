@@ -1,0 +1,51 @@
+"""ScoreCard v1: the scores of one run, each value stored with its metric's name, version and
+parameters so that it can be recomputed or invalidated when a definition changes.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import Field
+
+from mrscore.spec.base import SpecModel
+
+#: The paper's five metrics, in the paper's order.
+PAPER_METRICS = (
+    "exploration_time",
+    "exploration_cost",
+    "exploration_efficiency",
+    "map_completeness",
+    "map_quality",
+)
+
+
+class MetricValue(SpecModel):
+    """One metric value. ``value`` is ``None`` when the input cannot define it (``reason``)."""
+
+    name: str
+    version: int
+    value: float | None
+    unit: str
+    params: dict[str, Any] = Field(default_factory=dict)
+    reason: str | None = None
+    #: e.g. {"pose_source": "ground_truth"} or {"censored": True}
+    provenance: dict[str, Any] = Field(default_factory=dict)
+
+
+class ScoreCard(SpecModel):
+    """The scores of one run against one setup."""
+
+    kind: Literal["scorecard"] = "scorecard"
+    spec_version: Literal[1] = 1
+    run_id: str
+    setup_id: str
+    setup_hash: str
+    algorithm: dict[str, str | None] = Field(default_factory=dict)
+    seed: int | None = None
+    #: "success" when the target coverage was reached before the timeout, else "failed".
+    status: Literal["success", "failed"]
+    metrics: dict[str, MetricValue]
+    #: Coverage curve c(t): pairs (t_s since t0, fraction), for reports.
+    coverage_curve: tuple[tuple[float, float], ...] = ()
+    software: dict[str, str] = Field(default_factory=dict)

@@ -1,0 +1,358 @@
+"""Spec v1 of a benchmark setup: one parameter vector of the paper (robot, fleet, environment,
+protocol). Units are in the field names (``_m``, ``_s``, ``_hz``, ``_rad``, ``_deg``).
+
+Coordinates are in the world frame of the terrain: x to the right, y up, metres; yaw in
+radians, counter-clockwise from +x.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from mrscore.spec.base import SpecModel
+
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Fraction = Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)]
+Identifier = Annotated[str, Field(pattern=r"^[A-Za-z][A-Za-z0-9_\-]*$", max_length=64)]
+
+#: ``namespace/name-vN`` (Gymnasium-style): namespace and name in lowercase, N >= 1.
+SETUP_ID_PATTERN = r"^[a-z0-9][a-z0-9_\-]*/[a-z0-9][a-z0-9_.\-]*-v[1-9][0-9]*$"
+SetupId = Annotated[str, Field(pattern=SETUP_ID_PATTERN, max_length=128)]
+
+
+# --------------------------------------------------------------------------- robot
+
+
+class Locomotion(SpecModel):
+    """How the robot moves and how fast it may."""
+
+    model: Literal["differential_drive", "holonomic"] = "differential_drive"
+    max_linear_speed_m_s: PositiveFloat
+    max_angular_speed_rad_s: PositiveFloat
+    footprint_radius_m: PositiveFloat
+
+
+class Computing(SpecModel):
+    """Computing capability on board (the paper's 'robot computing capability')."""
+
+    cpus: Annotated[int, Field(ge=1)]
+    ram_gb: PositiveFloat
+    clock_ghz: PositiveFloat | None = None
+
+
+class Laser(SpecModel):
+    """A planar laser range finder; beams are spread evenly over the field of view."""
+
+    model_name: str | None = None
+    beams: Annotated[int, Field(ge=1, le=100_000)]
+    field_of_view_deg: Annotated[float, Field(gt=0, le=360)]
+    min_range_m: NonNegativeFloat = 0.0
+    max_range_m: PositiveFloat
+    rate_hz: PositiveFloat
+    range_noise_std_m: NonNegativeFloat = 0.0
+    mount_height_m: NonNegativeFloat = 0.3
+
+    @model_validator(mode="after")
+    def _ranges_ordered(self) -> Laser:
+        if self.min_range_m >= self.max_range_m:
+            msg = (
+                f"min_range_m = {self.min_range_m} is not below max_range_m = "
+                f"{self.max_range_m}; the minimum range must be smaller than the maximum"
+            )
+            raise ValueError(msg)
+        return self
+
+
+class OdometryNoise(SpecModel):
+    """Gaussian odometry noise, as a standard deviation per metre / radian travelled."""
+
+    position_std_m: NonNegativeFloat = 0.0
+    rotation_std_rad: NonNegativeFloat = 0.0
+
+
+class RobotType(SpecModel):
+    """One kind of robot of the fleet. Heterogeneous fleets list several."""
+
+    name: Identifier
+    model_name: str | None = None
+    locomotion: Locomotion
+    computing: Computing | None = None
+    laser: Laser
+    odometry_noise: OdometryNoise = OdometryNoise()
+
+
+# --------------------------------------------------------------------------- fleet
+
+
+class Pose2D(SpecModel):
+    """A planar pose in the world frame."""
+
+    x_m: Finite
+    y_m: Finite
+    yaw_rad: Finite = 0.0
+
+
+class ExplicitStarts(SpecModel):
+    """Start poses listed one per robot, in fleet order."""
+
+    kind: Literal["explicit"] = "explicit"
+    poses: tuple[Pose2D, ...] = Field(min_length=1)
+
+
+class LineStarts(SpecModel):
+    """Robot i starts at ``first + i * step`` (the paper: top-left corner downwards every 2 m)."""
+
+    kind: Literal["line"] = "line"
+    first: Pose2D
+    step_x_m: Finite = 0.0
+    step_y_m: Finite = -2.0
+    max_robots: Annotated[int, Field(ge=1)] | None = None
+
+
+StartPoses = Annotated[ExplicitStarts | LineStarts, Field(discriminator="kind")]
+
+
+class PathLoss(SpecModel):
+    """Log-distance path loss with a fixed attenuation per wall crossed."""
+
+    reference_loss_db: NonNegativeFloat = 40.0
+    exponent: PositiveFloat = 2.0
+    wall_attenuation_db: NonNegativeFloat = 5.0
+    max_loss_db: PositiveFloat = 90.0
+
+
+class Communication(SpecModel):
+    """Who can talk to whom, and how fast."""
+
+    model: Literal["unlimited", "disc", "line_of_sight", "path_loss"] = "unlimited"
+    range_m: PositiveFloat | None = None
+    bandwidth_mbit_s: PositiveFloat | None = None
+    latency_s: NonNegativeFloat = 0.0
+    path_loss: PathLoss | None = None
+
+    @model_validator(mode="after")
+    def _model_needs(self) -> Communication:
+        if self.model in ("disc", "line_of_sight") and self.range_m is None:
+            msg = f"communication model {self.model!r} needs range_m; set the radio range in metres"
+            raise ValueError(msg)
+        if self.model == "path_loss" and self.path_loss is None:
+            msg = "communication model 'path_loss' needs a path_loss section"
+            raise ValueError(msg)
+        return self
+
+
+class FleetGroup(SpecModel):
+    """``count`` robots of the robot type named ``robot_type``."""
+
+    robot_type: Identifier
+    count: Annotated[int, Field(ge=1, le=1000)]
+
+
+class Fleet(SpecModel):
+    """The robots, where they start, and how they communicate."""
+
+    groups: tuple[FleetGroup, ...] = Field(min_length=1)
+    start: StartPoses
+    communication: Communication = Communication()
+
+    @property
+    def size(self) -> int:
+        """Total number of robots."""
+        return sum(g.count for g in self.groups)
+
+    @property
+    def homogeneous(self) -> bool:
+        """True when every robot is of the same type."""
+        return len({g.robot_type for g in self.groups}) == 1
+
+
+# --------------------------------------------------------------------------- environment
+
+
+class Extent(SpecModel):
+    """The terrain's axis-aligned bounds in the world frame, metres."""
+
+    x_min_m: Finite
+    y_min_m: Finite
+    x_max_m: Finite
+    y_max_m: Finite
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Extent:
+        if self.x_max_m <= self.x_min_m or self.y_max_m <= self.y_min_m:
+            msg = "extent must have x_max_m > x_min_m and y_max_m > y_min_m"
+            raise ValueError(msg)
+        return self
+
+    @property
+    def width_m(self) -> float:
+        return self.x_max_m - self.x_min_m
+
+    @property
+    def height_m(self) -> float:
+        return self.y_max_m - self.y_min_m
+
+
+class GeometryGroundTruth(SpecModel):
+    """Exact vector geometry: a geometry file (kind ``geometry``) relative to the setup file."""
+
+    kind: Literal["geometry"] = "geometry"
+    file: str
+
+
+class OccupancyMapGroundTruth(SpecModel):
+    """A ground-truth occupancy map in map_server format (YAML + image), relative path."""
+
+    kind: Literal["occupancy_map"] = "occupancy_map"
+    yaml: str
+    mode: Literal["trinary", "scale", "raw"] | None = None
+
+
+GroundTruthRef = Annotated[
+    GeometryGroundTruth | OccupancyMapGroundTruth, Field(discriminator="kind")
+]
+
+
+class DoorEvent(SpecModel):
+    """At ``t_s`` the door (a named obstacle of the geometry) opens or closes."""
+
+    kind: Literal["door"] = "door"
+    t_s: NonNegativeFloat
+    door: Identifier
+    action: Literal["open", "close"]
+
+
+class MovingObstacle(SpecModel):
+    """A round obstacle moving along waypoints at a constant speed, looping."""
+
+    kind: Literal["moving_obstacle"] = "moving_obstacle"
+    name: Identifier
+    radius_m: PositiveFloat
+    speed_m_s: PositiveFloat
+    waypoints: tuple[tuple[Finite, Finite], ...] = Field(min_length=2)
+    start_s: NonNegativeFloat = 0.0
+
+
+Event = Annotated[DoorEvent | MovingObstacle, Field(discriminator="kind")]
+
+
+class Environment(SpecModel):
+    """The terrain: extent, ground truth, obstacle height and what changes during a run."""
+
+    extent: Extent
+    ground_truth: GroundTruthRef
+    obstacle_height_m: PositiveFloat = 2.0
+    events: tuple[Event, ...] = ()
+
+
+# --------------------------------------------------------------------------- protocol
+
+
+class Protocol(SpecModel):
+    """How runs are conducted and scored (the paper's defaults)."""
+
+    target_explored_fraction: Fraction = 0.99
+    timeout_s: PositiveFloat = 2000.0
+    runs: Annotated[int, Field(ge=1, le=10_000)] = 5
+    sampling_rate_hz: PositiveFloat = 5.0
+    confidence_level: Annotated[float, Field(gt=0, lt=1)] = 0.95
+    scoring_resolution_m: PositiveFloat = 0.2
+    area_basis: Literal["explorable", "free"] = "explorable"
+    seeds: tuple[int, ...] | None = None
+
+    @model_validator(mode="after")
+    def _seeds_cover_runs(self) -> Protocol:
+        if self.seeds is not None and len(self.seeds) < self.runs:
+            msg = (
+                f"{len(self.seeds)} seeds for {self.runs} runs; give one seed per run "
+                "or leave seeds out"
+            )
+            raise ValueError(msg)
+        return self
+
+    def seed_for(self, run_index: int) -> int:
+        """The seed of run ``run_index`` (0-based): listed seeds, else 1000 + index."""
+        if self.seeds is not None and run_index < len(self.seeds):
+            return self.seeds[run_index]
+        return 1000 + run_index
+
+
+# --------------------------------------------------------------------------- setup
+
+
+class Setup(SpecModel):
+    """One benchmark setup (a concrete parameter vector)."""
+
+    kind: Literal["setup"] = "setup"
+    spec_version: Literal[1] = 1
+    id: SetupId
+    title: str | None = None
+    description: str | None = None
+    robot_types: tuple[RobotType, ...] = Field(min_length=1)
+    fleet: Fleet
+    environment: Environment
+    protocol: Protocol = Protocol()
+
+    @model_validator(mode="after")
+    def _robot_types_known(self) -> Setup:
+        names = [r.name for r in self.robot_types]
+        if len(set(names)) != len(names):
+            msg = f"robot_types has duplicate names {names}; give each robot type its own name"
+            raise ValueError(msg)
+        for i, group in enumerate(self.fleet.groups):
+            if group.robot_type not in names:
+                msg = (
+                    f"fleet.groups.{i}.robot_type = {group.robot_type!r} is not one of the "
+                    f"robot_types {names}"
+                )
+                raise ValueError(msg)
+        return self
+
+    def robot_type(self, name: str) -> RobotType:
+        """The robot type called ``name``."""
+        for robot in self.robot_types:
+            if robot.name == name:
+                return robot
+        raise KeyError(name)
+
+    def robots(self) -> list[tuple[str, RobotType]]:
+        """Every robot of the fleet in order, as ``(robot id, robot type)``; ids are
+        ``robot_0``, ``robot_1``, ... across groups."""
+        out: list[tuple[str, RobotType]] = []
+        for group in self.fleet.groups:
+            robot = self.robot_type(group.robot_type)
+            for _ in range(group.count):
+                out.append((f"robot_{len(out)}", robot))
+        return out
+
+    def start_poses(self) -> list[Pose2D]:
+        """Start pose of every robot, in fleet order. Raises ``ValueError`` if the fleet has
+        more robots than start poses."""
+        n = self.fleet.size
+        start = self.fleet.start
+        if isinstance(start, ExplicitStarts):
+            if len(start.poses) < n:
+                msg = f"{n} robots but only {len(start.poses)} start poses"
+                raise ValueError(msg)
+            return list(start.poses[:n])
+        if start.max_robots is not None and n > start.max_robots:
+            msg = f"{n} robots but the start line holds at most {start.max_robots}"
+            raise ValueError(msg)
+        return [
+            Pose2D(
+                x_m=start.first.x_m + i * start.step_x_m,
+                y_m=start.first.y_m + i * start.step_y_m,
+                yaw_rad=start.first.yaw_rad,
+            )
+            for i in range(n)
+        ]
+
+
+def wrap_angle(a: float) -> float:
+    """Wrap an angle to (-pi, pi]."""
+    return math.atan2(math.sin(a), math.cos(a))
