@@ -10,7 +10,9 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import Field, model_validator
+from pathlib import Path
+
+from pydantic import Field, PrivateAttr, model_validator
 
 from mrscore.spec.base import SpecModel
 
@@ -297,6 +299,21 @@ class Setup(SpecModel):
     fleet: Fleet
     environment: Environment
     protocol: Protocol = Protocol()
+
+    # Folder that relative ground-truth paths are resolved against; set by the loader, never
+    # part of the content hash.
+    _base_dir: Path | None = PrivateAttr(default=None)
+
+    @property
+    def base_dir(self) -> Path | None:
+        """Folder of the file this setup was loaded from (relative paths start there)."""
+        return self._base_dir
+
+    def with_base_dir(self, base_dir: Path | None) -> Setup:
+        """This setup with relative paths resolved against ``base_dir``."""
+        out = self.model_copy()
+        out._base_dir = base_dir
+        return out
 
     @model_validator(mode="after")
     def _robot_types_known(self) -> Setup:
