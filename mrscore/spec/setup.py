@@ -295,6 +295,8 @@ class Setup(SpecModel):
     id: SetupId
     title: str | None = None
     description: str | None = None
+    #: Axis values of the sweep this setup was expanded from, e.g. {"terrain": "maze", "n": "11"}.
+    labels: dict[str, str] = Field(default_factory=dict)
     robot_types: tuple[RobotType, ...] = Field(min_length=1)
     fleet: Fleet
     environment: Environment
