@@ -8,6 +8,8 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
 
+import numpy as np
+import numpy.typing as npt
 from pydantic import Field
 
 from mrscore.maps.grid import OccupancyGrid
@@ -55,11 +57,18 @@ class RunMeta(SpecModel):
 
 @dataclass(frozen=True, eq=False)
 class MapSnapshot:
-    """The map of one robot (or :data:`MERGED`) at time ``t_s``."""
+    """The map of one robot (or :data:`MERGED`) at time ``t_s``.
+
+    ``first_known_s`` (optional, float32, same shape as ``grid.data``) holds for every cell the
+    time it first became known (NaN: never). A snapshot that carries it also describes every
+    earlier instant: the known set at t <= t_s is ``first_known_s <= t``. The simulator writes
+    one such snapshot per robot instead of thousands of full snapshots.
+    """
 
     t_s: float
     robot: str
     grid: OccupancyGrid
+    first_known_s: npt.NDArray[np.float32] | None = None
 
 
 @dataclass(frozen=True)

@@ -86,6 +86,9 @@ class RobotType(SpecModel):
     computing: Computing | None = None
     laser: Laser
     odometry_noise: OdometryNoise = OdometryNoise()
+    #: Pose the robot maps at: the true pose (a perfect localiser, e.g. converged SLAM) or its
+    #: own dead-reckoned odometry, so that odometry drift shows in map quality.
+    localization: Literal["perfect", "dead_reckoning"] = "perfect"
 
 
 # --------------------------------------------------------------------------- fleet
