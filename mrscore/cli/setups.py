@@ -1,0 +1,222 @@
+"""``mrscore setups``: list, show, describe and export the reference setups; import new ones."""
+
+from __future__ import annotations
+
+import importlib
+import json
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich import box
+from rich.console import Console
+from rich.table import Table
+
+from mrscore.cli.app import app
+from mrscore.errors import MrscoreError, problem
+from mrscore.setups.registry import default_registry
+from mrscore.spec.hashing import setup_hash
+from mrscore.spec.loader import dump_yaml, load_setup_or_sweep
+from mrscore.spec.setup import Setup
+from mrscore.spec.sweep import Sweep
+
+setups_app = typer.Typer(
+    name="setups",
+    help="The reference setup database: list, show, describe, export maps, import terrains.",
+    no_args_is_help=True,
+)
+import_app = typer.Typer(
+    name="import",
+    help="Turn a public environment file into a setup (and its ground truth).",
+    no_args_is_help=True,
+)
+app.add_typer(setups_app, name="setups")
+setups_app.add_typer(import_app, name="import")
+
+
+def _part(module: str, name: str) -> Any:
+    """``module.name`` of another part of mrscore, or a one-line error if it is missing."""
+    try:
+        found = getattr(importlib.import_module(module), name, None)
+    except ModuleNotFoundError as exc:
+        if exc.name is None or not module.startswith(exc.name):
+            raise
+        found = None
+    if found is None:
+        msg = f"{module}.{name} is not available in this installation; install a complete mrscore"
+        raise MrscoreError(msg)
+    return found
+
+
+def _one_setup(ref: str) -> Setup:
+    """A single setup by id or file; a sweep is refused with the ids it holds."""
+    resolved = default_registry().resolve(ref)
+    if isinstance(resolved, list):
+        first = resolved[0].id if resolved else ""
+        msg = problem(
+            None,
+            "id",
+            ref,
+            f"is a sweep of {len(resolved)} setups",
+            f"name one of its setups, e.g. {first}",
+        )
+        raise MrscoreError(msg)
+    return resolved
+
+
+def _console() -> Console:
+    """Rich on a terminal; wide plain text when piped, so that tables do not wrap."""
+    console = Console()
+    if not console.is_terminal:
+        console = Console(width=250)
+    return console
+
+
+def _plain(console: Console, text: str) -> None:
+    console.print(text, markup=False, highlight=False, soft_wrap=True)
+
+
+@setups_app.command("list")
+def list_command(
+    as_json: Annotated[bool, typer.Option("--json", help="Print a JSON list.")] = False,
+    family: Annotated[
+        str | None, typer.Option("--family", help="Only this family (namespace).")
+    ] = None,
+) -> None:
+    """List the setups and sweeps of the reference database."""
+    entries = [e for e in default_registry().entries() if family is None or e.family == family]
+    if as_json:
+        rows = [
+            {
+                "id": e.id,
+                "kind": e.kind,
+                "title": e.title,
+                "family": e.family,
+                "fleet_size": e.fleet_size,
+                "terrain": e.terrain,
+                "deprecated": e.deprecated,
+                "superseded_by": e.superseded_by,
+            }
+            for e in entries
+        ]
+        typer.echo(json.dumps(rows, indent=2, ensure_ascii=False))
+        return
+    console = _console()
+    table = Table(
+        title=f"{len(entries)} reference entries",
+        box=box.SIMPLE_HEAD if console.is_terminal else None,
+    )
+    for column in ("id", "kind", "title", "family", "robots", "terrain", "status"):
+        table.add_column(column, overflow="fold")
+    for e in entries:
+        table.add_row(
+            e.id,
+            e.kind,
+            e.title,
+            e.family,
+            "" if e.fleet_size is None else str(e.fleet_size),
+            e.terrain,
+            f"deprecated: use {e.superseded_by}" if e.superseded_by else "",
+        )
+    console.print(table)
+
+
+@setups_app.command("show")
+def show_command(
+    ref: Annotated[str, typer.Argument(help="A setup or sweep id, or a setup/sweep file.")],
+) -> None:
+    """Print a setup (every field, defaults filled in) or a sweep as YAML."""
+    registry = default_registry()
+    model: Setup | Sweep
+    if ref in registry.sweep_ids():
+        model = registry.sweep(ref)
+    elif Path(ref).is_file():
+        model = load_setup_or_sweep(ref)
+    else:
+        model = registry.get(ref)
+    console = Console()
+    if isinstance(model, Setup):
+        try:
+            _plain(console, f"# setup_hash: {setup_hash(model)}")
+        except MrscoreError as exc:
+            _plain(console, f"# setup_hash: unavailable ({exc})")
+    _plain(console, dump_yaml(model).rstrip("\n"))
+
+
+def _shown(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, list | tuple):
+        items = [_shown(v) for v in value]
+        return "[" + ", ".join(items[:12]) + (", ..." if len(items) > 12 else "") + "]"
+    if isinstance(value, dict):
+        return ", ".join(f"{k}: {_shown(v)}" for k, v in value.items())
+    return str(value)
+
+
+@setups_app.command("describe")
+def describe_command(
+    ref: Annotated[str, typer.Argument(help="A setup id or setup file.")],
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+) -> None:
+    """Terrain descriptors of the ground truth: areas, obstacle density, forks, corridor widths."""
+    describe = _part("mrscore.maps.descriptors", "describe")
+    setup = _one_setup(ref)
+    values = describe(setup).model_dump(mode="json")
+    if as_json:
+        typer.echo(json.dumps({"setup_id": setup.id, **values}, indent=2, ensure_ascii=False))
+        return
+    console = _console()
+    table = Table(title=f"{setup.id}", box=box.SIMPLE_HEAD if console.is_terminal else None)
+    table.add_column("descriptor")
+    table.add_column("value", overflow="fold")
+    for key, value in values.items():
+        table.add_row(str(key), _shown(value))
+    console.print(table)
+
+
+@setups_app.command("export-map")
+def export_map_command(
+    ref: Annotated[str, typer.Argument(help="A setup id or setup file.")],
+    out: Annotated[Path, typer.Option("--out", help="Folder to write into.")],
+    resolution: Annotated[
+        float | None,
+        typer.Option("--resolution", help="Cell size in metres (default: the scoring one)."),
+    ] = None,
+) -> None:
+    """Write the ground truth as a map_server map (YAML + PGM)."""
+    load_ground_truth = _part("mrscore.maps.ground_truth", "load_ground_truth")
+    write_map = _part("mrscore.adapters.map_server", "write_map")
+    setup = _one_setup(ref)
+    resolution_m = resolution if resolution is not None else setup.protocol.scoring_resolution_m
+    if not resolution_m > 0:
+        msg = problem(None, "--resolution", resolution, "must be positive", "give metres per cell")
+        raise MrscoreError(msg)
+    grid = load_ground_truth(setup).grid(resolution_m)
+    name = setup.id.replace("/", "_")
+    written = write_map(grid, out / f"{name}.yaml")
+    _plain(Console(), f"wrote {written}")
+
+
+@import_app.command("movingai")
+def import_movingai_command(
+    file: Annotated[Path, typer.Argument(help="A MovingAI .map grid.")],
+    setup_id: Annotated[str, typer.Option("--id", help="Id of the new setup, ns/name-vN.")],
+    out: Annotated[Path, typer.Option("--out", help="Folder to write the setup into.")],
+) -> None:
+    """Import a MovingAI benchmark grid as a setup."""
+    importer = _part("mrscore.setups.importers", "import_movingai")
+    written = importer(file, setup_id, out)
+    _plain(Console(), f"wrote {written}")
+
+
+@import_app.command("map-server")
+def import_map_server_command(
+    yaml_file: Annotated[Path, typer.Argument(help="A map_server map YAML.")],
+    setup_id: Annotated[str, typer.Option("--id", help="Id of the new setup, ns/name-vN.")],
+    out: Annotated[Path, typer.Option("--out", help="Folder to write the setup into.")],
+) -> None:
+    """Import a map_server map (YAML + image) as a setup."""
+    importer = _part("mrscore.setups.importers", "import_map_server")
+    written = importer(yaml_file, setup_id, out)
+    _plain(Console(), f"wrote {written}")

@@ -1,0 +1,312 @@
+"""The reference setup database, served by versioned ids ``namespace/name-vN``.
+
+Every ``*.yaml`` file under the shipped ``reference_setups`` folder whose kind is ``setup`` or
+``sweep`` is an entry; a sweep contributes its own id and the ids of its concrete setups. The
+namespace is the family (``paper2015``, ...). Several versions of one name may coexist: the
+older ones still load, so old results stay reproducible, but they are marked deprecated and
+point to the newest. A miss suggests the closest ids, and asking for a version that does not
+exist names the versions that do.
+"""
+
+from __future__ import annotations
+
+import difflib
+import functools
+import re
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+from mrscore.errors import MrscoreError, RegistryError, problem
+from mrscore.resources import data_dir
+from mrscore.spec.loader import load_setup_or_sweep, read_mapping
+from mrscore.spec.setup import GeometryGroundTruth, Setup
+from mrscore.spec.sweep import Sweep, expand
+
+_VERSIONED = re.compile(r"^(?P<name>.+)-v(?P<version>[0-9]+)$")
+
+
+def split_version(setup_id: str) -> tuple[str, int | None]:
+    """``"ns/name-v3"`` -> ``("ns/name", 3)``; an id without ``-vN`` gives ``(id, None)``."""
+    m = _VERSIONED.match(setup_id)
+    if m is None:
+        return setup_id, None
+    return m.group("name"), int(m.group("version"))
+
+
+@dataclass(frozen=True)
+class RegistryEntry:
+    """One id of the database, as ``mrscore setups list`` shows it.
+
+    Attributes:
+        id: the versioned id.
+        title: the title, or "".
+        family: the namespace (the part before ``/``).
+        kind: ``"setup"`` or ``"sweep"``.
+        fleet_size: robots of a setup (``None`` for a sweep).
+        terrain: the terrain label (sweep axis ``terrain``) or the ground-truth file's name.
+        file: the file it is defined in.
+        superseded_by: the newest version of the same name when this one is older, else None.
+    """
+
+    id: str
+    title: str
+    family: str
+    kind: str
+    fleet_size: int | None
+    terrain: str
+    file: Path
+    superseded_by: str | None = None
+
+    @property
+    def deprecated(self) -> bool:
+        """True when a newer version of the same name exists."""
+        return self.superseded_by is not None
+
+
+def _terrain_of(setup: Setup) -> str:
+    if "terrain" in setup.labels:
+        return setup.labels["terrain"]
+    gt = setup.environment.ground_truth
+    name = Path(gt.file if isinstance(gt, GeometryGroundTruth) else gt.yaml).name
+    for suffix in (".geometry.yaml", ".yaml", ".yml", ".json"):
+        if name.endswith(suffix):
+            return name[: -len(suffix)]
+    return name
+
+
+class Registry:
+    """The setups and sweeps found under ``root`` (default: the shipped reference setups).
+
+    Files are read on first use. A file that fails to load does not hide the others: its error
+    is kept in :attr:`load_errors` (``mrscore validate`` on the folder shows it in full).
+    """
+
+    def __init__(self, root: Path | None = None) -> None:
+        self.root = root if root is not None else data_dir("reference_setups")
+        self._setups: dict[str, Setup] | None = None
+        self._sweeps: dict[str, Sweep] = {}
+        self._files: dict[str, Path] = {}
+        self._errors: list[str] = []
+
+    # ------------------------------------------------------------------ loading
+
+    def _files_to_scan(self) -> Iterator[Path]:
+        if not self.root.is_dir():
+            return iter(())
+        return iter(sorted(p for p in self.root.rglob("*.yaml") if p.is_file()))
+
+    def _load(self) -> dict[str, Setup]:
+        if self._setups is not None:
+            return self._setups
+        setups: dict[str, Setup] = {}
+        for path in self._files_to_scan():
+            try:
+                kind = read_mapping(path).get("kind")
+                if kind not in ("setup", "sweep"):
+                    continue  # geometry, map_server YAML and other data the setups reference
+                model = load_setup_or_sweep(path)
+                found = [model] if isinstance(model, Setup) else expand(model)
+            except MrscoreError as exc:
+                self._errors.append(str(exc))
+                continue
+            if isinstance(model, Sweep):
+                if not self._claim(model.id, path):
+                    continue
+                self._sweeps[model.id] = model
+            for setup in found:
+                if self._claim(setup.id, path):
+                    setups[setup.id] = setup
+        self._setups = setups
+        return setups
+
+    def _claim(self, entry_id: str, path: Path) -> bool:
+        other = self._files.get(entry_id)
+        if other is not None:
+            self._errors.append(
+                problem(path, "id", entry_id, f"is already defined in {other}", "give it a new id")
+            )
+            return False
+        self._files[entry_id] = path
+        return True
+
+    @property
+    def load_errors(self) -> list[str]:
+        """Messages of the files that could not be loaded (empty when all are valid)."""
+        self._load()
+        return list(self._errors)
+
+    # ------------------------------------------------------------------ queries
+
+    def ids(self) -> list[str]:
+        """Ids of every concrete setup, sorted."""
+        return sorted(self._load())
+
+    def sweep_ids(self) -> list[str]:
+        """Ids of every sweep, sorted."""
+        self._load()
+        return sorted(self._sweeps)
+
+    def sweeps(self) -> list[Sweep]:
+        """Every sweep, sorted by id."""
+        self._load()
+        return [self._sweeps[i] for i in sorted(self._sweeps)]
+
+    def file_of(self, entry_id: str) -> Path:
+        """The file that defines ``entry_id``.
+
+        Raises:
+            RegistryError: unknown id.
+        """
+        self._load()
+        if entry_id not in self._files:
+            raise self._miss(entry_id)
+        return self._files[entry_id]
+
+    def newest(self, entry_id: str) -> str | None:
+        """The newest version of the name of ``entry_id`` that exists, or None."""
+        name, _ = split_version(entry_id)
+        versions = self.history(name)
+        return versions[-1] if versions else None
+
+    def history(self, name: str) -> list[str]:
+        """Every existing version of ``name`` (an id without ``-vN``), oldest first."""
+        self._load()
+        found: list[tuple[int, str]] = []
+        for known in self._files:
+            base, version = split_version(known)
+            if base == name and version is not None:
+                found.append((version, known))
+        return [i for _, i in sorted(found)]
+
+    def get(self, setup_id: str) -> Setup:
+        """The concrete setup ``setup_id`` (with ``base_dir`` set to its file's folder).
+
+        Raises:
+            RegistryError: the id is unknown; the message names the closest ids, or the
+                versions of the same name that exist.
+        """
+        setups = self._load()
+        setup = setups.get(setup_id)
+        if setup is None:
+            if setup_id in self._sweeps:
+                msg = problem(
+                    None,
+                    "id",
+                    setup_id,
+                    f"is a sweep of {self._sweeps[setup_id].size} setups, not one setup",
+                    "use Registry.sweep() or one of its concrete ids (mrscore setups list)",
+                )
+                raise RegistryError(msg)
+            raise self._miss(setup_id)
+        return setup
+
+    def sweep(self, sweep_id: str) -> Sweep:
+        """The sweep ``sweep_id``.
+
+        Raises:
+            RegistryError: the id is not a sweep of the database.
+        """
+        self._load()
+        sweep = self._sweeps.get(sweep_id)
+        if sweep is None:
+            raise self._miss(sweep_id, among=list(self._sweeps))
+        return sweep
+
+    def resolve(self, ref: str) -> Setup | list[Setup]:
+        """A setup or sweep by id or by file path; a sweep gives its concrete setups.
+
+        Raises:
+            RegistryError: ``ref`` is neither a known id nor an existing file.
+            SpecError: the file is not a valid setup or sweep.
+        """
+        path = Path(ref)
+        if path.suffix.lower() in (".yaml", ".yml", ".json") or path.is_file():
+            if not path.is_file():
+                msg = problem(ref, None, None, "no such file", "check the path, or give a setup id")
+                raise RegistryError(msg)
+            model = load_setup_or_sweep(path)
+            return model if isinstance(model, Setup) else expand(model)
+        self._load()
+        if ref in self._sweeps:
+            return expand(self._sweeps[ref])
+        return self.get(ref)
+
+    def entries(self) -> list[RegistryEntry]:
+        """Every sweep and concrete setup, sorted by id, with its deprecation status."""
+        setups = self._load()
+        out: list[RegistryEntry] = []
+        for entry_id in sorted(self._files):
+            family = entry_id.split("/", 1)[0]
+            newest = self.newest(entry_id)
+            superseded = newest if newest is not None and newest != entry_id else None
+            if entry_id in self._sweeps:
+                sweep = self._sweeps[entry_id]
+                out.append(
+                    RegistryEntry(
+                        entry_id,
+                        sweep.title or "",
+                        family,
+                        "sweep",
+                        None,
+                        ", ".join(
+                            name for a in sweep.axes if a.name == "terrain" for name, _ in a.items()
+                        ),
+                        self._files[entry_id],
+                        superseded,
+                    )
+                )
+            else:
+                setup = setups[entry_id]
+                out.append(
+                    RegistryEntry(
+                        entry_id,
+                        setup.title or "",
+                        family,
+                        "setup",
+                        setup.fleet.size,
+                        _terrain_of(setup),
+                        self._files[entry_id],
+                        superseded,
+                    )
+                )
+        return out
+
+    # ------------------------------------------------------------------ misses
+
+    def _miss(self, setup_id: str, among: list[str] | None = None) -> RegistryError:
+        known = among if among is not None else list(self._files)
+        name, version = split_version(setup_id)
+        versions = [v for v in self.history(name) if v in known]
+        if versions and version is None:
+            what = "has no version"
+            fix = f"add one: {', '.join(versions)} (newest {versions[-1]})"
+        elif versions:
+            newest_version = split_version(versions[-1])[1] or 0
+            if version is not None and version < newest_version:
+                what = f"is not in the reference database; it has been replaced by {versions[-1]}"
+                fix = f"use {versions[-1]}"
+            else:
+                what = f"does not exist; the newest version is {versions[-1]}"
+                fix = f"use {versions[-1]}" + (
+                    f" (all versions: {', '.join(versions)})" if len(versions) > 1 else ""
+                )
+        else:
+            what = "is not in the reference database"
+            close = difflib.get_close_matches(setup_id, known, n=3, cutoff=0.6)
+            if close:
+                fix = "did you mean " + " or ".join(repr(c) for c in close) + "?"
+            else:
+                fix = "list the ids with: mrscore setups list"
+        if self._errors:
+            fix += f" ({len(self._errors)} reference file(s) failed to load; run mrscore validate)"
+        return RegistryError(problem(None, "id", setup_id, what, fix))
+
+
+@functools.cache
+def default_registry() -> Registry:
+    """The registry of the shipped reference setups (built once per process)."""
+    return Registry()
+
+
+__all__ = ["Registry", "RegistryEntry", "default_registry", "split_version"]

@@ -1,0 +1,311 @@
+"""``validate_paths``: check files and folders of mrscore documents and report every problem.
+
+Folders are searched recursively for ``.yaml``, ``.yml`` and ``.json`` files. A folder holding
+``runlog.json`` is a RunLog (its ``runlog.json`` is validated as kind ``runlog``); a folder
+holding a ``manifest.json`` of kind ``bundle`` is a submission bundle, checked by
+:func:`mrscore.leaderboard.bundle.check_bundle`. A YAML without ``kind`` that is a
+map_server map is data referenced by setups and is linted through them, unless it is named
+on its own.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from mrscore.errors import MrscoreError
+from mrscore.spec.loader import identify, parse_document, read_mapping
+from mrscore.spec.problems import Problem, problems_of
+from mrscore.spec.setup import Setup
+from mrscore.spec.sweep import Sweep, expand
+from mrscore.validate.lints import map_yaml_lints, optional_callable, setup_lints, sweep_lints
+
+DOCUMENT_SUFFIXES = (".yaml", ".yml", ".json")
+_MAP_KEYS = frozenset({"image", "resolution"})
+
+
+@dataclass
+class ValidationReport:
+    """What :func:`validate_paths` found.
+
+    Attributes:
+        files: every file or folder checked, as named in the problems.
+        problems: every problem, in the order found.
+    """
+
+    files: list[str] = field(default_factory=list)
+    problems: list[Problem] = field(default_factory=list)
+
+    @property
+    def errors(self) -> list[Problem]:
+        """Problems of severity ``error``."""
+        return [p for p in self.problems if p.severity == "error"]
+
+    @property
+    def warnings(self) -> list[Problem]:
+        """Problems of severity ``warning``."""
+        return [p for p in self.problems if p.severity == "warning"]
+
+    @property
+    def ok(self) -> bool:
+        """True when there is no error (warnings allowed)."""
+        return not self.errors
+
+    def summary(self) -> str:
+        """``"N files, E errors, W warnings"``."""
+        n, e, w = len(self.files), len(self.errors), len(self.warnings)
+        return (
+            f"{n} file{'s' if n != 1 else ''}, {e} error{'s' if e != 1 else ''}, "
+            f"{w} warning{'s' if w != 1 else ''}"
+        )
+
+    def to_json(self) -> list[dict[str, Any]]:
+        """The problems as JSON-safe objects (file, field, value, severity, message, fix)."""
+        return [p.to_dict() for p in self.problems]
+
+
+def _is_map_yaml(data: dict[str, Any]) -> bool:
+    return "kind" not in data and set(data) >= _MAP_KEYS
+
+
+def _dedupe(problems: Iterable[Problem]) -> list[Problem]:
+    seen: set[tuple[str, str | None, str, str]] = set()
+    out: list[Problem] = []
+    for p in problems:
+        key = (p.file, p.field, p.message, p.severity)
+        if key not in seen:
+            seen.add(key)
+            out.append(p)
+    return out
+
+
+def validate_setup(setup: Setup, file: str, prefix: str = "") -> list[Problem]:
+    """Lint a loaded setup (``base_dir`` set); schema errors were caught when it loaded."""
+    return setup_lints(setup, file, prefix)
+
+
+def validate_sweep(sweep: Sweep, file: str) -> list[Problem]:
+    """Lint a sweep: its patches, then every concrete setup it expands to."""
+    out = sweep_lints(sweep, file)
+    try:
+        setups = expand(sweep, source=file)
+    except MrscoreError as exc:
+        return out + problems_of(exc, file)
+    # Concrete setups of one sweep share most problems (one terrain, many fleet sizes); report
+    # each distinct problem once, naming the first setup that has it.
+    first: dict[tuple[str | None, str, str], tuple[Problem, str, int]] = {}
+    for setup in setups:
+        for p in setup_lints(setup, file):
+            key = (p.field, p.message, p.severity)
+            if key in first:
+                q, sid, n = first[key]
+                first[key] = (q, sid, n + 1)
+            else:
+                first[key] = (p, setup.id, 1)
+    for p, sid, n in first.values():
+        more = f" and {n - 1} more" if n > 1 else ""
+        out.append(
+            Problem(p.file, p.field, p.value, f"{p.message} (in {sid}{more})", p.fix, p.severity)
+        )
+    return out
+
+
+def _validate_document(path: Path, name: str, explicit: bool) -> tuple[bool, list[Problem]]:
+    """Validate one file. Returns whether it counts as a checked file, and its problems."""
+    try:
+        data = read_mapping(path)
+    except MrscoreError as exc:
+        return True, problems_of(exc, name)
+    if _is_map_yaml(data):
+        if not explicit:
+            return False, []  # data of a setup; linted through the setups that name it
+        return True, map_yaml_lints(path, name, None)
+    try:
+        identify(data, name)
+        model = parse_document(data, name)
+    except MrscoreError as exc:
+        return True, problems_of(exc, name)
+    if isinstance(model, Setup):
+        return True, validate_setup(model.with_base_dir(path.resolve().parent), name)
+    if isinstance(model, Sweep):
+        sweep = model.with_base_dir(path.resolve().parent, source=name)
+        return True, validate_sweep(sweep, name)
+    return True, []
+
+
+def _validate_runlog_dir(folder: Path, name: str) -> list[Problem]:
+    meta = folder / "runlog.json"
+    shown = f"{name.rstrip('/')}/runlog.json"
+    try:
+        data = read_mapping(meta)
+        if data.get("kind") != "runlog":
+            return [
+                Problem(
+                    shown,
+                    "kind",
+                    data.get("kind"),
+                    "runlog.json of a RunLog folder must be of kind 'runlog'",
+                    "set kind: runlog",
+                )
+            ]
+        parse_document(data, shown)
+    except MrscoreError as exc:
+        return problems_of(exc, shown)
+    card = folder / "scorecard.json"
+    if card.is_file():
+        # A run folder of ``mrscore run`` keeps the run's ScoreCard beside its RunLog.
+        card_name = f"{name.rstrip('/')}/scorecard.json"
+        try:
+            parse_document(read_mapping(card), card_name)
+        except MrscoreError as exc:
+            return problems_of(exc, card_name)
+    return []
+
+
+def _is_bundle(folder: Path) -> bool:
+    manifest = folder / "manifest.json"
+    if not manifest.is_file():
+        return False
+    try:
+        data = json.loads(manifest.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return True  # reported when it is checked
+    return isinstance(data, dict) and data.get("kind") == "bundle"
+
+
+def _validate_bundle_dir(folder: Path, name: str) -> list[Problem]:
+    check = optional_callable("mrscore.leaderboard.bundle", "check_bundle")
+    manifest = f"{name.rstrip('/')}/manifest.json"
+    if check is None:
+        try:
+            parse_document(read_mapping(folder / "manifest.json"), manifest)
+        except MrscoreError as exc:
+            return problems_of(exc, manifest)
+        return []
+    try:
+        result = check(folder)
+    except MrscoreError as exc:
+        return problems_of(exc, name)
+    return _bundle_problems(result, name)
+
+
+def _bundle_problems(result: object, name: str) -> list[Problem]:
+    """Problems from a bundle check's result: anything with ``problems`` (Problem objects,
+    strings or mappings) or ``ok``/``errors``; an unknown shape counts as passed."""
+    items: Any = getattr(result, "problems", None)
+    if items is None and isinstance(result, dict):
+        items = result.get("problems", result.get("errors"))
+    if items is None:
+        items = getattr(result, "errors", None)
+    out: list[Problem] = []
+    for item in items or []:
+        if isinstance(item, Problem):
+            out.append(item)
+        elif isinstance(item, dict):
+            out.append(
+                Problem(
+                    str(item.get("file", name)),
+                    item.get("field"),
+                    item.get("value"),
+                    str(item.get("message", item)),
+                    item.get("fix"),
+                    "warning" if item.get("severity") == "warning" else "error",
+                )
+            )
+        else:
+            msg = getattr(item, "message", None)
+            out.append(Problem(name, getattr(item, "field", None), None, str(msg or item)))
+    ok = getattr(result, "ok", None)
+    if ok is False and not out:
+        out.append(Problem(name, None, None, "the bundle check failed"))
+    return out
+
+
+def _internal(name: str, exc: Exception) -> Problem:
+    # Validation must report, never crash; an unexpected exception is a bug in mrscore, said so.
+    return Problem(
+        name,
+        None,
+        None,
+        f"internal error while validating ({type(exc).__name__}: {exc})",
+        "please report this as an mrscore bug",
+    )
+
+
+def _walk(folder: Path) -> Iterable[tuple[str, Path]]:
+    """``("runlog"|"bundle"|"file", path)`` under ``folder``, sorted, hidden entries skipped."""
+    if (folder / "runlog.json").is_file():
+        yield "runlog", folder
+        return
+    if _is_bundle(folder):
+        yield "bundle", folder
+        return
+    try:
+        children = sorted(folder.iterdir())
+    except OSError:
+        return
+    for child in children:
+        if child.name.startswith("."):
+            continue
+        if child.is_dir():
+            if child.is_symlink():
+                continue  # a linked folder may lead back up the tree
+            yield from _walk(child)
+        elif child.suffix.lower() in DOCUMENT_SUFFIXES:
+            yield "file", child
+
+
+def validate_paths(paths: Sequence[str | Path], strict: bool = False) -> ValidationReport:
+    """Validate files and folders of mrscore documents.
+
+    Args:
+        paths: files and folders; folders are searched recursively (see the module docstring).
+        strict: report warnings as errors.
+
+    Returns:
+        The report; ``report.ok`` is False when any error was found. Never raises for bad
+        input: every finding, including unreadable files, is a problem in the report.
+    """
+    report = ValidationReport()
+    for given in paths:
+        root = Path(given)
+        root_name = str(given)
+        if not root.exists():
+            report.files.append(root_name)
+            report.problems.append(
+                Problem(root_name, None, None, "no such file or directory", "check the path")
+            )
+            continue
+        targets = list(_walk(root)) if root.is_dir() else [("file", root)]
+        for what, path in targets:
+            name = root_name if path == root else str(path)
+            try:
+                if what == "runlog":
+                    counted, found = True, _validate_runlog_dir(path, name)
+                elif what == "bundle":
+                    counted, found = True, _validate_bundle_dir(path, name)
+                else:
+                    counted, found = _validate_document(path, name, explicit=path == root)
+            except MrscoreError as exc:
+                counted, found = True, problems_of(exc, name)
+            except Exception as exc:
+                counted, found = True, [_internal(name, exc)]
+            if counted:
+                report.files.append(name)
+            report.problems.extend(found)
+    report.problems = _dedupe(report.problems)
+    if strict:
+        report.problems = [p.as_error() for p in report.problems]
+    return report
+
+
+__all__ = [
+    "DOCUMENT_SUFFIXES",
+    "ValidationReport",
+    "validate_paths",
+    "validate_setup",
+    "validate_sweep",
+]
