@@ -1,0 +1,371 @@
+"""The ground truth of a setup: exact geometry (polygons and doors) or a ground-truth raster,
+and its FREE/OCCUPIED grid at any resolution.
+
+Ground-truth grids cover the setup's ``environment.extent`` with origin ``(x_min, y_min)`` and
+yaw 0, so every part of mrscore (scorer, simulator, descriptors) sees the same cells.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from functools import cached_property, lru_cache
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+import yaml
+from pydantic import ValidationError
+from shapely.geometry import Polygon
+from shapely.geometry.base import BaseGeometry
+from shapely.ops import unary_union
+
+from mrscore.errors import AdapterError, GroundTruthError, problem
+from mrscore.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+from mrscore.maps.rasterize import grid_shape, rasterize
+from mrscore.spec.geometry import Geometry
+from mrscore.spec.setup import (
+    DoorEvent,
+    Extent,
+    GeometryGroundTruth,
+    OccupancyMapGroundTruth,
+    Setup,
+)
+
+#: Two extents closer than this (metres) are the same.
+_EXTENT_TOLERANCE_M = 1e-6
+
+
+@dataclass(eq=False)
+class GroundTruth:
+    """A terrain's ground truth.
+
+    Attributes:
+        extent: the terrain bounds (the grid's origin is its lower-left corner).
+        static: polygons that never change (walls, blocks, furniture), metres.
+        doors: door polygons by obstacle id.
+        initially_open: the doors open at t = 0.
+        raster: for raster ground truth, the source grid (its own resolution and frame);
+            ``None`` for geometry.
+        source: the file the ground truth came from (for messages).
+    """
+
+    extent: Extent
+    static: tuple[Polygon, ...] = ()
+    doors: dict[str, Polygon] = field(default_factory=dict)
+    initially_open: frozenset[str] = frozenset()
+    raster: OccupancyGrid | None = None
+    source: str = ""
+    _cache: dict[tuple[float, frozenset[str]], OccupancyGrid] = field(
+        default_factory=dict, repr=False
+    )
+
+    @cached_property
+    def obstacles(self) -> BaseGeometry | None:
+        """Every obstacle with all doors closed, as one shapely geometry; ``None`` for raster
+        ground truth."""
+        if self.raster is not None:
+            return None
+        return unary_union([*self.static, *self.doors.values()])
+
+    @property
+    def is_raster(self) -> bool:
+        """True when the ground truth is an occupancy map rather than exact geometry."""
+        return self.raster is not None
+
+    def obstacle_polygons(self, open_doors: frozenset[str] = frozenset()) -> list[Polygon]:
+        """Static obstacles plus the doors not in ``open_doors`` (geometry ground truth)."""
+        self._check_doors(open_doors)
+        return [*self.static, *(p for d, p in self.doors.items() if d not in open_doors)]
+
+    def _check_doors(self, open_doors: Iterable[str]) -> None:
+        unknown = sorted(set(open_doors) - set(self.doors))
+        if unknown:
+            raise GroundTruthError(
+                problem(
+                    self.source,
+                    "doors",
+                    unknown[0],
+                    "is not a door of this ground truth",
+                    f"use one of {sorted(self.doors)}" if self.doors else "it has no doors",
+                )
+            )
+
+    def grid(self, resolution_m: float, open_doors: frozenset[str] = frozenset()) -> OccupancyGrid:
+        """The FREE (0) / OCCUPIED (100) grid at ``resolution_m`` (cached).
+
+        Geometry is rasterised with :func:`mrscore.maps.rasterize.rasterize` with the doors in
+        ``open_doors`` open and every other door closed. A raster ground truth is resampled
+        onto the extent's grid: for a target cell ``k = ceil(target / source resolution)``
+        sub-samples per axis are looked up (nearest source cell); the cell is OCCUPIED when at
+        least ``1/k`` of them are (so a one-pixel wall crossing the cell survives
+        down-sampling), else FREE when FREE sub-samples are at least as many as UNKNOWN ones,
+        else UNKNOWN (-1, also outside the source map). With ``k = 1`` this is plain nearest
+        neighbour.
+
+        Raises:
+            GroundTruthError: ``open_doors`` names a door that does not exist.
+            ValueError: ``resolution_m`` is not a positive finite number.
+        """
+        if not (resolution_m > 0 and math.isfinite(resolution_m)):
+            msg = f"resolution_m = {resolution_m} must be a positive number of metres"
+            raise ValueError(msg)
+        key = (float(resolution_m), frozenset(open_doors))
+        cached = self._cache.get(key)
+        if cached is not None:
+            return cached
+        if self.raster is not None:
+            if open_doors:
+                self._check_doors(open_doors)
+            grid = resample_classes(self.raster, self.extent, resolution_m)
+        else:
+            grid = rasterize(self.obstacle_polygons(key[1]), self.extent, resolution_m)
+        grid.data.setflags(write=False)
+        self._cache[key] = grid
+        return grid
+
+
+def resample_classes(source: OccupancyGrid, extent: Extent, resolution_m: float) -> OccupancyGrid:
+    """Resample ``source``'s trinary classes onto the grid of ``extent`` (rule in
+    :meth:`GroundTruth.grid`)."""
+    rows, cols = grid_shape(extent, resolution_m)
+    classes = source.trinary()
+    k = max(1, math.ceil(resolution_m / source.resolution_m - 1e-9))
+    offsets = (np.arange(k) + 0.5) / k * resolution_m
+    cx = extent.x_min_m + np.arange(cols) * resolution_m
+    cy = extent.y_min_m + np.arange(rows) * resolution_m
+    n_occ = np.zeros((rows, cols), dtype=np.int32)
+    n_free = np.zeros((rows, cols), dtype=np.int32)
+    n_unknown = np.zeros((rows, cols), dtype=np.int32)
+    for oy in offsets:
+        for ox in offsets:
+            xx, yy = np.meshgrid(cx + ox, cy + oy)
+            r, c = source.world_to_cell(xx, yy)
+            inside = (r >= 0) & (r < source.rows) & (c >= 0) & (c < source.cols)
+            sample = np.full((rows, cols), UNKNOWN, dtype=np.int8)
+            sample[inside] = classes[r[inside], c[inside]]
+            n_occ += sample == OCCUPIED
+            n_free += sample == FREE
+            n_unknown += sample == UNKNOWN
+    data = np.full((rows, cols), UNKNOWN, dtype=np.int8)
+    data[n_free >= n_unknown] = FREE
+    # At least 1/k of the k*k sub-samples: a source wall one pixel thick crossing the cell.
+    data[n_occ >= k] = OCCUPIED
+    origin = (extent.x_min_m, extent.y_min_m, 0.0)
+    return OccupancyGrid(data=data, resolution_m=resolution_m, origin=origin)
+
+
+# --------------------------------------------------------------------------- loading
+
+
+def _first_error(path: Path, exc: ValidationError) -> str:
+    err = exc.errors()[0]
+    loc = ".".join(str(p) for p in err["loc"]) or None
+    msg = str(err["msg"]).removeprefix("Value error, ")
+    return problem(path, loc, err.get("input") if loc else None, msg)
+
+
+def _resolve(setup: Setup, rel: str) -> Path:
+    p = Path(rel)
+    if p.is_absolute():
+        return p
+    base = setup.base_dir if setup.base_dir is not None else Path.cwd()
+    return base / p
+
+
+@lru_cache(maxsize=64)
+def _read_geometry(path: Path, mtime_ns: int) -> Geometry:
+    try:
+        text = path.read_text(encoding="utf-8")
+        doc = json.loads(text) if path.suffix.lower() == ".json" else yaml.safe_load(text)
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, yaml.YAMLError) as exc:
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise GroundTruthError(problem(path, None, None, f"cannot be parsed ({first})")) from None
+    if not isinstance(doc, dict):
+        raise GroundTruthError(
+            problem(path, None, None, "a geometry file must be a mapping with kind: geometry")
+        )
+    if doc.get("kind") != "geometry":
+        raise GroundTruthError(
+            problem(path, "kind", doc.get("kind"), "is not 'geometry'", "set kind: geometry")
+        )
+    try:
+        return Geometry.model_validate(doc)
+    except ValidationError as exc:
+        raise GroundTruthError(_first_error(path, exc)) from None
+
+
+def load_geometry(path: Path) -> Geometry:
+    """Read and validate a geometry file (YAML, or JSON by its ``.json`` suffix).
+
+    Raises:
+        GroundTruthError: missing, unparsable or invalid file (one line, file and field).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise GroundTruthError(problem(path, None, None, "geometry file does not exist"))
+    return _read_geometry(path.resolve(), path.stat().st_mtime_ns)
+
+
+def ground_truth_from_geometry(geometry: Geometry, source: str = "") -> GroundTruth:
+    """A :class:`GroundTruth` of exact geometry (doors split out by id)."""
+    static = tuple(o.shape() for o in geometry.obstacles if o.role != "door")
+    doors = {o.id: o.shape() for o in geometry.obstacles if o.role == "door"}
+    initially_open = frozenset(o.id for o in geometry.doors() if o.initially_open)
+    return GroundTruth(
+        extent=geometry.extent,
+        static=static,
+        doors=doors,
+        initially_open=initially_open,
+        source=source,
+    )
+
+
+def _same_extent(a: Extent, b: Extent) -> bool:
+    return all(
+        abs(x - y) <= _EXTENT_TOLERANCE_M
+        for x, y in zip(
+            (a.x_min_m, a.y_min_m, a.x_max_m, a.y_max_m),
+            (b.x_min_m, b.y_min_m, b.x_max_m, b.y_max_m),
+            strict=True,
+        )
+    )
+
+
+@lru_cache(maxsize=64)
+def _cached_ground_truth(
+    path: Path, mtime_ns: int, is_geometry: bool, extent_json: str, mode: str | None
+) -> GroundTruth:
+    extent = Extent.model_validate_json(extent_json)
+    if is_geometry:
+        geometry = _read_geometry(path, mtime_ns)
+        if not _same_extent(geometry.extent, extent):
+            e = geometry.extent
+            raise GroundTruthError(
+                problem(
+                    path,
+                    "extent",
+                    [e.x_min_m, e.y_min_m, e.x_max_m, e.y_max_m],
+                    "differs from the setup's environment.extent "
+                    f"{[extent.x_min_m, extent.y_min_m, extent.x_max_m, extent.y_max_m]}",
+                    "make the two extents equal",
+                )
+            )
+        return ground_truth_from_geometry(geometry, source=str(path))
+    from mrscore.adapters.map_server import read_map
+
+    try:
+        raster = read_map(path, mode=mode)
+    except AdapterError as exc:
+        raise GroundTruthError(str(exc)) from None
+    return GroundTruth(extent=extent, raster=raster, source=str(path))
+
+
+def load_ground_truth(setup: Setup) -> GroundTruth:
+    """The ground truth a setup refers to, resolved against ``setup.base_dir``.
+
+    Geometry files (kind ``geometry``, YAML or JSON) are validated with
+    :class:`mrscore.spec.geometry.Geometry` and must have the setup's extent; occupancy maps
+    are read with :func:`mrscore.adapters.map_server.read_map` (ROS 1 semantics, the ref's
+    ``mode`` if given). Door events must name door obstacles. Results are cached per file
+    and setup content.
+
+    Raises:
+        GroundTruthError: a missing, unparsable or invalid file, an extent mismatch or an
+            unknown door (one line naming the file and the field).
+    """
+    ref = setup.environment.ground_truth
+    rel = ref.file if isinstance(ref, GeometryGroundTruth) else ref.yaml
+    field_name = "file" if isinstance(ref, GeometryGroundTruth) else "yaml"
+    path = _resolve(setup, rel)
+    if not path.is_file():
+        where = setup.base_dir if setup.base_dir is not None else Path.cwd()
+        raise GroundTruthError(
+            problem(
+                setup.id,
+                f"environment.ground_truth.{field_name}",
+                rel,
+                f"names a missing file (looked in {where})",
+                "fix the path; it is relative to the setup file's folder",
+            )
+        )
+    resolved = path.resolve()
+    mode = ref.mode if isinstance(ref, OccupancyMapGroundTruth) else None
+    gt = _cached_ground_truth(
+        resolved,
+        resolved.stat().st_mtime_ns,
+        isinstance(ref, GeometryGroundTruth),
+        setup.environment.extent.model_dump_json(),
+        mode,
+    )
+    for i, event in enumerate(setup.environment.events):
+        if isinstance(event, DoorEvent) and event.door not in gt.doors:
+            raise GroundTruthError(
+                problem(
+                    setup.id,
+                    f"environment.events.{i}.door",
+                    event.door,
+                    f"is not a door obstacle of {path.name}",
+                    f"use one of {sorted(gt.doors)}"
+                    if gt.doors
+                    else "the ground truth has no doors",
+                )
+            )
+    return gt
+
+
+def start_cells(setup: Setup, grid: OccupancyGrid) -> list[tuple[int, int]]:
+    """``(row, col)`` of every robot's start pose in ``grid``, in fleet order.
+
+    Raises:
+        GroundTruthError: more robots than start poses, or a start pose outside the grid.
+    """
+    try:
+        poses = setup.start_poses()
+    except ValueError as exc:
+        raise GroundTruthError(
+            problem(setup.id, "fleet.start", None, str(exc), "add start poses or fewer robots")
+        ) from None
+    if not poses:
+        return []
+    xs = np.array([p.x_m for p in poses])
+    ys = np.array([p.y_m for p in poses])
+    rows, cols = grid.world_to_cell(xs, ys)
+    out: list[tuple[int, int]] = []
+    x0, y0, x1, y1 = grid.extent_world()
+    for i, (r, c) in enumerate(zip(rows.tolist(), cols.tolist(), strict=True)):
+        if not (0 <= r < grid.rows and 0 <= c < grid.cols):
+            raise GroundTruthError(
+                problem(
+                    setup.id,
+                    f"fleet.start (robot {i})",
+                    (poses[i].x_m, poses[i].y_m),
+                    f"lies outside the map x [{x0}, {x1}], y [{y0}, {y1}]",
+                    "move the start pose inside the terrain",
+                )
+            )
+        out.append((int(r), int(c)))
+    return out
+
+
+def start_classes(setup: Setup, grid: OccupancyGrid) -> npt.NDArray[np.int8]:
+    """The grid class (FREE/OCCUPIED/UNKNOWN) under each robot's start pose, fleet order."""
+    cells = start_cells(setup, grid)
+    if not cells:
+        return np.zeros(0, dtype=np.int8)
+    r, c = zip(*cells, strict=True)
+    out: npt.NDArray[np.int8] = grid.data[np.array(r), np.array(c)].astype(np.int8)
+    return out
+
+
+__all__ = [
+    "GroundTruth",
+    "ground_truth_from_geometry",
+    "load_geometry",
+    "load_ground_truth",
+    "resample_classes",
+    "start_cells",
+    "start_classes",
+]

@@ -1,0 +1,39 @@
+# Large terrain.
+kind: setup
+spec_version: 1
+id: large/field-240m-n10-v1
+title: Large open field, 240 m x 240 m, 10 robots
+description: 'Beyond the paper: a 240 m x 240 m field with 2-10 m obstacles covering 10 % (generate_field,
+  seed 10), larger than the 200 m radio range, so communication range starts to matter. 10 robots
+  start along the west wall at (2, 238 - 2 i); timeout 7200 s.'
+robot_types:
+- name: pioneer3dx
+  model_name: Pioneer 3-DX
+  locomotion: {model: differential_drive, max_linear_speed_m_s: 1.2, max_angular_speed_rad_s: 5.24,
+    footprint_radius_m: 0.26}
+  computing: {cpus: 2, ram_gb: 2.0}
+  laser: {model_name: SICK LMS500, beams: 180, field_of_view_deg: 180.0, max_range_m: 30.0, rate_hz: 10.0,
+    range_noise_std_m: 0.01}
+  odometry_noise: {position_std_m: 0.022, rotation_std_rad: 0.02}
+fleet:
+  groups:
+  - {robot_type: pioneer3dx, count: 10}
+  start:
+    kind: line
+    first: {x_m: 2.0, y_m: 238.0, yaw_rad: 0.0}
+    step_x_m: 0.0
+    step_y_m: -2.0
+    max_robots: 100
+  communication: {model: disc, range_m: 200.0}
+environment:
+  extent: {x_min_m: 0.0, y_min_m: 0.0, x_max_m: 240.0, y_max_m: 240.0}
+  ground_truth: {kind: geometry, file: terrains/field-240-d10.geometry.yaml}
+  obstacle_height_m: 2.0
+protocol:
+  target_explored_fraction: 0.99
+  timeout_s: 7200.0
+  runs: 5
+  sampling_rate_hz: 5.0
+  confidence_level: 0.95
+  scoring_resolution_m: 0.2
+  seeds: [101, 102, 103, 104, 105]
