@@ -1,0 +1,177 @@
+"""Score foreign logs end to end: resolve the setup, read the logs into a RunLog, score it,
+and optionally write both (what ``mrscore score`` does)."""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from mrscore.adapters.ingest import AlignMode, MapInput, TrajectoryInput, ingest
+from mrscore.adapters.profile import AdapterProfile, load_profile
+from mrscore.adapters.trajectory_files import TrajectoryFormat
+from mrscore.errors import AdapterError, RegistryError
+from mrscore.runlog.model import RunLog
+from mrscore.scoring.scorecard import ScoreCard
+from mrscore.spec.setup import Setup
+from mrscore.trajectories.trajectory import PoseSource
+
+_ROBOT_PREFIX = re.compile(r"^(?P<robot>[A-Za-z][A-Za-z0-9_\-]*)=(?P<path>.+)$")
+
+
+@dataclass(frozen=True)
+class ForeignScore:
+    """A foreign run and its scores; ``out_dir`` is where they were written (or None)."""
+
+    runlog: RunLog
+    card: ScoreCard
+    out_dir: Path | None = None
+
+
+def split_robot(arg: str) -> tuple[str | None, Path]:
+    """``ROBOT=FILE`` -> (robot, path); a bare ``FILE`` -> (None, path)."""
+    m = _ROBOT_PREFIX.match(arg)
+    if m is not None and not Path(arg).exists():
+        return m.group("robot"), Path(m.group("path"))
+    return None, Path(arg)
+
+
+def parse_align(text: str) -> AlignMode:
+    """``none``, ``auto`` or ``X,Y,YAW`` (metres, metres, radians).
+
+    Raises:
+        AdapterError: anything else.
+    """
+    if text in ("none", "auto"):
+        return text  # type: ignore[return-value]
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise AdapterError(
+            f"--align = {text!r}: use none, auto or X,Y,YAW (three numbers: metres, metres, "
+            "radians), e.g. --align 1.5,-2,0.1"
+        )
+    return (values[0], values[1], values[2])
+
+
+def resolve_setup(ref: str) -> Setup:
+    """A setup from a reference id or a setup file.
+
+    Raises:
+        RegistryError: unknown id, or a sweep (which stands for many setups).
+        SpecError: the file is not a valid setup.
+    """
+    from mrscore.setups.registry import default_registry
+
+    found = default_registry().resolve(ref)
+    if isinstance(found, list):
+        raise RegistryError(
+            f"--setup = {ref!r}: is a sweep of {len(found)} setups; a run belongs to one setup, "
+            "give its id (see mrscore setups list)"
+        )
+    return found
+
+
+def score_foreign(
+    setup: str | Setup,
+    *,
+    maps: Sequence[MapInput] = (),
+    trajectories: Sequence[TrajectoryInput] = (),
+    bags: Sequence[Path | str] = (),
+    profile: str | Path | AdapterProfile | None = None,
+    align: AlignMode = "none",
+    clock: Literal["header", "record"] | None = None,
+    files_dir: Path | str | None = None,
+    runlog_dir: Path | str | None = None,
+    trajectory_format: TrajectoryFormat = "auto",
+    trajectory_source: PoseSource | None = None,
+    allow_unsorted: bool = False,
+    kitti_rate_hz: float | None = None,
+    out_dir: Path | str | None = None,
+    progress: bool = False,
+) -> ForeignScore:
+    """Read foreign logs (or a native RunLog folder), score them against the setup, and write
+    the RunLog and ScoreCard to ``out_dir`` when given.
+
+    Args: as :func:`mrscore.adapters.ingest.ingest`; ``setup`` is a setup, a reference id or a
+    setup file; ``profile`` a profile, a shipped profile's name or a profile file;
+    ``runlog_dir`` a RunLog folder scored as it is (nothing else may be given then).
+
+    Raises:
+        MrscoreError: any input cannot be read or scored (one line).
+    """
+    from mrscore.runlog.io import read_runlog, write_runlog
+    from mrscore.scoring.score import score_run, write_scorecard
+
+    the_setup = resolve_setup(setup) if isinstance(setup, str) else setup
+    prof = (
+        profile if isinstance(profile, AdapterProfile) or profile is None else load_profile(profile)
+    )
+    if runlog_dir is not None:
+        if maps or trajectories or bags or files_dir is not None:
+            raise AdapterError(
+                "--runlog: a RunLog is scored as it is; do not give maps, trajectories, bags or "
+                "a folder with it"
+            )
+        runlog = read_runlog(Path(runlog_dir))
+    else:
+        runlog = ingest(
+            the_setup,
+            maps=maps,
+            trajectories=trajectories,
+            bags=bags,
+            profile=prof,
+            align=align,
+            clock=clock,
+            progress=progress,
+            files_dir=files_dir,
+            trajectory_format=trajectory_format,
+            trajectory_source=trajectory_source,
+            allow_unsorted=allow_unsorted,
+            kitti_rate_hz=kitti_rate_hz,
+        )
+    card = score_run(runlog, the_setup)
+    written: Path | None = None
+    if out_dir is not None:
+        written = Path(out_dir)
+        written.mkdir(parents=True, exist_ok=True)
+        if runlog_dir is None:
+            write_runlog(runlog, written / "runlog", overwrite=True)
+        write_scorecard(card, written / "scorecard.json")
+    return ForeignScore(runlog=runlog, card=card, out_dir=written)
+
+
+def summary_json(result: ForeignScore) -> dict[str, Any]:
+    """The ``--json`` object: ids, status, every metric's value (null with a reason)."""
+    card = result.card
+    notes = result.runlog.meta.notes
+    return {
+        "run_id": card.run_id,
+        "setup_id": card.setup_id,
+        "setup_hash": card.setup_hash,
+        "status": card.status,
+        "metrics": {name: mv.value for name, mv in card.metrics.items()},
+        "units": {name: mv.unit for name, mv in card.metrics.items()},
+        "reasons": {name: mv.reason for name, mv in card.metrics.items() if mv.reason is not None},
+        "robots": list(result.runlog.meta.robots),
+        "clock": result.runlog.meta.clock,
+        "alignment": notes.get("alignment"),
+        "map_time_known": notes.get("map_time_known", True),
+        "out": None if result.out_dir is None else str(result.out_dir),
+    }
+
+
+__all__ = [
+    "ForeignScore",
+    "parse_align",
+    "resolve_setup",
+    "score_foreign",
+    "split_robot",
+    "summary_json",
+]

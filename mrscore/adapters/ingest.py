@@ -1,0 +1,424 @@
+"""Ingestion: foreign logs (map_server maps, trajectory files, bags) into one RunLog.
+
+The RunLog of a foreign run has status ``foreign``, the setup's id and content hash, the
+robots found, the clock used, and in ``meta.notes`` what was read and decided: the inputs,
+the time origin, the alignment estimate and its residual, and ``map_time_known``.
+
+Times. Everything is put on one time axis starting at the run's first stamp, the absolute
+value of which is kept in ``meta.notes["time_origin_s"]``: the first bag's origin when bags
+are given (trajectory files are then taken to use the same clock), else the earliest stamp of
+the trajectory files.
+
+A map_server map carries no time. Given without a bag, it is one final snapshot placed at
+the last trajectory stamp (or at 0 without trajectories), and ``meta.notes["map_time_known"]``
+is False: the scorer then scores the final map but gives no exploration time.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import re
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from mrscore.adapters.bags import BagContents, natural_key, read_bag
+from mrscore.adapters.profile import AdapterProfile
+from mrscore.adapters.trajectory_files import TrajectoryFormat, read_trajectory
+from mrscore.errors import AdapterError
+from mrscore.maps.alignment import Alignment, apply_alignment, estimate_alignment
+from mrscore.runlog.model import (
+    MERGED,
+    AlgorithmInfo,
+    ClockSource,
+    InMemoryMaps,
+    MapSnapshot,
+    RunLog,
+    RunMeta,
+)
+from mrscore.spec.setup import Setup
+from mrscore.trajectories.trajectory import PoseSource, Trajectory
+
+AlignMode = Literal["none", "auto"] | tuple[float, float, float]
+MapInput = Path | str | tuple[str | None, Path | str]
+TrajectoryInput = tuple[str | None, Path | str]
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("mrscore")
+    except PackageNotFoundError:
+        return "unknown"
+
+
+def _shift_trajectory(tr: Trajectory, dt: float) -> Trajectory:
+    return Trajectory(t_s=tr.t_s + dt, xy_m=tr.xy_m, yaw_rad=tr.yaw_rad, source=tr.source)
+
+
+def _transform_trajectory(tr: Trajectory, a: Alignment) -> Trajectory:
+    yaw = np.arctan2(np.sin(tr.yaw_rad + a.yaw_rad), np.cos(tr.yaw_rad + a.yaw_rad))
+    return Trajectory(t_s=tr.t_s, xy_m=a.apply(tr.xy_m), yaw_rad=yaw, source=tr.source)
+
+
+def _shift_snapshot(s: MapSnapshot, dt: float) -> MapSnapshot:
+    fk = None if s.first_known_s is None else (s.first_known_s + np.float32(dt))
+    return MapSnapshot(t_s=s.t_s + dt, robot=s.robot, grid=s.grid, first_known_s=fk)
+
+
+def _robot_from_path(path: Path) -> str:
+    name = path.name.split(".")[0]
+    return name or path.stem
+
+
+def _parse_align(align: AlignMode) -> AlignMode:
+    if isinstance(align, tuple):
+        if len(align) != 3 or not all(math.isfinite(float(v)) for v in align):
+            raise AdapterError(
+                f"align = {align!r}: give none, auto or three finite numbers X,Y,YAW "
+                "(metres, metres, radians)"
+            )
+        return (float(align[0]), float(align[1]), float(align[2]))
+    if align not in ("none", "auto"):
+        raise AdapterError(f"align = {align!r}: use none, auto or X,Y,YAW")
+    return align
+
+
+def _read_maps(maps: Sequence[MapInput]) -> list[tuple[str, Path]]:
+    out: list[tuple[str, Path]] = []
+    seen: dict[str, Path] = {}
+    for item in maps:
+        if isinstance(item, tuple):
+            robot, path = item[0] or MERGED, Path(item[1])
+        else:
+            robot, path = MERGED, Path(item)
+        if robot in seen:
+            raise AdapterError(
+                f"{path}: a second map for {robot!r} (the first is {seen[robot]}); give one map "
+                "per robot (ROBOT=FILE) and at most one merged map"
+            )
+        seen[robot] = path
+        out.append((robot, path))
+    return out
+
+
+def _files_from_profile(
+    profile: AdapterProfile, folder: Path
+) -> tuple[list[tuple[str, Path]], list[tuple[str, Path]]]:
+    """Maps and trajectory files of a file-based profile inside ``folder``."""
+    assert profile.files is not None
+    files = profile.files
+    maps: list[tuple[str, Path]] = []
+    trajectories: list[tuple[str, Path]] = []
+
+    def matches(pattern: str) -> list[tuple[str, Path]]:
+        rx = _file_regex(profile, pattern)
+        found = []
+        for p in sorted(folder.glob(profile.glob_of(pattern))):
+            m = rx.match(p.relative_to(folder).as_posix())
+            if m is not None and p.is_file():
+                found.append((m.group("robot"), p))
+        return found
+
+    for pattern in files.robot_maps:
+        maps.extend(matches(pattern))
+    if files.merged_map is not None and (folder / files.merged_map).is_file():
+        maps.append((MERGED, folder / files.merged_map))
+    for pattern in files.trajectories:
+        trajectories.extend(matches(pattern))
+    return maps, trajectories
+
+
+def _file_regex(profile: AdapterProfile, pattern: str) -> re.Pattern[str]:
+    """A regex for a file glob with ``{robot}``: ``*`` and ``?`` stay within a folder."""
+    parts = []
+    for piece in pattern.split("{robot}"):
+        parts.append(re.escape(piece).replace(r"\*", "[^/]*").replace(r"\?", "[^/]"))
+    return re.compile("^" + f"(?P<robot>{profile.robot_pattern})".join(parts) + "$")
+
+
+def _alignment_note(a: Alignment) -> dict[str, float | None]:
+    # JSON has no NaN: a transform that was given, not estimated, has no residual (None).
+    def finite(v: float) -> float | None:
+        return v if math.isfinite(v) else None
+
+    return {
+        "x_m": a.x_m,
+        "y_m": a.y_m,
+        "yaw_rad": a.yaw_rad,
+        "residual_m": finite(a.residual_m),
+        "inlier_fraction": finite(a.inlier_fraction),
+    }
+
+
+def ingest(
+    setup: Setup,
+    *,
+    maps: Sequence[MapInput] = (),
+    trajectories: Sequence[TrajectoryInput] = (),
+    bags: Sequence[Path | str] = (),
+    profile: AdapterProfile | None = None,
+    align: AlignMode = "none",
+    clock: Literal["header", "record"] | None = None,
+    progress: bool = False,
+    files_dir: Path | str | None = None,
+    trajectory_format: TrajectoryFormat = "auto",
+    trajectory_source: PoseSource | None = None,
+    allow_unsorted: bool = False,
+    map_semantics: Literal["ros1", "nav2"] = "ros1",
+    kitti_rate_hz: float | None = None,
+) -> RunLog:
+    """Build the RunLog of a foreign run of ``setup`` from the logs the user brings.
+
+    Args:
+        setup: the setup the run was made on.
+        maps: map_server YAML files: a path is the merged (fleet) map, ``(robot, path)`` the
+            map of one robot (``(None, path)``: merged).
+        trajectories: ``(robot, path)`` trajectory files in any supported format; robot None
+            takes the name from the file name (``robot_1.tum`` -> ``robot_1``).
+        bags: ROS 1 ``.bag`` files or ROS 2 bag folders, read with ``profile``.
+        profile: which topics/files hold what; needed for bags and ``files_dir``.
+        align: ``none`` (maps are in the ground-truth frame, or the profile's
+            ``frame_transform`` puts them there), ``auto`` (estimate each map's transform
+            against the ground truth) or a transform ``(x_m, y_m, yaw_rad)`` for all.
+        clock: bag clock, ``header`` or ``record``; None takes the profile's.
+        progress: show a progress bar while reading bags.
+        files_dir: a folder read with the profile's ``files`` patterns.
+        trajectory_format: the format of the trajectory files (``auto`` guesses).
+        trajectory_source: ``ground_truth`` or ``estimate`` for trajectory files (default: the
+            profile's ``files.trajectory_source``, else ``estimate``).
+        allow_unsorted: sort trajectory files by time instead of raising.
+        map_semantics: how map_server images are read (``ros1`` or ``nav2``).
+        kitti_rate_hz: pose rate of KITTI files, which carry no stamps.
+
+    Returns:
+        The RunLog (status ``foreign``).
+
+    Raises:
+        AdapterError: an input cannot be read, nothing to score was given, a profile is
+            needed but missing, or alignment is impossible (a map without walls).
+        GroundTruthError: ``align="auto"`` and the ground truth cannot be loaded.
+    """
+    from mrscore.adapters.map_server import read_map
+    from mrscore.spec.hashing import setup_hash
+
+    mode = _parse_align(align)
+    if (bags or files_dir is not None) and profile is None:
+        raise AdapterError(
+            "profile: bags and folders are read through an adapter profile; name one with "
+            "--profile (e.g. generic, stage, explore_lite_multirobot_map_merge)"
+        )
+    if profile is not None and profile.native_runlog:
+        raise AdapterError(
+            f"profile = {profile.name!r}: describes mrscore RunLogs, which need no conversion; "
+            "score the RunLog folder itself (mrscore score --runlog DIR)"
+        )
+    map_inputs = _read_maps(maps)
+    traj_inputs: list[tuple[str, Path]] = [
+        (robot or _robot_from_path(Path(p)), Path(p)) for robot, p in trajectories
+    ]
+    if files_dir is not None:
+        assert profile is not None
+        folder = Path(files_dir)
+        if not folder.is_dir():
+            raise AdapterError(f"{folder}: no such folder; give the folder holding the logs")
+        if profile.files is None:
+            raise AdapterError(
+                f"profile = {profile.name!r}: has no files section, so it cannot read a folder; "
+                "use a profile with files patterns (e.g. generic)"
+            )
+        more_maps, more_traj = _files_from_profile(profile, folder)
+        map_inputs += more_maps
+        traj_inputs += more_traj
+    if not (map_inputs or traj_inputs or bags):
+        raise AdapterError(
+            "nothing to score: give a map (--map), trajectories (--trajectory) or a bag (--bag)"
+        )
+    source: PoseSource = trajectory_source or (
+        profile.files.trajectory_source
+        if profile is not None and profile.files is not None
+        else "estimate"
+    )
+    fmt: TrajectoryFormat = trajectory_format
+    if fmt == "auto" and profile is not None and profile.files is not None:
+        fmt = profile.files.trajectory_format
+
+    notes: dict[str, Any] = {"inputs": {}}
+    snapshots: list[MapSnapshot] = []
+    trajs: dict[str, dict[PoseSource, Trajectory]] = {}
+    clock_used: ClockSource = "file"
+
+    # ---- bags: their own time origin; the first bag's origin is the run's
+    origin: float | None = None
+    contents: list[BagContents] = []
+    for bag in bags:
+        assert profile is not None
+        c = read_bag(
+            Path(bag),
+            profile,
+            sampling_rate_hz=setup.protocol.sampling_rate_hz,
+            clock=clock,
+            progress=progress,
+        )
+        contents.append(c)
+    if contents:
+        origin = min(c.time_origin_s for c in contents)
+        clock_used = contents[0].clock
+        notes["inputs"]["bags"] = [c.notes for c in contents]
+        for c in contents:
+            dt = c.time_origin_s - origin
+            for s in c.maps:
+                snapshots.append(_shift_snapshot(s, dt))
+            for robot, by_source in c.trajectories.items():
+                for src, tr in by_source.items():
+                    if src in trajs.get(robot, {}):
+                        raise AdapterError(
+                            f"robot {robot!r}: {src} poses come from two bags; give each "
+                            "robot's poses once"
+                        )
+                    trajs.setdefault(robot, {})[src] = _shift_trajectory(tr, dt)
+
+    # ---- trajectory files
+    files_read: list[str] = []
+    file_trajs: list[tuple[str, Trajectory, Path]] = []
+    for robot, path in traj_inputs:
+        tr = read_trajectory(
+            path, fmt, source=source, allow_unsorted=allow_unsorted, rate_hz=kitti_rate_hz
+        )
+        file_trajs.append((robot, tr, path))
+        files_read.append(str(path))
+    if file_trajs:
+        if origin is None:
+            origin = min(float(tr.t_s[0]) for _, tr, _ in file_trajs)
+        for robot, tr, path in file_trajs:
+            if source in trajs.get(robot, {}):
+                raise AdapterError(
+                    f"{path}: robot {robot!r} already has {source} poses; give each robot's "
+                    "poses once (name files ROBOT=FILE)"
+                )
+            trajs.setdefault(robot, {})[source] = _shift_trajectory(tr, -origin)
+        notes["inputs"]["trajectories"] = files_read
+    if origin is None:
+        origin = 0.0
+
+    # ---- map_server maps: no time of their own
+    if map_inputs:
+        last = [float(tr.t_s[-1]) for by in trajs.values() for tr in by.values() if len(tr)]
+        t_map = max(last) if last else 0.0
+        if not contents:
+            notes["map_time_known"] = False
+        for robot, path in map_inputs:
+            grid = read_map(path, semantics=map_semantics)
+            if any(s.robot == robot for s in snapshots):
+                raise AdapterError(
+                    f"{path}: the bag already holds a map of {robot!r}; give it once"
+                )
+            snapshots.append(MapSnapshot(t_s=t_map, robot=robot, grid=grid))
+        notes["inputs"]["maps"] = {robot: str(path) for robot, path in map_inputs}
+
+    # ---- frames: profile's known transform, a given one, or an estimate per map
+    if profile is not None and profile.frame_transform is not None and mode == "none":
+        ft = profile.frame_transform
+        mode = (ft.x_m, ft.y_m, ft.yaw_rad)
+        notes["frame_transform"] = "profile"
+    if isinstance(mode, tuple):
+        a = Alignment(*mode)
+        snapshots = [
+            MapSnapshot(s.t_s, s.robot, apply_alignment(s.grid, a), s.first_known_s)
+            for s in snapshots
+        ]
+        trajs = {
+            r: {src: _transform_trajectory(tr, a) for src, tr in by.items()}
+            for r, by in trajs.items()
+        }
+        notes["alignment"] = {"mode": "given", "transform": _alignment_note(a)}
+    elif mode == "auto" and snapshots:
+        snapshots, trajs, notes["alignment"] = _auto_align(setup, snapshots, trajs)
+    else:
+        notes["alignment"] = {"mode": "none"}
+
+    robots = sorted({s.robot for s in snapshots if s.robot != MERGED} | set(trajs), key=natural_key)
+    if len(robots) != setup.fleet.size:
+        notes["fleet_size_mismatch"] = {"found": len(robots), "setup": setup.fleet.size}
+    times = [s.t_s for s in snapshots]
+    times += [
+        float(np.nanmin(s.first_known_s))
+        for s in snapshots
+        if s.first_known_s is not None and bool(np.isfinite(s.first_known_s).any())
+    ]
+    times += [
+        float(t) for by in trajs.values() for tr in by.values() for t in (tr.t_s[0], tr.t_s[-1])
+    ]
+    notes["time_origin_s"] = origin
+    digest = setup_hash(setup)
+    run_id = _run_id(digest, [str(b) for b in bags] + files_read + [str(p) for _, p in map_inputs])
+    meta = RunMeta(
+        run_id=run_id,
+        setup_id=setup.id,
+        setup_hash=digest,
+        algorithm=AlgorithmInfo(name=profile.stack if profile is not None else None),
+        clock=clock_used,
+        status="foreign",
+        robots=tuple(robots),
+        start_time_s=min(times) if times else None,
+        end_time_s=max(times) if times else None,
+        software={"mrscore": _version()},
+        notes={**notes, "profile": profile.name if profile is not None else None},
+    )
+    return RunLog(meta=meta, trajectories=trajs, maps=InMemoryMaps(snapshots))
+
+
+def _run_id(digest: str, inputs: list[str]) -> str:
+    # File names and sizes, not full paths: the same logs get the same id on any machine.
+    h = hashlib.sha256(digest.encode())
+    for item in inputs:
+        h.update(b"\0" + Path(item).name.encode())
+        p = Path(item)
+        if p.is_file():
+            h.update(str(p.stat().st_size).encode())
+    return f"foreign-{h.hexdigest()[:12]}"
+
+
+def _auto_align(
+    setup: Setup,
+    snapshots: list[MapSnapshot],
+    trajs: dict[str, dict[PoseSource, Trajectory]],
+) -> tuple[list[MapSnapshot], dict[str, dict[PoseSource, Trajectory]], dict[str, Any]]:
+    """Estimate each map's transform to the ground truth; a robot's trajectories follow its
+    own map's transform, or the merged map's when it has none."""
+    from mrscore.maps.ground_truth import load_ground_truth
+
+    gt = load_ground_truth(setup)
+    truth = gt.grid(setup.protocol.scoring_resolution_m)
+    found: dict[str, Alignment] = {}
+    out_snaps: list[MapSnapshot] = []
+    for s in snapshots:
+        try:
+            a = estimate_alignment(s.grid, truth)
+        except ValueError as exc:
+            raise AdapterError(
+                f"map of {s.robot!r}: cannot be aligned to the ground truth ({exc}); give the "
+                "transform instead (--align X,Y,YAW)"
+            ) from None
+        found[s.robot] = a
+        out_snaps.append(MapSnapshot(s.t_s, s.robot, apply_alignment(s.grid, a), s.first_known_s))
+    out_trajs: dict[str, dict[PoseSource, Trajectory]] = {}
+    for robot, by in trajs.items():
+        a_r = found.get(robot, found.get(MERGED))
+        out_trajs[robot] = (
+            {src: _transform_trajectory(tr, a_r) for src, tr in by.items()}
+            if a_r is not None
+            else dict(by)
+        )
+    note: dict[str, Any] = {
+        "mode": "auto",
+        "estimates": {r: _alignment_note(a) for r, a in found.items()},
+    }
+    return out_snaps, out_trajs, note
+
+
+__all__ = ["AlignMode", "ingest"]

@@ -1,0 +1,170 @@
+"""Ingestion of foreign logs into a RunLog, and scoring it."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from bag_factory import two_robot_scene, write_bag
+
+from mrscore.adapters.ingest import ingest
+from mrscore.adapters.map_server import write_map
+from mrscore.adapters.profile import load_profile
+from mrscore.adapters.trajectory_files import write_tum
+from mrscore.errors import AdapterError
+from mrscore.maps.grid import OccupancyGrid
+from mrscore.runlog.model import MERGED
+from mrscore.spec.loader import load_setup
+from mrscore.trajectories.trajectory import Trajectory
+
+SETUP = """kind: setup
+spec_version: 1
+id: test/strip-v1
+robot_types:
+  - name: bot
+    locomotion: {max_linear_speed_m_s: 1.0, max_angular_speed_rad_s: 1.0, footprint_radius_m: 0.2}
+    laser: {beams: 90, field_of_view_deg: 180, max_range_m: 5.0, rate_hz: 5}
+fleet:
+  groups: [{robot_type: bot, count: 2}]
+  start: {kind: explicit, poses: [{x_m: 0.25, y_m: 1.25}, {x_m: 0.25, y_m: 1.75}]}
+environment:
+  extent: {x_min_m: -0.5, y_min_m: 0, x_max_m: 3.5, y_max_m: 3}
+  ground_truth: {kind: occupancy_map, yaml: gt.yaml}
+protocol: {scoring_resolution_m: 0.5, sampling_rate_hz: 5}
+"""
+
+
+@pytest.fixture()
+def setup_file(tmp_path: Path) -> Path:
+    gt = np.zeros((6, 8), np.int8)
+    gt[0, :] = 100
+    write_map(OccupancyGrid(gt, 0.5, (-0.5, 0.0, 0.0)), tmp_path / "gt.yaml")
+    path = tmp_path / "setup.yaml"
+    path.write_text(SETUP)
+    return path
+
+
+def test_bag_to_runlog(tmp_path: Path, setup_file: Path) -> None:
+    setup = load_setup(setup_file)
+    bag = write_bag(tmp_path / "run.bag", two_robot_scene(), "ros1")
+    run = ingest(setup, bags=[bag], profile=load_profile("explore_lite_multirobot_map_merge"))
+    meta = run.meta
+    assert meta.status == "foreign"
+    assert meta.setup_id == "test/strip-v1" and len(meta.setup_hash) == 64
+    assert meta.robots == ("robot_1", "robot_2")
+    assert meta.clock == "header"
+    assert meta.notes["time_origin_s"] == pytest.approx(1_700_000_000.0)
+    assert meta.notes["profile"] == "explore_lite_multirobot_map_merge"
+    assert "map_time_known" not in meta.notes  # bag maps carry their times
+    assert set(run.maps.robots()) == {"robot_1", "robot_2", MERGED}
+    assert set(run.trajectories["robot_1"]) == {"estimate"}
+    assert meta.start_time_s == pytest.approx(-0.25, abs=1e-3)
+
+
+def test_bag_run_is_scored(tmp_path: Path, setup_file: Path) -> None:
+    from mrscore.scoring.score import score_run
+
+    setup = load_setup(setup_file)
+    bag = write_bag(tmp_path / "run_mcap", two_robot_scene(), "mcap")
+    run = ingest(setup, bags=[bag], profile=load_profile("explore_lite_multirobot_map_merge"))
+    card = score_run(run, setup)
+    # robots drive 2 m each. The merged map (6 x 8 cells of 0.5 m from (0, 0)) misses the
+    # ground truth's first column (x in [-0.5, 0)) and its last column lies beyond x = 3.5:
+    # 42 of 48 cells known, 6 known cells outside the ground truth count as errors.
+    m = card.metrics
+    assert m["exploration_cost"].value == pytest.approx(4.0, abs=1e-6)
+    assert m["map_completeness"].value == pytest.approx(42 / 48)
+    assert m["map_error"].value == 6
+    assert m["map_quality"].value == pytest.approx((42 - 6) / 48)
+    assert m["exploration_time"].provenance["coverage_source"] == "robots"
+
+
+def test_files_folder_with_the_generic_profile(tmp_path: Path, setup_file: Path) -> None:
+    setup = load_setup(setup_file)
+    logs = tmp_path / "logs"
+    (logs / "poses").mkdir(parents=True)
+    (logs / "maps").mkdir()
+    for k in (1, 2):
+        t = 1_600_000_000.0 + np.arange(5.0)
+        xy = np.column_stack([np.arange(5.0) * 0.5, np.full(5, float(k))])
+        write_tum(Trajectory(t, xy, np.zeros(5)), logs / "poses" / f"robot_{k}.tum")
+        grid = np.zeros((6, 8), np.int8)
+        grid[0, :] = 100
+        write_map(OccupancyGrid(grid, 0.5, (-0.5, 0.0, 0.0)), logs / "maps" / f"robot_{k}.yaml")
+    run = ingest(setup, files_dir=logs, profile=load_profile("generic"))
+    assert run.meta.robots == ("robot_1", "robot_2")
+    assert run.meta.clock == "file"
+    assert run.meta.notes["map_time_known"] is False
+    assert run.meta.notes["time_origin_s"] == 1_600_000_000.0
+    tr = run.trajectories["robot_2"]["ground_truth"]  # generic: files are ground truth
+    np.testing.assert_array_equal(tr.t_s, np.arange(5.0))
+    # maps without time sit at the last trajectory stamp
+    assert run.maps.times("robot_1") == [4.0]
+
+
+def test_auto_alignment_of_a_moved_map(tmp_path: Path, setup_file: Path) -> None:
+    setup = load_setup(setup_file)
+    grid = np.zeros((6, 8), np.int8)
+    grid[0, :] = 100
+    grid[2:5, 3] = 100
+    gt = grid.copy()
+    write_map(OccupancyGrid(gt, 0.5, (-0.5, 0.0, 0.0)), tmp_path / "gt.yaml")
+    # the same map in a frame shifted by (+3, -2) and turned by 180 degrees
+    moved = np.ascontiguousarray(grid[::-1, ::-1])
+    write_map(OccupancyGrid(moved, 0.5, (3.0, -2.0, 0.0)), tmp_path / "m.yaml")
+    run = ingest(setup, maps=[tmp_path / "m.yaml"], align="auto")
+    est = run.meta.notes["alignment"]["estimates"][MERGED]
+    assert abs(math.remainder(est["yaw_rad"] - math.pi, 2 * math.pi)) < math.radians(1)
+    assert est["residual_m"] < 0.05 and est["inlier_fraction"] == 1.0
+    snap = run.maps.snapshot(MERGED, 0)
+    rows, cols = np.nonzero(snap.grid.data == 100)
+    xs, ys = snap.grid.grid_to_world((cols + 0.5) * 0.5, (rows + 0.5) * 0.5)
+    g = OccupancyGrid(gt, 0.5, (-0.5, 0.0, 0.0))
+    r, c = g.world_to_cell(xs, ys)
+    assert bool((gt[r, c] == 100).all())
+
+
+def test_frame_transform_of_the_profile(tmp_path: Path, setup_file: Path) -> None:
+    setup = load_setup(setup_file)
+    prof = tmp_path / "p.yaml"
+    prof.write_text(
+        "kind: adapter_profile\nspec_version: 1\nname: shifted\ndescription: d\nstack: s\n"
+        "files: {trajectories: ['{robot}.tum']}\n"
+        "frame_transform: {x_m: 1.0, y_m: 2.0, yaw_rad: 0.0}\n"
+    )
+    write_tum(Trajectory(np.arange(3.0), np.zeros((3, 2)), np.zeros(3)), tmp_path / "robot_0.tum")
+    run = ingest(setup, files_dir=tmp_path, profile=load_profile(prof))
+    np.testing.assert_allclose(run.trajectories["robot_0"]["ground_truth"].xy_m[0], [1.0, 2.0])
+    assert run.meta.notes["frame_transform"] == "profile"
+    assert run.meta.notes["fleet_size_mismatch"] == {"found": 1, "setup": 2}
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({}, "nothing to score"),
+        ({"bags": ["x.bag"]}, "bags and folders are read through an adapter profile"),
+        ({"profile": "mrscore_sim", "maps": ["m.yaml"]}, "describes mrscore RunLogs"),
+        ({"maps": ["a.yaml", "b.yaml"]}, "a second map for 'merged'"),
+        ({"maps": ["m.yaml"], "align": (1.0, math.nan, 0.0)}, "three finite numbers"),
+        ({"maps": ["m.yaml"], "align": "guess"}, "use none, auto or X,Y,YAW"),
+    ],
+)
+def test_ingest_errors(
+    tmp_path: Path, setup_file: Path, kwargs: dict[str, object], message: str
+) -> None:
+    setup = load_setup(setup_file)
+    if kwargs.get("profile") == "mrscore_sim":
+        kwargs["profile"] = load_profile("mrscore_sim")
+    with pytest.raises(AdapterError, match=message):
+        ingest(setup, **kwargs)  # type: ignore[arg-type]
+
+
+def test_same_robot_twice(tmp_path: Path, setup_file: Path) -> None:
+    setup = load_setup(setup_file)
+    path = tmp_path / "robot_0.tum"
+    write_tum(Trajectory(np.arange(3.0), np.zeros((3, 2)), np.zeros(3)), path)
+    with pytest.raises(AdapterError, match="robot 'robot_0' already has estimate poses"):
+        ingest(setup, trajectories=[(None, path), ("robot_0", path)])
