@@ -7,18 +7,17 @@
 - :mod:`mrscore.maps.descriptors` — terrain descriptors (areas, road forks, dead ends,
   corridor widths).
 
-Only the light modules are imported here; the others pull in shapely and scikit-image and
-are imported where they are used.
+- :mod:`mrscore.maps.alignment` — rigid alignment of a foreign map to the ground truth.
+
+Only the grid is imported here: the other modules pull in scipy, shapely and scikit-image,
+and importing :mod:`mrscore.maps.grid` must stay cheap for the command line.
 """
 
 from mrscore.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
-from mrscore.maps.regions import explorable_region, reachable_free
 
 __all__ = [
     "FREE",
     "OCCUPIED",
     "UNKNOWN",
     "OccupancyGrid",
-    "explorable_region",
-    "reachable_free",
 ]

@@ -13,6 +13,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -36,6 +37,9 @@ from mrscore.spec.setup import (
 
 #: Two extents closer than this (metres) are the same.
 _EXTENT_TOLERANCE_M = 1e-6
+
+# The C parser when libyaml is there: terrain files are large and loaded for every setup.
+_SAFE_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 @dataclass(eq=False)
@@ -179,7 +183,10 @@ def _resolve(setup: Setup, rel: str) -> Path:
 def _read_geometry(path: Path, mtime_ns: int) -> Geometry:
     try:
         text = path.read_text(encoding="utf-8")
-        doc = json.loads(text) if path.suffix.lower() == ".json" else yaml.safe_load(text)
+        if path.suffix.lower() == ".json":
+            doc = json.loads(text)
+        else:
+            doc = yaml.load(text, Loader=_SAFE_LOADER)
     except (OSError, UnicodeDecodeError, json.JSONDecodeError, yaml.YAMLError) as exc:
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise GroundTruthError(problem(path, None, None, f"cannot be parsed ({first})")) from None
