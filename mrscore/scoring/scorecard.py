@@ -43,6 +43,8 @@ class ScoreCard(SpecModel):
     setup_hash: str
     algorithm: dict[str, str | None] = Field(default_factory=dict)
     seed: int | None = None
+    #: 0-based index of the run among the repetitions of its setup, when known.
+    run_index: int | None = None
     #: "success" when the target coverage was reached before the timeout, else "failed".
     status: Literal["success", "failed"]
     metrics: dict[str, MetricValue]

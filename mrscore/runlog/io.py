@@ -1,0 +1,629 @@
+"""RunLog v1 on disk: a directory of four files, written atomically, read lazily.
+
+Layout (see ``spec/v1/runlog.md``)::
+
+    runlog.json            RunMeta (kind "runlog", spec_version 1)
+    trajectories.parquet   long form: robot, source, t_s, x_m, y_m, yaw_rad
+    maps.parquet           one row per snapshot: t_s, robot, resolution_m, origin_x_m,
+                           origin_y_m, origin_yaw_rad, rows, cols, encoding, data,
+                           first_known (compressed int8 / float32 rasters)
+    events.jsonl           one JSON object per line: t_s, kind, robot, data
+
+A RunLog is written into a hidden sibling directory, every file fsynced, then renamed into
+place, so a reader sees either no RunLog or a complete one. Maps are read on demand: reading
+a RunLog loads the snapshot index, and each raster is decompressed when asked for.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import tempfile
+from collections.abc import Iterator, Mapping, Sequence
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from mrscore.errors import MrscoreError, SpecError, problem
+from mrscore.maps.grid import OccupancyGrid
+from mrscore.runlog.model import MapSnapshot, RunEvent, RunLog, RunMeta
+from mrscore.trajectories.trajectory import PoseSource, Trajectory
+
+META_FILE = "runlog.json"
+TRAJECTORIES_FILE = "trajectories.parquet"
+MAPS_FILE = "maps.parquet"
+EVENTS_FILE = "events.jsonl"
+FILES = (META_FILE, TRAJECTORIES_FILE, MAPS_FILE, EVENTS_FILE)
+
+#: Raster codec of maps.parquet (data and first_known columns).
+MAP_ENCODING = "zstd"
+
+TRAJECTORY_SCHEMA = pa.schema(
+    [
+        ("robot", pa.string()),
+        ("source", pa.string()),
+        ("t_s", pa.float64()),
+        ("x_m", pa.float64()),
+        ("y_m", pa.float64()),
+        ("yaw_rad", pa.float64()),
+    ]
+)
+
+MAP_SCHEMA = pa.schema(
+    [
+        ("t_s", pa.float64()),
+        ("robot", pa.string()),
+        ("resolution_m", pa.float64()),
+        ("origin_x_m", pa.float64()),
+        ("origin_y_m", pa.float64()),
+        ("origin_yaw_rad", pa.float64()),
+        ("rows", pa.int32()),
+        ("cols", pa.int32()),
+        ("encoding", pa.string()),
+        ("data", pa.large_binary()),
+        ("first_known", pa.large_binary()),
+    ]
+)
+_MAP_INDEX_COLUMNS = [f.name for f in MAP_SCHEMA if f.name not in ("data", "first_known")]
+_POSE_SOURCES: tuple[PoseSource, ...] = ("ground_truth", "estimate")
+
+# Buffers are flushed as Parquet row groups when they reach these sizes, which bounds the
+# memory of a long run and the amount read for one lazily loaded snapshot.
+_POSE_ROWS_PER_GROUP = 1 << 16
+_MAP_BYTES_PER_GROUP = 32 << 20
+_MAP_ROWS_PER_GROUP = 64
+
+
+def _compress(raw: bytes) -> bytes:
+    return bytes(pa.compress(raw, codec=MAP_ENCODING, asbytes=True))
+
+
+def _decompress(blob: pa.Buffer, size: int, encoding: str, where: str) -> pa.Buffer:
+    if encoding != MAP_ENCODING:
+        raise SpecError(
+            problem(where, "encoding", encoding, "unknown raster encoding", f"use {MAP_ENCODING!r}")
+        )
+    try:
+        out: pa.Buffer = pa.decompress(blob, decompressed_size=size, codec=encoding)
+    except (OSError, ValueError, pa.ArrowException):
+        msg = problem(
+            where, "data", None, "the raster cannot be decompressed", "rewrite the RunLog"
+        )
+        raise SpecError(msg) from None
+    return out
+
+
+def _fsync_file(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _fsync_dir(path: Path) -> None:
+    # Directory fsync makes the rename durable; not every platform supports it.
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+class RunLogWriter:
+    """Writes a RunLog incrementally and atomically; use as a context manager.
+
+    Poses, snapshots and events are appended while the run goes on and flushed in bounded
+    chunks; leaving the ``with`` block normally publishes the RunLog under ``directory``,
+    leaving it with an exception discards everything written.
+
+    Example::
+
+        with RunLogWriter(out_dir, meta) as w:
+            w.add_pose("robot_0", "ground_truth", t, x, y, yaw)
+            w.add_snapshot(snapshot)
+            w.set_meta(final_meta)
+
+    Raises:
+        MrscoreError: ``directory`` already holds something and ``overwrite`` is False.
+    """
+
+    def __init__(self, directory: Path, meta: RunMeta, *, overwrite: bool = False) -> None:
+        self.directory = Path(directory)
+        self.meta = meta
+        self.overwrite = overwrite
+        if self.directory.exists() and not overwrite:
+            raise MrscoreError(
+                problem(
+                    self.directory,
+                    None,
+                    None,
+                    "already exists",
+                    "choose a new directory or pass overwrite=True",
+                )
+            )
+        self.directory.parent.mkdir(parents=True, exist_ok=True)
+        self._tmp = Path(
+            tempfile.mkdtemp(
+                prefix=f".{self.directory.name}.", suffix=".tmp", dir=self.directory.parent
+            )
+        )
+        try:
+            self._open_files()
+        except BaseException:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+            raise
+        self._done = False
+
+    def _open_files(self) -> None:
+        self._poses: dict[str, list[Any]] = {f.name: [] for f in TRAJECTORY_SCHEMA}
+        self._traj_writer: pq.ParquetWriter | None = pq.ParquetWriter(
+            self._tmp / TRAJECTORIES_FILE, TRAJECTORY_SCHEMA, compression="zstd"
+        )
+        self._maps: dict[str, list[Any]] = {f.name: [] for f in MAP_SCHEMA}
+        self._map_bytes = 0
+        # The rasters are compressed already; dictionary encoding and statistics of
+        # megabyte-sized blobs would cost seconds for nothing.
+        self._map_writer: pq.ParquetWriter | None = pq.ParquetWriter(
+            self._tmp / MAPS_FILE,
+            MAP_SCHEMA,
+            compression="none",
+            use_dictionary=False,
+            write_statistics=False,
+        )
+        self._events = (self._tmp / EVENTS_FILE).open("w", encoding="utf-8")
+
+    # ------------------------------------------------------------------ appending
+
+    def add_pose(
+        self, robot: str, source: PoseSource, t_s: float, x_m: float, y_m: float, yaw_rad: float
+    ) -> None:
+        """Append one pose of ``robot`` from ``source`` (poses of a robot in time order)."""
+        p = self._poses
+        p["robot"].append(robot)
+        p["source"].append(source)
+        p["t_s"].append(float(t_s))
+        p["x_m"].append(float(x_m))
+        p["y_m"].append(float(y_m))
+        p["yaw_rad"].append(float(yaw_rad))
+        if len(p["t_s"]) >= _POSE_ROWS_PER_GROUP:
+            self._flush_poses()
+
+    def add_trajectory(
+        self, robot: str, trajectory: Trajectory, source: PoseSource | None = None
+    ) -> None:
+        """Append a whole trajectory of ``robot``; ``source`` defaults to
+        ``trajectory.source``."""
+        self._flush_poses()
+        n = len(trajectory)
+        source = trajectory.source if source is None else source
+        table = pa.table(
+            {
+                "robot": pa.repeat(pa.scalar(robot, pa.string()), n),
+                "source": pa.repeat(pa.scalar(source, pa.string()), n),
+                "t_s": trajectory.t_s.astype(np.float64),
+                "x_m": trajectory.xy_m[:, 0].astype(np.float64),
+                "y_m": trajectory.xy_m[:, 1].astype(np.float64),
+                "yaw_rad": trajectory.yaw_rad.astype(np.float64),
+            },
+            schema=TRAJECTORY_SCHEMA,
+        )
+        self._writer("traj").write_table(table, row_group_size=_POSE_ROWS_PER_GROUP)
+
+    def add_snapshot(self, snap: MapSnapshot) -> None:
+        """Append one map snapshot (rasters are compressed now)."""
+        g = snap.grid
+        data = np.ascontiguousarray(g.data, dtype=np.int8)
+        fk: bytes | None = None
+        if snap.first_known_s is not None:
+            if snap.first_known_s.shape != data.shape:
+                msg = (
+                    f"first_known_s of {snap.robot!r} at t = {snap.t_s} has shape "
+                    f"{snap.first_known_s.shape}, the grid {data.shape}"
+                )
+                raise ValueError(msg)
+            fk = _compress(np.ascontiguousarray(snap.first_known_s, dtype="<f4").tobytes())
+        blob = _compress(data.tobytes())
+        m = self._maps
+        m["t_s"].append(float(snap.t_s))
+        m["robot"].append(snap.robot)
+        m["resolution_m"].append(float(g.resolution_m))
+        m["origin_x_m"].append(float(g.origin[0]))
+        m["origin_y_m"].append(float(g.origin[1]))
+        m["origin_yaw_rad"].append(float(g.origin[2]))
+        m["rows"].append(g.rows)
+        m["cols"].append(g.cols)
+        m["encoding"].append(MAP_ENCODING)
+        m["data"].append(blob)
+        m["first_known"].append(fk)
+        self._map_bytes += len(blob) + (len(fk) if fk else 0)
+        if len(m["t_s"]) >= _MAP_ROWS_PER_GROUP or self._map_bytes >= _MAP_BYTES_PER_GROUP:
+            self._flush_maps()
+
+    def add_event(self, event: RunEvent) -> None:
+        """Append one event."""
+        line = {
+            "t_s": float(event.t_s),
+            "kind": event.kind,
+            "robot": event.robot,
+            "data": event.data,
+        }
+        self._events.write(json.dumps(line, allow_nan=False, sort_keys=True) + "\n")
+
+    def set_meta(self, meta: RunMeta) -> None:
+        """Replace the metadata written at the end (e.g. with the final status and end time)."""
+        self.meta = meta
+
+    # ------------------------------------------------------------------ finishing
+
+    def _writer(self, which: str) -> pq.ParquetWriter:
+        w = self._traj_writer if which == "traj" else self._map_writer
+        if w is None:
+            msg = "the RunLog writer is already closed"
+            raise RuntimeError(msg)
+        return w
+
+    def _flush_poses(self) -> None:
+        if self._poses["t_s"]:
+            table = pa.table(self._poses, schema=TRAJECTORY_SCHEMA)
+            self._writer("traj").write_table(table)
+            self._poses = {f.name: [] for f in TRAJECTORY_SCHEMA}
+
+    def _flush_maps(self) -> None:
+        if self._maps["t_s"]:
+            table = pa.table(self._maps, schema=MAP_SCHEMA)
+            self._writer("maps").write_table(table)
+            self._maps = {f.name: [] for f in MAP_SCHEMA}
+            self._map_bytes = 0
+
+    def _close_files(self) -> None:
+        for w in (self._traj_writer, self._map_writer):
+            if w is not None:
+                w.close()
+        self._traj_writer = self._map_writer = None
+        if not self._events.closed:
+            self._events.close()
+
+    def close(self) -> Path:
+        """Finish: flush, write ``runlog.json``, fsync and rename into place. Returns the
+        RunLog directory."""
+        if self._done:
+            return self.directory
+        self._flush_poses()
+        self._flush_maps()
+        self._close_files()
+        meta_json = self.meta.model_dump_json(indent=2)
+        (self._tmp / META_FILE).write_text(meta_json + "\n", encoding="utf-8")
+        for name in FILES:
+            _fsync_file(self._tmp / name)
+        _fsync_dir(self._tmp)
+        old: Path | None = None
+        if self.directory.exists():
+            # A directory cannot be replaced in one rename: move the old one aside first, so
+            # that at every instant the name points at a complete RunLog or at nothing.
+            old = Path(
+                tempfile.mkdtemp(
+                    prefix=f".{self.directory.name}.", suffix=".old", dir=self.directory.parent
+                )
+            )
+            os.rmdir(old)
+            os.rename(self.directory, old)
+        os.rename(self._tmp, self.directory)
+        _fsync_dir(self.directory.parent)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+        self._done = True
+        return self.directory
+
+    def abort(self) -> None:
+        """Discard everything written; ``directory`` is left as it was."""
+        self._close_files()
+        shutil.rmtree(self._tmp, ignore_errors=True)
+        self._done = True
+
+    def __enter__(self) -> RunLogWriter:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
+
+
+def write_runlog(runlog: RunLog, directory: Path, *, overwrite: bool = False) -> Path:
+    """Write ``runlog`` to ``directory`` atomically; returns the directory.
+
+    Raises:
+        MrscoreError: ``directory`` exists and ``overwrite`` is False.
+    """
+    with RunLogWriter(directory, runlog.meta, overwrite=overwrite) as w:
+        for robot, by_source in runlog.trajectories.items():
+            for source, trajectory in by_source.items():
+                w.add_trajectory(robot, trajectory, source)
+        for snap in runlog.maps:
+            w.add_snapshot(snap)
+        for event in runlog.events:
+            w.add_event(event)
+    return Path(directory)
+
+
+# ---------------------------------------------------------------------- reading
+
+
+class ParquetMaps:
+    """A :class:`~mrscore.runlog.model.MapSource` over ``maps.parquet``: the index is read at
+    once, each snapshot's rasters when asked for (one row group is kept in memory)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        try:
+            self._file = pq.ParquetFile(path)
+        except (OSError, pa.ArrowException):
+            raise SpecError(
+                problem(path, None, None, "is not a readable Parquet file", "rewrite the RunLog")
+            ) from None
+        _check_schema(path, self._file.schema_arrow, MAP_SCHEMA)
+        index = self._file.read(columns=_MAP_INDEX_COLUMNS)
+        self._index = {c: index.column(c).to_pylist() for c in _MAP_INDEX_COLUMNS}
+        group_of: list[tuple[int, int]] = []
+        for g in range(self._file.num_row_groups):
+            group_of.extend((g, i) for i in range(self._file.metadata.row_group(g).num_rows))
+        self._by_robot: dict[str, list[int]] = {}
+        if None in self._index["robot"]:
+            raise SpecError(
+                problem(path, "robot", None, "is null", "name the robot of every snapshot")
+            )
+        for row, robot in enumerate(self._index["robot"]):
+            self._by_robot.setdefault(robot, []).append(row)
+        for robot, rows in self._by_robot.items():
+            rows.sort(key=lambda r: self._index["t_s"][r])
+            times = [self._index["t_s"][r] for r in rows]
+            if not all(math.isfinite(t) for t in times):
+                raise SpecError(
+                    problem(
+                        path, f"t_s ({robot})", None, "has a non-finite time", "rewrite the RunLog"
+                    )
+                )
+        self._group_of = group_of
+        self._cached: tuple[int, pa.Table] | None = None
+
+    def robots(self) -> Sequence[str]:
+        return list(self._by_robot)
+
+    def times(self, robot: str) -> Sequence[float]:
+        return [self._index["t_s"][r] for r in self._by_robot.get(robot, [])]
+
+    def _row_group(self, g: int) -> pa.Table:
+        if self._cached is None or self._cached[0] != g:
+            self._cached = (g, self._file.read_row_group(g, columns=["data", "first_known"]))
+        return self._cached[1]
+
+    def _load(self, row: int) -> MapSnapshot:
+        ix = self._index
+        where = f"{self.path} row {row}"
+        rows, cols = int(ix["rows"][row]), int(ix["cols"][row])
+        if rows < 0 or cols < 0:
+            raise SpecError(
+                problem(where, "rows/cols", (rows, cols), "must be >= 0", "rewrite the RunLog")
+            )
+        g, i = self._group_of[row]
+        table = self._row_group(g)
+        # Buffers, not bytes: a 4000 x 4000 raster is decompressed without extra copies.
+        blob = table.column("data")[i].as_buffer()
+        if blob is None:
+            raise SpecError(problem(where, "data", None, "is missing", "rewrite the RunLog"))
+        raw = _decompress(blob, rows * cols, ix["encoding"][row], where)
+        data = np.frombuffer(raw, dtype=np.int8).reshape(rows, cols)
+        fk_blob = table.column("first_known")[i].as_buffer()
+        first_known: npt.NDArray[np.float32] | None = None
+        if fk_blob is not None:
+            fk_raw = _decompress(fk_blob, rows * cols * 4, ix["encoding"][row], where)
+            fk_le = np.frombuffer(fk_raw, dtype="<f4").reshape(rows, cols)
+            first_known = fk_le.astype(np.float32, copy=False)
+        try:
+            grid = OccupancyGrid(
+                data=data,
+                resolution_m=float(ix["resolution_m"][row]),
+                origin=(
+                    float(ix["origin_x_m"][row]),
+                    float(ix["origin_y_m"][row]),
+                    float(ix["origin_yaw_rad"][row]),
+                ),
+            )
+        except ValueError:
+            # The only check OccupancyGrid makes on a 2-D raster is the resolution's.
+            raise SpecError(
+                problem(
+                    where,
+                    "resolution_m",
+                    ix["resolution_m"][row],
+                    "must be a positive number of metres",
+                    "rewrite the RunLog",
+                )
+            ) from None
+        return MapSnapshot(
+            t_s=float(ix["t_s"][row]), robot=ix["robot"][row], grid=grid, first_known_s=first_known
+        )
+
+    def snapshot(self, robot: str, index: int) -> MapSnapshot:
+        return self._load(self._by_robot[robot][index])
+
+    def __len__(self) -> int:
+        return len(self._group_of)
+
+    def __iter__(self) -> Iterator[MapSnapshot]:
+        # File order first (cheap on the row-group cache), then a stable sort by time.
+        order = sorted(range(len(self._group_of)), key=lambda r: (self._index["t_s"][r], r))
+        for row in order:
+            yield self._load(row)
+
+
+def _check_schema(path: Path, actual: pa.Schema, expected: pa.Schema) -> None:
+    for f in expected:
+        idx = actual.get_field_index(f.name)
+        if idx < 0:
+            raise SpecError(
+                problem(path, f.name, None, "column is missing", f"write it as {f.type}")
+            )
+        got = actual.field(idx).type
+        if not got.equals(f.type):
+            raise SpecError(
+                problem(path, f.name, str(got), f"column has the wrong type; expected {f.type}")
+            )
+
+
+def _read_meta(directory: Path) -> RunMeta:
+    from mrscore.spec.loader import load_document
+
+    path = directory / META_FILE
+    doc = load_document(path)
+    if not isinstance(doc, RunMeta):
+        raise SpecError(
+            problem(
+                path, "kind", getattr(doc, "kind", None), "is not a RunLog", "kind must be runlog"
+            )
+        )
+    return doc
+
+
+def _read_trajectories(directory: Path) -> dict[str, dict[PoseSource, Trajectory]]:
+    path = directory / TRAJECTORIES_FILE
+    try:
+        table = pq.read_table(path)
+    except (OSError, pa.ArrowException):
+        raise SpecError(
+            problem(path, None, None, "is not a readable Parquet file", "rewrite the RunLog")
+        ) from None
+    _check_schema(path, table.schema, TRAJECTORY_SCHEMA)
+    out: dict[str, dict[PoseSource, Trajectory]] = {}
+    if table.num_rows == 0:
+        return out
+    robot_codes = table.column("robot").combine_chunks().dictionary_encode()
+    source_codes = table.column("source").combine_chunks().dictionary_encode()
+    robot_names = robot_codes.dictionary.to_pylist()
+    source_names = source_codes.dictionary.to_pylist()
+    bad_source = set(source_names) - set(_POSE_SOURCES)
+    if bad_source:
+        raise SpecError(
+            problem(
+                path,
+                "source",
+                sorted(str(b) for b in bad_source)[0],
+                "unknown pose source",
+                "use 'ground_truth' or 'estimate'",
+            )
+        )
+    if None in robot_names:
+        raise SpecError(problem(path, "robot", None, "is null", "name the robot of every pose"))
+    cols = {c: table.column(c).to_numpy() for c in ("t_s", "x_m", "y_m", "yaw_rad")}
+    key = robot_codes.indices.to_numpy().astype(np.int64) * len(source_names)
+    key += source_codes.indices.to_numpy().astype(np.int64)
+    # One sort by (robot/source, time) groups every trajectory into a contiguous run.
+    by_key_time = np.lexsort((cols["t_s"], key))
+    sorted_keys = key[by_key_time]
+    bounds = np.flatnonzero(np.diff(sorted_keys)) + 1
+    for sel in np.split(by_key_time, bounds):
+        code = int(key[sel[0]])
+        robot = str(robot_names[code // len(source_names)])
+        source = str(source_names[code % len(source_names)])
+        t = cols["t_s"][sel]
+        values = np.stack([t, cols["x_m"][sel], cols["y_m"][sel], cols["yaw_rad"][sel]])
+        field = f"{robot}/{source}"
+        if not np.isfinite(values).all():
+            raise SpecError(problem(path, field, None, "has non-finite poses", "drop or fix them"))
+        if t.size > 1 and not (np.diff(t) > 0).all():
+            dup = float(t[1:][np.diff(t) <= 0][0])
+            raise SpecError(
+                problem(
+                    path, f"{field} t_s", dup, "time stamps repeat", "keep one pose per instant"
+                )
+            )
+        xy = np.stack([values[1], values[2]], axis=1)
+        src: PoseSource = "ground_truth" if source == "ground_truth" else "estimate"
+        out.setdefault(robot, {})[src] = Trajectory(t_s=t, xy_m=xy, yaw_rad=values[3], source=src)
+    return out
+
+
+def _read_events(directory: Path) -> list[RunEvent]:
+    path = directory / EVENTS_FILE
+    events: list[RunEvent] = []
+    with path.open(encoding="utf-8") as fh:
+        for n, line in enumerate(fh, start=1):
+            if not line.strip():
+                continue
+            where = f"{path}:{n}"
+            try:
+                obj = json.loads(line)
+            except json.JSONDecodeError as exc:
+                raise SpecError(
+                    problem(
+                        where, None, None, f"is not JSON ({exc.msg})", "one JSON object per line"
+                    )
+                ) from None
+            if not isinstance(obj, Mapping):
+                raise SpecError(problem(where, None, None, "is not a JSON object", "write {...}"))
+            t = obj.get("t_s")
+            kind = obj.get("kind")
+            robot = obj.get("robot")
+            data = obj.get("data") or {}
+            if isinstance(t, bool) or not isinstance(t, int | float) or not math.isfinite(t):
+                raise SpecError(problem(where, "t_s", t, "must be a finite number of seconds"))
+            if not isinstance(kind, str) or not kind:
+                raise SpecError(problem(where, "kind", kind, "must be a non-empty string"))
+            if robot is not None and not isinstance(robot, str):
+                raise SpecError(problem(where, "robot", robot, "must be a string or null"))
+            if not isinstance(data, dict):
+                raise SpecError(problem(where, "data", data, "must be a JSON object"))
+            events.append(RunEvent(t_s=float(t), kind=kind, robot=robot, data=data))
+    return events
+
+
+def read_runlog(directory: Path) -> RunLog:
+    """Read the RunLog in ``directory``: metadata, trajectories and events now, map rasters
+    on demand.
+
+    Raises:
+        SpecError: a file is missing, unreadable or breaks the format (one line naming it).
+        SpecVersionError: ``runlog.json`` is of a newer or unknown version.
+    """
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise SpecError(
+            problem(
+                directory,
+                None,
+                None,
+                "is not a RunLog directory",
+                "give the folder holding runlog.json",
+            )
+        )
+    for name in FILES:
+        if not (directory / name).is_file():
+            raise SpecError(
+                problem(
+                    directory / name, None, None, "is missing", "a RunLog holds " + ", ".join(FILES)
+                )
+            )
+    meta = _read_meta(directory)
+    trajectories = _read_trajectories(directory)
+    maps = ParquetMaps(directory / MAPS_FILE)
+    events = _read_events(directory)
+    return RunLog(meta=meta, trajectories=trajectories, maps=maps, events=events)
