@@ -1,1 +1,35 @@
-"""mrscore.leaderboard."""
+"""Leaderboard submissions: bundles (``manifest.json`` with SHA-256 hashes, raw logs, claimed
+scores), their safe opening and verification, and the static leaderboard site."""
+
+from mrscore.leaderboard.archive import BundleLimits, UnsafeBundleError, open_bundle
+from mrscore.leaderboard.bundle import (
+    BundleEntry,
+    BundleManifest,
+    BundleMetadata,
+    CheckProblem,
+    CheckReport,
+    VerifiedBundle,
+    check_bundle,
+    make_metadata,
+    pack,
+    verify_bundle,
+)
+from mrscore.leaderboard.site import build_site, read_site
+
+__all__ = [
+    "BundleEntry",
+    "BundleLimits",
+    "BundleManifest",
+    "BundleMetadata",
+    "CheckProblem",
+    "CheckReport",
+    "UnsafeBundleError",
+    "VerifiedBundle",
+    "build_site",
+    "check_bundle",
+    "make_metadata",
+    "open_bundle",
+    "pack",
+    "read_site",
+    "verify_bundle",
+]

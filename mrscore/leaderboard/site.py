@@ -1,0 +1,279 @@
+"""The static leaderboard site: verified bundles (and reference baselines) rendered into a
+fixed tree of self-contained pages, no server::
+
+    SITE/index.html                  rankings per terrain and fleet size, the paper's figures
+    SITE/submissions/<slug>.html     one page per submission
+    SITE/data/results.csv            every run × metric row shown on the site
+    SITE/data/rankings.csv           the rankings
+    SITE/site.json                   what was built from what, and what was refused
+
+Only bundles that pass :func:`mrscore.leaderboard.bundle.verify_bundle` are shown, with the
+scores recomputed by the check (never the claimed ones). Every string from a bundle reaches
+the pages through jinja2's autoescaping only.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from mrscore import __version__
+from mrscore.errors import BundleError, problem
+from mrscore.leaderboard.bundle import CheckReport, VerifiedBundle, verify_bundle
+from mrscore.report.build import write_text_atomic
+from mrscore.report.html import ExportTable, export_table, render_page
+from mrscore.report.sweep import (
+    FIGURE_METRICS,
+    FigureView,
+    distinct_series,
+    fleet_figures,
+    group_runs,
+    summarize_group,
+    summary_rows,
+    unit_of,
+)
+from mrscore.report.tables import to_csv
+
+if TYPE_CHECKING:
+    from mrscore.setups.registry import Registry
+
+#: Label prefix of reference baseline rows.
+BASELINE_PREFIX = "baseline: "
+
+
+@dataclass(frozen=True)
+class Submission:
+    """A verified submission as the site shows it."""
+
+    slug: str
+    label: str
+    metadata: Mapping[str, Any]
+    report: CheckReport
+    rows: tuple[dict[str, Any], ...]
+
+
+@dataclass(frozen=True)
+class Refused:
+    """A bundle that failed the check, with its problems."""
+
+    bundle: str
+    problems: tuple[str, ...]
+
+
+def slug_of(text: str, index: int) -> str:
+    """A file-name-safe, unique slug: ``<index>-<lowercase letters, digits and dashes>``."""
+    core = re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")[:60] or "submission"
+    return f"{index:02d}-{core}"
+
+
+def _submission_rows(verified: VerifiedBundle, label: str) -> list[dict[str, Any]]:
+    from mrscore.scoring.results import scorecards_to_table
+
+    cards = list(verified.cards.values())
+    rows: list[dict[str, Any]] = scorecards_to_table(cards, verified.setups).to_pylist()
+    for row in rows:
+        row["algorithm"] = label
+    return rows
+
+
+def _unique(label: str, taken: set[str]) -> str:
+    out, k = label, 2
+    while out in taken:
+        out, k = f"{label} ({k})", k + 1
+    taken.add(out)
+    return out
+
+
+def ranking_rows(
+    rows: Sequence[Mapping[str, Any]], confidence: float = 0.95
+) -> list[dict[str, object]]:
+    """Rankings per terrain, fleet size and figure metric: entries sorted by median (lower is
+    better for time and cost, higher for efficiency, completeness and quality); entries
+    without a value come last, unranked."""
+    out: list[dict[str, object]] = []
+    for info in FIGURE_METRICS:
+        unit = unit_of(rows, info.name)
+        cells: dict[tuple[str, int], list[dict[str, object]]] = {}
+        for (terrain, _setup, fleet_size, algorithm), group in group_runs(rows, info.name).items():
+            s = summarize_group(group, confidence)
+            cells.setdefault((terrain, fleet_size), []).append({
+                "terrain": terrain,
+                "fleet_size": fleet_size,
+                "metric": info.name,
+                "rank": None,
+                "entry": algorithm,
+                "baseline": algorithm.startswith(BASELINE_PREFIX),
+                "median": s.median,
+                "ci_low": s.ci_low,
+                "ci_high": s.ci_high,
+                "unit": unit,
+                "successes": s.successes,
+                "runs": s.runs,
+            })
+        sign = 1.0 if info.better == "lower" else -1.0
+        for key in sorted(cells):
+            entries = cells[key]
+            valued = sorted((e for e in entries if e["median"] is not None),
+                            key=lambda e: (sign * float(e["median"]), str(e["entry"])))  # type: ignore[arg-type]
+            rank = 0
+            previous: object = object()
+            for i, e in enumerate(valued):
+                if e["median"] != previous:
+                    rank = i + 1
+                    previous = e["median"]
+                e["rank"] = rank
+            out.extend(valued)
+            out.extend(e for e in entries if e["median"] is None)
+    return out
+
+
+def _ranking_tables(rankings: Sequence[dict[str, object]]) -> list[tuple[str, list[ExportTable]]]:
+    """(terrain, one table per metric) in terrain order."""
+    terrains = sorted({str(r["terrain"]) for r in rankings})
+    out = []
+    for t_index, terrain in enumerate(terrains):
+        tables = []
+        for info in FIGURE_METRICS:
+            rows = [
+                {k: v for k, v in r.items() if k not in ("terrain", "metric")}
+                for r in rankings if r["terrain"] == terrain and r["metric"] == info.name
+            ]
+            if rows:
+                better = "lower" if info.better == "lower" else "higher"
+                tables.append(export_table(
+                    f"rank-{t_index}-{info.name}", f"{info.label} ({better} is better)", rows))
+        out.append((terrain, tables))
+    return out
+
+
+def build_site(
+    bundles: Sequence[Path],
+    out_dir: Path,
+    *,
+    include_baselines: bool = True,
+    baselines: Path | None = None,
+    registry: Registry | None = None,
+    min_runs: int | None = None,
+) -> Path:
+    """Check every bundle and render the verified ones into a static site.
+
+    Args:
+        bundles: submission bundles (folders, .zip or .tar.gz).
+        out_dir: the site folder (created; existing pages are replaced).
+        include_baselines: show the reference baselines as anchor rows when ``baselines``
+            is given.
+        baselines: a results table of reference baseline runs (``mrscore run`` output).
+        registry: the reference database the bundles are checked against.
+        min_runs: a stated minimum of runs per setup (default: each setup's protocol).
+
+    Returns:
+        The path of ``index.html``. Refused bundles and their problems are listed on the page
+        and in ``site.json`` (see :func:`read_site`).
+
+    Raises:
+        BundleError: if no bundle passes the check and there are no baselines to show.
+    """
+    out_dir = Path(out_dir)
+    submissions: list[Submission] = []
+    refused: list[Refused] = []
+    taken: set[str] = set()
+    for path in bundles:
+        verified = verify_bundle(Path(path), registry=registry, min_runs=min_runs)
+        if not verified.report.ok or verified.manifest is None:
+            refused.append(Refused(Path(path).name,
+                                   tuple(p.message for p in verified.report.problems)))
+            continue
+        meta = verified.manifest.metadata
+        label = _unique(f"{meta.algorithm} {meta.version}", taken)
+        submissions.append(Submission(
+            slug=slug_of(label, len(submissions) + 1),
+            label=label,
+            metadata=meta.model_dump(),
+            report=verified.report,
+            rows=tuple(_submission_rows(verified, label)),
+        ))
+    baseline_rows: list[dict[str, Any]] = []
+    if include_baselines and baselines is not None:
+        from mrscore.scoring.results import read_results
+
+        for row in distinct_series(read_results(baselines).to_pylist()):
+            row["algorithm"] = BASELINE_PREFIX + str(row["algorithm"])
+            baseline_rows.append(row)
+    if not submissions and not baseline_rows:
+        detail = refused[0].problems[0] if refused and refused[0].problems else "no bundle given"
+        raise BundleError(problem(
+            out_dir, None, None, f"has nothing to show: no bundle passed the check ({detail})",
+            "fix the bundles ('mrscore leaderboard check') or give --baselines"))
+    rows = [r for s in submissions for r in s.rows] + baseline_rows
+    labels = [s.label for s in submissions] + list(dict.fromkeys(
+        str(r["algorithm"]) for r in baseline_rows))
+    confidence = 0.95
+    figures = fleet_figures(rows, confidence, algorithms=labels)
+    rankings = ranking_rows(rows, confidence)
+    _write_pages(out_dir, submissions, refused, figures, rankings, rows, confidence)
+    return out_dir / "index.html"
+
+
+def _write_pages(
+    out_dir: Path,
+    submissions: Sequence[Submission],
+    refused: Sequence[Refused],
+    figures: Sequence[FigureView],
+    rankings: Sequence[dict[str, object]],
+    rows: Sequence[Mapping[str, Any]],
+    confidence: float,
+) -> None:
+    listing = export_table("submissions", "", [
+        {
+            "submission": s.label,
+            "authors": ", ".join(s.metadata["authors"]),
+            "runs": s.report.runs,
+            "setups": len(s.report.setups),
+            "hardware": s.metadata.get("hardware"),
+        }
+        for s in submissions
+    ], links=[f"submissions/{s.slug}.html" for s in submissions]) if submissions else None
+    index = render_page("site_index.html", {
+        "title": "mrscore leaderboard",
+        "subtitle": f"{len(submissions)} verified submission{'s' if len(submissions) != 1 else ''}",
+        "version": __version__,
+        "listing": listing,
+        "refused": refused,
+        "figures": figures,
+        "rankings": _ranking_tables(rankings),
+    })
+    write_text_atomic(out_dir / "index.html", index)
+    for s in submissions:
+        page = render_page("site_submission.html", {
+            "title": s.label,
+            "subtitle": "verified submission",
+            "version": __version__,
+            "meta": s.metadata,
+            "report": s.report,
+            "summary": export_table("summary", "", summary_rows(s.rows, confidence)),
+        })
+        write_text_atomic(out_dir / "submissions" / f"{s.slug}.html", page)
+    write_text_atomic(out_dir / "data" / "results.csv", to_csv(rows))
+    write_text_atomic(out_dir / "data" / "rankings.csv", to_csv(rankings))
+    site = {
+        "kind": "leaderboard_site",
+        "site_version": 1,
+        "mrscore": __version__,
+        "submissions": [
+            {"slug": s.slug, "label": s.label, "page": f"submissions/{s.slug}.html",
+             "check": s.report.model_dump()}
+            for s in submissions
+        ],
+        "refused": [{"bundle": r.bundle, "problems": list(r.problems)} for r in refused],
+    }
+    write_text_atomic(out_dir / "site.json", json.dumps(site, indent=2, sort_keys=True) + "\n")
+
+
+def read_site(out_dir: Path) -> dict[str, Any]:
+    """The ``site.json`` of a built site (submissions and refused bundles)."""
+    data: dict[str, Any] = json.loads((Path(out_dir) / "site.json").read_text(encoding="utf-8"))
+    return data

@@ -1,0 +1,372 @@
+"""``build_report``: a self-contained ``report.html`` for one run, a sweep or a results table."""
+
+from __future__ import annotations
+
+import os
+import re
+import tempfile
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal
+
+from mrscore import __version__
+from mrscore.errors import MrscoreError, ReportError, problem
+from mrscore.maps.grid import OccupancyGrid
+from mrscore.report.html import ExportTable, export_table, render_page
+from mrscore.report.run import RunView, run_view
+from mrscore.report.sweep import (
+    FIGURE_METRICS,
+    FigureView,
+    algorithms_of,
+    coverage_figures,
+    distinct_series,
+    fleet_figures,
+    significance_rows,
+    summary_rows,
+)
+from mrscore.runlog.model import RunLog
+from mrscore.scoring.scorecard import PAPER_METRICS, ScoreCard
+from mrscore.spec.setup import Setup
+
+if TYPE_CHECKING:
+    from mrscore.setups.registry import Registry
+
+InputKind = Literal["run", "sweep", "table"]
+
+#: File names inside run and sweep directories written by ``mrscore run``.
+RUNLOG_FILE = "runlog.json"
+SCORECARD_FILE = "scorecard.json"
+RESULTS_FILE = "results.parquet"
+RUNS_DIR = "runs"
+REPORT_FILE = "report.html"
+
+
+@dataclass(frozen=True)
+class SweepView:
+    """Everything the sweep part of a page shows."""
+
+    figures: tuple[FigureView, ...]
+    coverage: tuple[FigureView, ...]
+    summary: ExportTable
+    significance: ExportTable | None
+    runs: ExportTable
+    method: str
+    test_note: str
+
+
+def detect_input(results: Path) -> InputKind:
+    """What ``results`` is: a run directory, a sweep directory or a results table file.
+
+    Raises:
+        ReportError: if it is none of them.
+    """
+    if results.is_file():
+        if results.suffix == ".parquet":
+            return "table"
+        raise ReportError(problem(results, None, None, "is not a results table",
+                                  "give a results .parquet file, a run or a sweep directory"))
+    if results.is_dir():
+        if (results / RUNLOG_FILE).is_file() or (results / SCORECARD_FILE).is_file():
+            return "run"
+        if (results / RESULTS_FILE).is_file():
+            return "sweep"
+        raise ReportError(problem(
+            results, None, None,
+            f"holds neither {RESULTS_FILE} (a sweep) nor {RUNLOG_FILE}/{SCORECARD_FILE} (a run)",
+            "point at the output directory of 'mrscore run' or at one of its runs/<id> folders",
+        ))
+    raise ReportError(problem(results, None, None, "does not exist",
+                              "give an existing run directory, sweep directory or results file"))
+
+
+def reference_setup(setup_id: str, registry: Registry | None = None) -> Setup | None:
+    """The setup ``setup_id`` from ``registry`` (default: the reference database), or ``None``
+    if it is not there."""
+    from mrscore.setups.registry import default_registry
+
+    try:
+        return (registry if registry is not None else default_registry()).get(setup_id)
+    except MrscoreError:
+        return None
+
+
+def ground_truth_grid(setup: Setup) -> OccupancyGrid | None:
+    """The setup's ground-truth grid at its scoring resolution, or ``None`` if it cannot be
+    loaded here."""
+    from mrscore.maps.ground_truth import load_ground_truth
+
+    try:
+        gt = load_ground_truth(setup)
+        return gt.grid(setup.protocol.scoring_resolution_m, gt.initially_open)
+    except MrscoreError:
+        return None
+
+
+def _read_card(run_dir: Path) -> ScoreCard | None:
+    from mrscore.scoring.score import read_scorecard
+
+    path = run_dir / SCORECARD_FILE
+    return read_scorecard(path) if path.is_file() else None
+
+
+def run_section(run_dir: Path, key: str = "run", registry: Registry | None = None) -> RunView:
+    """The run section of the run stored in ``run_dir`` (RunLog and/or ``scorecard.json``).
+
+    Without a scorecard the run is scored against its reference setup.
+
+    Raises:
+        ReportError: if the run has no scorecard and cannot be scored.
+    """
+    from mrscore.runlog.io import read_runlog
+
+    runlog: RunLog | None = read_runlog(run_dir) if (run_dir / RUNLOG_FILE).is_file() else None
+    card = _read_card(run_dir)
+    setup_id = card.setup_id if card is not None else runlog.meta.setup_id  # type: ignore[union-attr]
+    setup = reference_setup(setup_id, registry)
+    if card is None:
+        if setup is None or runlog is None:
+            raise ReportError(problem(
+                run_dir / SCORECARD_FILE, None, None,
+                f"is missing and setup {setup_id!r} is not in the reference database",
+                "score the run first with 'mrscore score' and write its scorecard",
+            ))
+        from mrscore.scoring.score import score_run
+
+        card = score_run(runlog, setup)
+    grid = ground_truth_grid(setup) if setup is not None else None
+    return run_view(card, runlog=runlog, setup=setup, ground_truth=grid, key=key)
+
+
+def _runs_rows(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, object]]:
+    by_run: dict[str, dict[str, object]] = {}
+    for row in rows:
+        run = by_run.setdefault(str(row["run_id"]), {
+            "run_id": row["run_id"],
+            "terrain": row["terrain"],
+            "fleet_size": row["fleet_size"],
+            "algorithm": row["algorithm"],
+            "seed": row["seed"],
+            "status": row["status"],
+            **{m: None for m in PAPER_METRICS},
+        })
+        if row["metric"] in PAPER_METRICS:
+            run[str(row["metric"])] = row["value"]
+    return sorted(by_run.values(), key=lambda r: (str(r["terrain"]), int(r["fleet_size"]),  # type: ignore[call-overload]
+                                                  str(r["algorithm"]), str(r["run_id"])))
+
+
+def _protocol(
+    rows: Sequence[Mapping[str, Any]], registry: Registry | None
+) -> tuple[float, float | None, float | None]:
+    """Confidence level, target fraction and timeout of the table's setups (first found)."""
+    for setup_id in dict.fromkeys(str(r["setup_id"]) for r in rows):
+        setup = reference_setup(setup_id, registry)
+        if setup is not None:
+            p = setup.protocol
+            return p.confidence_level, p.target_explored_fraction, p.timeout_s
+    return 0.95, None, None
+
+
+@contextmanager
+def _progress(enabled: bool, total: int, what: str) -> Iterator[Any]:
+    if not enabled:
+        yield lambda _label: None
+        return
+    from rich.console import Console
+    from rich.progress import Progress
+
+    with Progress(console=Console(stderr=True), transient=True) as bar:
+        task = bar.add_task(what, total=total)
+
+        def step(label: str) -> None:
+            bar.update(task, advance=1, description=f"{what}: {label}")
+
+        yield step
+
+
+def sweep_section(
+    rows: Sequence[Mapping[str, Any]],
+    *,
+    runs_dir: Path | None = None,
+    progress: bool = False,
+    alpha: float = 0.05,
+    series_name: str = "algorithm",
+    registry: Registry | None = None,
+    run_links: Mapping[str, str] | None = None,
+) -> SweepView:
+    """The sweep part of a report from results-table rows (and the run folders for the
+    coverage curves, when ``runs_dir`` is given). ``run_links`` maps run ids to the relative
+    URLs of their run pages, linked from the runs table."""
+    confidence, target, timeout = _protocol(rows, registry)
+    algos = algorithms_of(rows)
+    curves: list[tuple[str, str, Sequence[tuple[float, float]]]] = []
+    run_dirs = sorted(p for p in runs_dir.iterdir() if p.is_dir()) if runs_dir is not None else []
+    terrain_of = {str(r["run_id"]): (str(r["terrain"]), str(r["algorithm"])) for r in rows}
+    with _progress(progress, len(FIGURE_METRICS) + len(run_dirs), "rendering report") as step:
+        figures = fleet_figures(rows, confidence, algorithms=algos, step=step)
+        for run_dir in run_dirs:
+            step(run_dir.name)
+            card = _read_card(run_dir)
+            if card is not None and card.coverage_curve and card.run_id in terrain_of:
+                terrain, algorithm = terrain_of[card.run_id]
+                curves.append((terrain, algorithm, card.coverage_curve))
+    coverage = coverage_figures(curves, target_fraction=target, timeout_s=timeout)
+    sig = significance_rows(rows, alpha=alpha) if len(algos) > 1 else []
+    runs_rows = _runs_rows(rows)
+    return SweepView(
+        figures=tuple(figures),
+        coverage=tuple(coverage),
+        summary=export_table("summary", "", summary_rows(rows, confidence)),
+        significance=export_table("significance", "", sig) if sig else None,
+        runs=export_table("runs", "", runs_rows, links=[
+            (run_links or {}).get(str(r["run_id"])) for r in runs_rows
+        ]),
+        method=(
+            f"One series per {series_name}, one panel per terrain. Each point is the median over "
+            f"the runs of one setup; error bars are the distribution-free {confidence:g} "
+            "confidence interval of the median (order statistics), whose achieved level is in "
+            "the summary table. Failed runs stay in the sample at their value censored at the "
+            "timeout; they are never dropped."
+        ),
+        test_note=(
+            f"Each pair of {series_name}s on each setup and metric is compared with a two-sided "
+            f"Mann–Whitney U test at the {alpha:g} level; 'significant' means p < {alpha:g}. "
+            "Small samples (5 runs) cannot reach very small p-values."
+        ),
+    )
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` through a temporary file and a rename, so a reader
+    never sees half a page."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _page_name(run_id: str) -> str:
+    # Run ids come from files; keep only characters that are safe in a file name and a URL.
+    return re.sub(r"[^A-Za-z0-9_.\-]", "_", run_id).lstrip(".") or "run"
+
+
+def write_run_pages(
+    runs_dir: Path,
+    out_dir: Path,
+    *,
+    progress: bool = False,
+    registry: Registry | None = None,
+) -> dict[str, str]:
+    """Write ``out_dir/runs/<run id>.html`` for every scored run folder under ``runs_dir``.
+
+    Returns:
+        Run id → the page's URL relative to ``out_dir``.
+    """
+    run_dirs = sorted(p for p in runs_dir.iterdir() if (p / SCORECARD_FILE).is_file())
+    links: dict[str, str] = {}
+    with _progress(progress, len(run_dirs), "rendering run pages") as step:
+        for run_dir in run_dirs:
+            step(run_dir.name)
+            view = run_section(run_dir, registry=registry)
+            rel = f"{RUNS_DIR}/{_page_name(view.run_id)}.html"
+            write_text_atomic(out_dir / rel, render_page("report.html", {
+                "title": f"mrscore report: run {view.run_id}",
+                "subtitle": f"{view.setup_id} · {view.algorithm}",
+                "version": __version__,
+                "source": run_dir.name,
+                "facts": [],
+                "sweep": None,
+                "runs": [view],
+                "back": f"../{REPORT_FILE}",
+            }))
+            links[view.run_id] = rel
+    return links
+
+
+def build_report(
+    results: Path,
+    out_dir: Path | None = None,
+    *,
+    progress: bool = False,
+    registry: Registry | None = None,
+    run_pages: bool = False,
+) -> Path:
+    """Write a self-contained ``report.html`` and return its path.
+
+    Args:
+        results: a run directory (``runs/<id>`` of ``mrscore run``: RunLog and scorecard), a
+            sweep directory (``runs/`` and ``results.parquet``) or a results table file.
+        out_dir: where to write ``report.html`` (default: the run or sweep directory, or the
+            folder of the results file).
+        progress: show a progress bar on stderr while rendering.
+        registry: where the runs' setups are looked up (default: the reference database).
+        run_pages: for a sweep, also write one page per run (final map, trajectories,
+            coverage, metrics) as ``runs/<run id>.html`` beside the report, linked from its
+            runs table.
+
+    Raises:
+        ReportError: if ``results`` is not one of the three inputs or holds no results.
+    """
+    results = Path(results)
+    kind = detect_input(results)
+    runs: list[RunView] = []
+    sweep: SweepView | None = None
+    facts: list[tuple[str, str]] = []
+    if kind == "run":
+        run = run_section(results, registry=registry)
+        runs.append(run)
+        title = f"mrscore report: run {run.run_id}"
+        subtitle = f"{run.setup_id} · {run.algorithm}"
+    else:
+        from mrscore.scoring.results import read_results
+
+        table_path = results if kind == "table" else results / RESULTS_FILE
+        rows = distinct_series(read_results(table_path).to_pylist())
+        if not rows:
+            raise ReportError(problem(table_path, None, None, "holds no results",
+                                      "run at least one run before reporting"))
+        runs_dir = results / RUNS_DIR if kind == "sweep" and (results / RUNS_DIR).is_dir() else None
+        base = Path(out_dir) if out_dir is not None else (
+            results if kind == "sweep" else results.parent)
+        links = (
+            write_run_pages(runs_dir, base, progress=progress, registry=registry)
+            if run_pages and runs_dir is not None else {}
+        )
+        sweep = sweep_section(rows, runs_dir=runs_dir, progress=progress, registry=registry,
+                              run_links=links)
+        n_runs = len({r["run_id"] for r in rows})
+        sweep_ids = sorted({str(r["sweep_id"]) for r in rows if r["sweep_id"]})
+        facts = [
+            ("sweep", ", ".join(sweep_ids) or "(none)"),
+            ("setups", str(len({r["setup_id"] for r in rows}))),
+            ("runs", str(n_runs)),
+            ("failed runs", str(len({r["run_id"] for r in rows if r["status"] != "success"}))),
+            ("algorithms", ", ".join(algorithms_of(rows))),
+            ("terrains", ", ".join(sorted({str(r["terrain"]) for r in rows}))),
+        ]
+        name = results.name if kind == "sweep" else table_path.name
+        title = "mrscore report: " + (", ".join(sweep_ids) or name)
+        subtitle = f"{n_runs} runs"
+    html = render_page("report.html", {
+        "title": title,
+        "subtitle": subtitle,
+        "version": __version__,
+        "source": str(results.name),
+        "facts": facts,
+        "sweep": sweep,
+        "runs": runs,
+        "back": None,
+    })
+    if out_dir is None:
+        out_dir = results if results.is_dir() else results.parent
+    out = Path(out_dir) / REPORT_FILE
+    write_text_atomic(out, html)
+    return out
+
