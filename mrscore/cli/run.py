@@ -1,0 +1,136 @@
+"""``mrscore run``: run a setup or a sweep with the reference simulator and score every run."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from mrscore.cli.app import app
+from mrscore.runner.sweep import run as run_sweep
+from mrscore.runner.sweep import stdout_console
+
+
+@app.command(
+    "run",
+    help=(
+        "Run SETUP_OR_SWEEP with the reference simulator, score every run, and write the runs, "
+        "results.parquet, summary.csv and a summary table. Exit code 0 when every run "
+        "finished (successful or not), 1 when some run crashed on every attempt (everything "
+        "else is written), 130 when interrupted (finished runs are kept; continue with "
+        "--resume)."
+    ),
+)
+def run_command(
+    setup_or_sweep: Annotated[
+        str,
+        typer.Argument(
+            metavar="SETUP_OR_SWEEP",
+            help="A setup id, a sweep id (see `mrscore setups list`) or a setup/sweep file.",
+        ),
+    ],
+    explorer: Annotated[
+        list[str] | None,
+        typer.Option("--explorer", help="Explorer to run (repeatable); default the sweep's."),
+    ] = None,
+    merger: Annotated[
+        list[str] | None,
+        typer.Option("--merger", help="Map merger to run (repeatable); default the sweep's."),
+    ] = None,
+    runs: Annotated[
+        int | None,
+        typer.Option("--runs", help="Runs per setup and algorithm; default protocol.runs."),
+    ] = None,
+    seed: Annotated[
+        int | None,
+        typer.Option("--seed", help="Base seed: run i uses SEED + i; default protocol seeds."),
+    ] = None,
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", help="Output folder; default mrscore-out/<id>."),
+    ] = None,
+    executor: Annotated[
+        str,
+        typer.Option("--executor", help="Where runs execute: local (process pool) or dask."),
+    ] = "local",
+    workers: Annotated[
+        int | None,
+        typer.Option("--workers", help="Runs at the same time; default one per CPU."),
+    ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            "--scheduler", help="Dask scheduler address (tcp://host:8786); default a local cluster."
+        ),
+    ] = None,
+    resume: Annotated[
+        bool,
+        typer.Option("--resume", help="Continue the sweep in --out; finished runs are kept."),
+    ] = False,
+    retries: Annotated[
+        int,
+        typer.Option("--retries", help="Retries of a run that crashed (bounded)."),
+    ] = 2,
+    max_wall_s: Annotated[
+        float | None,
+        typer.Option("--max-wall-s", help="Wall-clock budget per run in seconds."),
+    ] = None,
+    no_report: Annotated[
+        bool, typer.Option("--no-report", help="Do not build the HTML report at the end.")
+    ] = False,
+    no_progress: Annotated[
+        bool, typer.Option("--no-progress", help="Do not show the progress bar.")
+    ] = False,
+) -> None:
+    """Run SETUP_OR_SWEEP, write every run, results.parquet, summary.csv, and print a summary.
+
+    Exit code 0 when every run finished (successful or not), 1 when some run crashed on every
+    attempt (everything else is written), 130 when interrupted (finished runs are kept).
+    """
+    console = stdout_console()
+    try:
+        summary = run_sweep(
+            setup_or_sweep,
+            out_dir=out,
+            explorers=explorer or None,
+            mergers=merger or None,
+            runs=runs,
+            seed=seed,
+            executor=executor,
+            workers=workers,
+            scheduler=scheduler,
+            resume=resume,
+            retries=retries,
+            progress=not no_progress,
+            report=not no_report,
+            max_wall_s=max_wall_s,
+            console=console,
+        )
+    except KeyboardInterrupt:
+        # Finished runs are on disk already; say how to continue instead of a traceback.
+        where = f" --out {out}" if out is not None else ""
+        print(
+            f"mrscore: interrupted; finished runs are kept, continue with: mrscore run "
+            f"{setup_or_sweep}{where} --resume",
+            file=sys.stderr,
+        )
+        raise typer.Exit(code=130) from None
+    console.print(
+        f"{summary.planned} runs: {summary.skipped} already done, {summary.executed} run now, "
+        f"{summary.successes} successful, {len(summary.failed)} crashed "
+        f"({summary.wall_s:.1f} s)"
+    )
+    for run_id in summary.failed:
+        console.print(
+            f"  crashed: {run_id} (see {summary.out_dir / 'runs' / run_id / 'error.json'})"
+        )
+    console.print(f"runs:    {summary.out_dir / 'runs'}")
+    console.print(f"results: {summary.results_path}")
+    console.print(f"summary: {summary.summary_path}")
+    console.print(f"plan:    {summary.plan_path}")
+    if summary.report_path is not None:
+        console.print(f"report:  {summary.report_path}")
+    if summary.failed:
+        raise typer.Exit(code=1)

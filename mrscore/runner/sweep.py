@@ -1,0 +1,632 @@
+"""Run a setup or a sweep: plan the runs, execute them, keep every finished one, summarise.
+
+:func:`run` is what ``mrscore run`` calls. It is safe to interrupt at any moment: each run is
+written atomically when it finishes (see :mod:`mrscore.runner.store`), and ``resume=True``
+picks up where the interrupted invocation stopped without redoing a finished run.
+"""
+
+from __future__ import annotations
+
+import secrets
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TaskID,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+
+from mrscore.errors import MrscoreError, problem
+from mrscore.runner.executors import Executor, make_executor
+from mrscore.runner.plan import (
+    DEFAULT_EXPLORERS,
+    DEFAULT_MERGERS,
+    RunSpec,
+    build_plan,
+    safe_name,
+)
+from mrscore.runner.results import crashed_scorecard, write_tables
+from mrscore.runner.store import PLAN_VERSION, RunStore, read_json, write_json_atomic
+from mrscore.runner.summary import SummaryRow, print_summary
+from mrscore.runner.task import Outcome, RunJob, Task, simulate_and_score
+from mrscore.scoring.scorecard import ScoreCard
+from mrscore.spec.setup import Setup
+
+#: Rebuild results.parquet after a completed run at most this often (seconds); always at the end.
+RESULTS_EVERY_S = 2.0
+
+
+@dataclass(frozen=True)
+class ResolvedReference:
+    """What a reference (setup id, sweep id or file) stands for.
+
+    Attributes:
+        reference: the reference as given.
+        setups: the concrete setups, in sweep order.
+        sweep_id: the sweep's id when the reference is a sweep.
+        explorers, mergers: the sweep's ``algorithms`` lists, when it has them.
+    """
+
+    reference: str
+    setups: list[Setup]
+    sweep_id: str | None = None
+    explorers: tuple[str, ...] | None = None
+    mergers: tuple[str, ...] | None = None
+
+
+def resolve_reference(ref: str) -> ResolvedReference:
+    """Resolve ``ref``: a path to a setup or sweep file, else an id of the reference database.
+
+    Raises:
+        MrscoreError: no such file or id, or the file is not a valid setup or sweep.
+    """
+    path = Path(ref)
+    looks_like_file = path.suffix.lower() in (".yaml", ".yml", ".json") or path.exists()
+    if looks_like_file:
+        if not path.is_file():
+            raise MrscoreError(
+                problem(
+                    path,
+                    None,
+                    None,
+                    "no such setup or sweep file",
+                    "give a setup id, a sweep id, or the path of a setup or sweep file",
+                )
+            )
+        from mrscore.spec.loader import load_setup_or_sweep
+        from mrscore.spec.sweep import expand
+
+        doc = load_setup_or_sweep(path)
+        if isinstance(doc, Setup):
+            setup = doc if doc.base_dir is not None else doc.with_base_dir(path.parent)
+            return ResolvedReference(reference=ref, setups=[setup])
+        return _from_sweep(ref, doc, expand(doc, path.parent))
+
+    from mrscore.setups.registry import default_registry
+
+    registry = default_registry()
+    resolved = registry.resolve(ref)
+    if isinstance(resolved, Setup):
+        return ResolvedReference(reference=ref, setups=[resolved])
+    return _from_sweep(ref, registry.sweep(ref), list(resolved))
+
+
+def default_out_dir(resolved: ResolvedReference) -> Path:
+    """``mrscore-out/<id>``: the sweep's id, or the setup's, made file-system safe."""
+    if resolved.sweep_id is not None:
+        name = resolved.sweep_id
+    elif len(resolved.setups) == 1:
+        name = resolved.setups[0].id
+    else:
+        name = resolved.reference
+    return Path("mrscore-out") / safe_name(name)
+
+
+def _from_sweep(ref: str, sweep: Any, setups: list[Setup]) -> ResolvedReference:
+    algorithms = getattr(sweep, "algorithms", None)
+    explorers = getattr(algorithms, "explorers", None) if algorithms is not None else None
+    mergers = getattr(algorithms, "mergers", None) if algorithms is not None else None
+    return ResolvedReference(
+        reference=ref,
+        setups=setups,
+        sweep_id=str(sweep.id),
+        explorers=tuple(explorers) if explorers else None,
+        mergers=tuple(mergers) if mergers else None,
+    )
+
+
+def _known_algorithms() -> tuple[list[str] | None, list[str] | None]:
+    try:
+        from mrscore.sim import explorers, mergers
+    except ImportError:
+        return None, None
+    return list(explorers()), list(mergers())
+
+
+def _setup_hash(setup: Setup) -> str:
+    from mrscore.spec.hashing import setup_hash
+
+    return setup_hash(setup)
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """What :func:`run` did.
+
+    Attributes:
+        out_dir: the output folder.
+        planned: runs in the plan.
+        skipped: runs already finished on disk (resume), not run again.
+        executed: runs finished by this invocation.
+        successes: finished runs (all of the plan) whose status is success.
+        failed: ids of runs whose every attempt raised (recorded in their error.json).
+        attempts: attempts made by this invocation (retries included).
+        rows: the summary table, one row per setup × algorithm.
+        plan_path, results_path, summary_path: the files written.
+        report_path: the HTML report, when the report module is installed.
+        wall_s: wall-clock seconds of the invocation.
+    """
+
+    out_dir: Path
+    planned: int
+    skipped: int
+    executed: int
+    successes: int
+    failed: tuple[str, ...]
+    attempts: int
+    rows: tuple[SummaryRow, ...]
+    plan_path: Path
+    results_path: Path
+    summary_path: Path
+    report_path: Path | None = None
+    wall_s: float = 0.0
+
+
+def _plan_document(
+    resolved: ResolvedReference,
+    hashes: dict[str, str],
+    plan: Sequence[RunSpec],
+    options: dict[str, Any],
+) -> dict[str, Any]:
+    return {
+        "kind": "run_plan",
+        "plan_version": PLAN_VERSION,
+        "reference": resolved.reference,
+        "sweep_id": resolved.sweep_id,
+        "options": options,
+        "setups": [
+            {"id": s.id, "hash": hashes[s.id], "labels": dict(s.labels)} for s in resolved.setups
+        ],
+        "runs": [spec.to_json() for spec in plan],
+    }
+
+
+def _merge_with_stored(
+    store: RunStore, plan: list[RunSpec], hashes: dict[str, str]
+) -> list[RunSpec]:
+    """The stored plan's runs followed by the new ones; refuses a changed setup or seed."""
+    if not store.plan_path.is_file():
+        return plan
+    doc = read_json(store.plan_path)
+    fix = "run it into a new --out folder"
+    try:
+        stored_setups = {str(s["id"]): str(s["hash"]) for s in doc["setups"]}
+        stored_runs = [RunSpec.from_json(r) for r in doc["runs"]]
+    except (KeyError, TypeError, ValueError):
+        raise MrscoreError(
+            problem(store.plan_path, None, None, "is not a plan written by mrscore run", fix)
+        ) from None
+    for setup_id, stored_hash in stored_setups.items():
+        if setup_id not in hashes:
+            raise MrscoreError(
+                problem(
+                    store.plan_path,
+                    "setups",
+                    setup_id,
+                    "this folder holds runs of a setup that the reference does not contain",
+                    f"resume with the reference it was started with, or {fix}",
+                )
+            )
+        if hashes[setup_id] != stored_hash:
+            raise MrscoreError(
+                problem(
+                    store.plan_path,
+                    f"setup {setup_id} hash",
+                    stored_hash[:12],
+                    f"the setup changed since these runs were made (now {hashes[setup_id][:12]})",
+                    f"results of different setups must not mix; {fix}",
+                )
+            )
+    merged = {spec.run_id: spec for spec in stored_runs}
+    for spec in plan:
+        old = merged.get(spec.run_id)
+        if old is not None and old.seed != spec.seed:
+            raise MrscoreError(
+                problem(
+                    store.plan_path,
+                    f"run {spec.run_id} seed",
+                    old.seed,
+                    f"was planned with this seed, now {spec.seed}",
+                    f"resume with the same --seed, or {fix}",
+                )
+            )
+        merged.setdefault(spec.run_id, spec)
+    return list(merged.values())
+
+
+def _load_finished(store: RunStore, plan: Sequence[RunSpec]) -> dict[str, ScoreCard]:
+    from mrscore.scoring.score import read_scorecard
+
+    cards: dict[str, ScoreCard] = {}
+    for spec in plan:
+        path = store.scorecard_path(spec.run_id)
+        if not path.is_file():
+            continue
+        card = read_scorecard(path)
+        if card.setup_hash != spec.setup_hash:
+            raise MrscoreError(
+                problem(
+                    path,
+                    "setup_hash",
+                    card.setup_hash[:12],
+                    f"this run was scored against another version of {spec.setup_id} "
+                    f"(now {spec.setup_hash[:12]})",
+                    "run it into a new --out folder",
+                )
+            )
+        cards[spec.run_id] = card
+    return cards
+
+
+class _Display:
+    """The progress bar over runs, plus one line for the run executing in this process."""
+
+    def __init__(self, enabled: bool, total: int, done: int, console: Console) -> None:
+        self.enabled = enabled
+        self._progress = Progress(
+            TextColumn("[bold]{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("{task.fields[status]}"),
+            TimeElapsedColumn(),
+            TextColumn("ETA"),
+            TimeRemainingColumn(),
+            console=console,
+            disable=not enabled,
+            transient=False,
+        )
+        self._runs: TaskID = self._progress.add_task("runs", total=total, completed=done, status="")
+        self._current: TaskID | None = None
+        self._current_id: str | None = None
+        self._last_fraction = -1.0
+
+    def __enter__(self) -> _Display:
+        self._progress.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._progress.stop()
+
+    def runs_done(self, done: int, successes: int, failed: int, retrying: int) -> None:
+        status = f"{successes} ok, {failed} failed" + (f", {retrying} retrying" if retrying else "")
+        self._progress.update(self._runs, completed=done, status=status)
+
+    def run_progress(self, run_id: str, fraction: float) -> None:
+        """Simulated fraction of the run executing in this process (throttled)."""
+        if not self.enabled:
+            return
+        current = self._current
+        if current is None or run_id != self._current_id:
+            if current is not None:
+                self._progress.remove_task(current)
+            current = self._progress.add_task(f"  {run_id}", total=1.0, status="sim time")
+            self._current = current
+            self._current_id = run_id
+            self._last_fraction = -1.0
+        if fraction - self._last_fraction >= 0.01 or fraction >= 1.0:
+            self._last_fraction = fraction
+            self._progress.update(current, completed=min(max(fraction, 0.0), 1.0))
+
+    def run_finished(self) -> None:
+        if self._current is not None:
+            self._progress.remove_task(self._current)
+            self._current = None
+            self._current_id = None
+
+
+def run(
+    ref: str,
+    *,
+    out_dir: Path | None = None,
+    explorers: Sequence[str] | None = None,
+    mergers: Sequence[str] | None = None,
+    runs: int | None = None,
+    seed: int | None = None,
+    executor: str = "local",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    retries: int = 2,
+    progress: bool = True,
+    task: Task | None = None,
+    max_wall_s: float | None = None,
+    report: bool = True,
+    console: Console | None = None,
+) -> RunSummary:
+    """Run the setup or sweep ``ref`` and write its runs, results and summary into ``out_dir``.
+
+    Args:
+        ref: a setup id, a sweep id, or the path of a setup or sweep file.
+        out_dir: the output folder (layout in :mod:`mrscore.runner.store`); default
+            ``mrscore-out/<sanitised id>`` (see :func:`default_out_dir`).
+        explorers, mergers: algorithm names; default the sweep's ``algorithms``, else the
+            paper's (nearest_frontier, greedy).
+        runs: runs per setup and algorithm (default: each setup's ``protocol.runs``).
+        seed: base seed; run ``i`` gets ``seed + i`` (default: the setup's protocol seeds).
+        executor: ``local`` (process pool; in this process with one worker) or ``dask``.
+        workers: parallel runs (default: one per CPU).
+        scheduler: address of a Dask scheduler (``dask`` only; default a local cluster).
+        resume: continue the sweep already in ``out_dir``: finished runs are kept as they
+            are, the others run.
+        retries: how many times a run that raised is tried again (so at most
+            ``retries + 1`` attempts per invocation).
+        progress: show a progress bar on stderr.
+        task: what runs one job (default: simulate with :func:`mrscore.sim.simulate`, then
+            score); must be picklable for worker processes.
+        max_wall_s: wall-clock budget per simulation in seconds (default unbounded).
+        report: build the HTML report at the end when the report module is available.
+        console: where the summary table goes (default stdout).
+
+    Returns:
+        What was done and the paths written.
+
+    Raises:
+        MrscoreError: unknown reference or algorithm, bad options, ``out_dir`` already
+            holding results without ``resume``, or a resumed folder whose setups changed.
+    """
+    started = time.perf_counter()
+    if retries < 0:
+        raise MrscoreError(
+            problem(None, "--retries", retries, "must be 0 or more", "give --retries 0 or more")
+        )
+    out = stdout_console() if console is None else console
+    resolved = resolve_reference(ref)
+    store = RunStore(Path(default_out_dir(resolved) if out_dir is None else out_dir).resolve())
+    if store.root.exists() and not store.root.is_dir():
+        raise MrscoreError(
+            problem(store.root, None, None, "is a file, not a folder", "give --out a folder path")
+        )
+    if store.holds_results() and not resume:
+        raise MrscoreError(
+            problem(
+                store.root,
+                None,
+                None,
+                "already holds the results of a sweep and is never overwritten",
+                "add --resume to continue it, or give another --out folder",
+            )
+        )
+    known_explorers, known_mergers = _known_algorithms()
+    explorer_names = list(explorers or resolved.explorers or DEFAULT_EXPLORERS)
+    merger_names = list(mergers or resolved.mergers or DEFAULT_MERGERS)
+    setup_hashes = {s.id: _setup_hash(s) for s in resolved.setups}
+    plan = build_plan(
+        resolved.setups,
+        [setup_hashes[s.id] for s in resolved.setups],
+        explorers=explorer_names,
+        mergers=merger_names,
+        runs=runs,
+        seed=seed,
+        known_explorers=known_explorers,
+        known_mergers=known_mergers,
+    )
+    # Validate the executor options before anything is written.
+    make_executor(executor, workers=workers, scheduler=scheduler)
+    options: dict[str, Any] = {
+        "explorers": explorer_names,
+        "mergers": merger_names,
+        "runs": runs,
+        "seed": seed,
+        "executor": executor,
+        "workers": workers,
+        "scheduler": scheduler,
+        "retries": retries,
+        "max_wall_s": max_wall_s,
+    }
+    with store.locked():
+        if resume:
+            plan = _merge_with_stored(store, plan, setup_hashes)
+        store.prepare()
+        cards = _load_finished(store, plan) if resume else {}
+        write_json_atomic(store.plan_path, _plan_document(resolved, setup_hashes, plan, options))
+        sweep = _Sweep(
+            store,
+            resolved,
+            plan,
+            cards,
+            task=simulate_and_score if task is None else task,
+            retries=retries,
+            max_wall_s=max_wall_s,
+        )
+        skipped = len(cards)
+        try:
+            sweep.execute(executor, workers, scheduler, progress)
+        finally:
+            # Also on Ctrl-C or an executor error: the tables then hold every finished run.
+            rows = sweep.finish()
+    print_summary(rows, out)
+    report_path = _build_report(store.root, ref) if report else None
+    return RunSummary(
+        out_dir=store.root,
+        planned=len(plan),
+        skipped=skipped,
+        executed=sweep.executed,
+        successes=sum(1 for c in sweep.cards.values() if c.status == "success"),
+        failed=tuple(sorted(sweep.crashed)),
+        attempts=sweep.attempts,
+        rows=tuple(rows),
+        plan_path=store.plan_path,
+        results_path=store.results_path,
+        summary_path=store.summary_path,
+        report_path=report_path,
+        wall_s=time.perf_counter() - started,
+    )
+
+
+class _Sweep:
+    """The execution of one plan: submits the unfinished runs, keeps each finished one,
+    retries failed attempts, and rebuilds the tables."""
+
+    def __init__(
+        self,
+        store: RunStore,
+        resolved: ResolvedReference,
+        plan: list[RunSpec],
+        cards: dict[str, ScoreCard],
+        *,
+        task: Task,
+        retries: int,
+        max_wall_s: float | None,
+    ) -> None:
+        self.store = store
+        self.resolved = resolved
+        self.plan = plan
+        self.cards = cards
+        self.crashed: dict[str, ScoreCard] = {}
+        self.task = task
+        self.retries = retries
+        self.max_wall_s = max_wall_s
+        self.setups = {s.id: s for s in resolved.setups}
+        self.token = secrets.token_hex(3)
+        self.attempts = 0
+        self.executed = 0
+        self._retrying: set[str] = set()
+
+    def _job(self, spec: RunSpec, attempt: int) -> RunJob:
+        return RunJob(
+            spec=spec,
+            setup=self.setups[spec.setup_id],
+            staging_dir=self.store.staging_dir(spec.run_id, attempt, self.token),
+            attempt=attempt,
+            max_wall_s=self.max_wall_s,
+        )
+
+    def rebuild(self) -> list[SummaryRow]:
+        """Rewrite results.parquet and summary.csv from the runs finished so far."""
+        return write_tables(
+            self.store,
+            self.plan,
+            self.setups,
+            {**self.crashed, **self.cards},
+            sweep_id=self.resolved.sweep_id,
+        )
+
+    def execute(
+        self, executor: str, workers: int | None, scheduler: str | None, progress: bool
+    ) -> None:
+        """Run every unfinished run of the plan (and the retries of those that fail)."""
+        todo = [spec for spec in self.plan if spec.run_id not in self.cards]
+        err = Console(stderr=True)
+        if progress and len(todo) < len(self.plan):
+            err.print(
+                f"resuming: {len(self.plan) - len(todo)} of {len(self.plan)} runs already "
+                f"finished, {len(todo)} to run"
+            )
+        if not todo:
+            return
+        display = _Display(progress, len(self.plan), len(self.plan) - len(todo), err)
+        pool = make_executor(
+            executor, workers=workers, scheduler=scheduler, progress=display.run_progress
+        )
+        last_write = time.perf_counter()
+        with display, pool:
+            if progress:
+                err.print(f"running {len(todo)} runs {pool.describe()}")
+            for spec in todo:
+                pool.submit(self.task, self._job(spec, 1))
+                self.attempts += 1
+            for outcome in pool.as_completed():
+                display.run_finished()
+                self._take(outcome, pool)
+                display.runs_done(
+                    len(self.cards) + len(self.crashed),
+                    sum(1 for c in self.cards.values() if c.status == "success"),
+                    len(self.crashed),
+                    len(self._retrying),
+                )
+                if time.perf_counter() - last_write >= RESULTS_EVERY_S:
+                    self.rebuild()
+                    last_write = time.perf_counter()
+
+    def _take(self, outcome: Outcome, pool: Executor) -> None:
+        spec = outcome.job.spec
+        self._retrying.discard(spec.run_id)
+        if outcome.card is not None:
+            _finish(self.store, outcome)
+            self.cards[spec.run_id] = outcome.card
+            self.executed += 1
+            return
+        _record(self.store, outcome)
+        if outcome.job.attempt <= self.retries:
+            self._retrying.add(spec.run_id)
+            pool.submit(self.task, self._job(spec, outcome.job.attempt + 1))
+            self.attempts += 1
+        else:
+            self.crashed[spec.run_id] = crashed_scorecard(
+                spec, self.store.failures(spec.run_id), self.setups[spec.setup_id]
+            )
+
+    def finish(self) -> list[SummaryRow]:
+        """Count runs that crashed in an earlier invocation and were not retried, then
+        rebuild the tables one last time."""
+        for spec in self.plan:
+            if spec.run_id not in self.cards and spec.run_id not in self.crashed:
+                failures = self.store.failures(spec.run_id)
+                if failures:
+                    self.crashed[spec.run_id] = crashed_scorecard(
+                        spec, failures, self.setups[spec.setup_id]
+                    )
+        return self.rebuild()
+
+
+def stdout_console() -> Console:
+    """stdout; wide when it is a file or a pipe, so the summary table is not squeezed."""
+    console = Console()
+    return console if console.is_terminal else Console(width=160)
+
+
+def _finish(store: RunStore, outcome: Outcome) -> None:
+    """Move the run into place and write its scorecard: the run is finished after this."""
+    from mrscore.scoring.score import write_scorecard
+
+    assert outcome.card is not None
+    job = outcome.job
+    final = store.install(job.spec.run_id, job.staging_dir)
+    write_scorecard(outcome.card, final / "scorecard.json")
+
+
+def _record(store: RunStore, outcome: Outcome) -> None:
+    """Keep the failed attempt's error; drop whatever it staged."""
+    assert outcome.error is not None
+    job = outcome.job
+    store.discard(job.staging_dir)
+    store.record_failure(
+        job.spec.run_id,
+        job.spec.to_json(),
+        {
+            "attempt": job.attempt,
+            "type": outcome.error.type,
+            "message": outcome.error.message,
+            "traceback": outcome.error.traceback,
+            "wall_s": round(outcome.wall_s, 3),
+            "finished_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        },
+    )
+
+
+def _build_report(results_dir: Path, reference: str) -> Path | None:
+    """Build the HTML report when the report module is installed; a failure is a note, not
+    an error (the runs and tables are written already)."""
+    try:
+        from mrscore.report import build_report
+    except ImportError:
+        return None
+    from mrscore.setups.registry import Registry
+
+    path = Path(reference)
+    # A sweep given as a file is not in the reference database: its folder is its registry.
+    registry = Registry(path.resolve().parent) if path.is_file() else None
+    try:
+        return Path(build_report(results_dir, registry=registry))
+    except MrscoreError as exc:
+        Console(stderr=True).print(f"report not built: {exc}", markup=False, highlight=False)
+        return None

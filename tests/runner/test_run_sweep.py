@@ -1,0 +1,482 @@
+"""The runner end to end with the real simulator on a tiny room: the output folder, executors
+that agree, resume after SIGKILL, crashes recorded and retried, never overwriting."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+import pytest
+import yaml
+from runner_helpers import dying_task, flaky_task, seed_task, write_setup, write_sweep
+
+from mrscore.errors import MrscoreError
+from mrscore.runlog.io import read_runlog
+from mrscore.runner import RunStore, run
+from mrscore.scoring.results import read_results
+from mrscore.scoring.score import read_scorecard
+from mrscore.setups.registry import Registry
+from mrscore.sim import register_explorer, unregister_explorer
+from mrscore.sim.explorers import FrontierView
+from mrscore.spec.hashing import setup_hash
+from mrscore.spec.loader import load_sweep
+from mrscore.spec.sweep import expand
+
+N1 = "test__room-n1-v1__nearest_frontier__greedy__r0"
+N2 = "test__room-n2-v1__nearest_frontier__greedy__r0"
+
+
+def _sorted(table: pa.Table) -> list[dict[str, Any]]:
+    rows = table.to_pylist()
+    return sorted(rows, key=lambda r: (r["run_id"], r["metric"]))
+
+
+def _run_dirs(out: Path) -> list[str]:
+    return sorted(p.name for p in (out / "runs").iterdir())
+
+
+def test_a_sweep_writes_runs_results_summary_and_plan(tmp_path: Path) -> None:
+    sweep_file = write_sweep(tmp_path / "in")
+    out = tmp_path / "out"
+    summary = run(str(sweep_file), out_dir=out, workers=1, progress=False)
+
+    assert summary.report_path == out / "report.html" and summary.report_path.is_file()
+    assert (summary.planned, summary.skipped, summary.executed, summary.attempts) == (2, 0, 2, 2)
+    assert summary.failed == ()
+    assert _run_dirs(out) == [N1, N2]  # nothing half-done (staging) left behind
+    for run_id in (N1, N2):
+        card = read_scorecard(out / "runs" / run_id / "scorecard.json")
+        runlog = read_runlog(out / "runs" / run_id)
+        assert card.run_id == runlog.meta.run_id == run_id
+        assert runlog.meta.algorithm.explorer == "nearest_frontier"
+    setups = expand(load_sweep(sweep_file), sweep_file.parent)
+    plan = json.loads((out / "plan.json").read_text())
+    assert plan["reference"] == str(sweep_file)
+    assert plan["sweep_id"] == "test/room-sweep-v1"
+    assert {s["id"]: s["hash"] for s in plan["setups"]} == {s.id: setup_hash(s) for s in setups}
+    assert [r["run_id"] for r in plan["runs"]] == [N1, N2]
+    assert [r["seed"] for r in plan["runs"]] == [1000, 1000]  # protocol.seed_for(0)
+
+    table = read_results(out / "results.parquet")
+    assert sorted(set(table.column("run_id").to_pylist())) == [N1, N2]
+    assert set(table.column("sweep_id").to_pylist()) == {"test/room-sweep-v1"}
+    assert sorted(set(table.column("fleet_size").to_pylist())) == [1, 2]
+    csv_lines = (out / "summary.csv").read_text().splitlines()
+    assert csv_lines[0].startswith("setup_id,algorithm,runs,successes,crashed,")
+    assert [line.split(",")[:3] for line in csv_lines[1:]] == [
+        ["test/room-n1-v1", "nearest_frontier+greedy", "1"],
+        ["test/room-n2-v1", "nearest_frontier+greedy", "1"],
+    ]
+    assert [(r.setup_id, r.runs) for r in summary.rows] == [
+        ("test/room-n1-v1", 1),
+        ("test/room-n2-v1", 1),
+    ]
+    time_s = table.filter(pa.compute.equal(table.column("metric"), "exploration_time"))
+    medians = {r.setup_id: r.metrics["exploration_time"].median for r in summary.rows}
+    assert medians == dict(
+        zip(time_s.column("setup_id").to_pylist(), time_s.column("value").to_pylist(), strict=True)
+    )
+
+
+def test_process_pool_and_dask_give_the_in_process_results(tmp_path: Path) -> None:
+    sweep_file = write_sweep(tmp_path / "in")
+    tables = {}
+    for name, options in {
+        "inline": {"workers": 1},
+        "pool": {"executor": "local", "workers": 2},
+        "dask": {"executor": "dask", "workers": 2},
+    }.items():
+        summary = run(
+            str(sweep_file), out_dir=tmp_path / name, progress=False, report=False, **options
+        )
+        assert summary.failed == () and summary.executed == 2
+        tables[name] = _sorted(read_results(tmp_path / name / "results.parquet"))
+    assert len(tables["inline"]) > 10
+    assert tables["pool"] == tables["inline"]
+    assert tables["dask"] == tables["inline"]
+
+
+def _mtimes(out: Path) -> dict[str, int]:
+    return {p.parent.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*/scorecard.json")}
+
+
+def test_resume_after_sigkill_redoes_nothing_and_loses_nothing(tmp_path: Path) -> None:
+    # Runs that cannot reach the target go to the timeout: each takes long enough that the
+    # kill lands between runs, not after the last one.
+    sweep_file = write_sweep(tmp_path / "in", timeout_s=90.0)
+    doc = yaml.safe_load(sweep_file.read_text())
+    doc["base"]["protocol"]["target_explored_fraction"] = 0.999
+    doc["base"]["protocol"]["runs"] = 3
+    sweep_file.write_text(yaml.safe_dump(doc))
+    out = tmp_path / "killed"
+    command = [
+        sys.executable,
+        "-m",
+        "mrscore",
+        "run",
+        str(sweep_file),
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+        "--no-progress",
+    ]
+    proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 60
+        while not list((out / "runs").glob("*/scorecard.json")):
+            assert proc.poll() is None, proc.stderr.read().decode() if proc.stderr else ""
+            assert time.monotonic() < deadline, "no run finished within 60 s"
+            time.sleep(0.02)
+        proc.send_signal(signal.SIGKILL)
+    finally:
+        proc.wait()
+    before = _mtimes(out)
+    contents = {k: (out / "runs" / k / "scorecard.json").read_bytes() for k in before}
+    assert 1 <= len(before) < 6, "the kill must land while runs remain"
+
+    summary = run(
+        str(sweep_file), out_dir=out, workers=1, resume=True, progress=False, report=False
+    )
+    assert summary.skipped == len(before)
+    assert summary.executed == 6 - len(before)
+    after = _mtimes(out)
+    assert {k: after[k] for k in before} == before  # finished runs untouched
+    assert {k: (out / "runs" / k / "scorecard.json").read_bytes() for k in before} == contents
+    assert len(after) == 6
+    assert not [p for p in (out / "runs").iterdir() if p.name.startswith(".")]
+
+    fresh = tmp_path / "fresh"
+    run(str(sweep_file), out_dir=fresh, workers=1, progress=False, report=False)
+    assert _sorted(read_results(out / "results.parquet")) == _sorted(
+        read_results(fresh / "results.parquet")
+    )
+
+
+class _CrashingExplorer:
+    """Chooses the nearest frontier twice, then raises (a buggy third-party explorer)."""
+
+    def __init__(self) -> None:
+        self.calls = 0
+
+    def reset(self, seed: int) -> None:
+        self.calls = 0
+
+    def choose(self, view: FrontierView) -> int | None:
+        self.calls += 1
+        if self.calls > 2:
+            msg = "explorer bug: no goal after 2 steps"
+            raise ZeroDivisionError(msg)
+        return view.nearest()
+
+
+@pytest.fixture
+def crashing_explorer() -> Iterator[str]:
+    register_explorer("test_crashing")(_CrashingExplorer)
+    yield "test_crashing"
+    unregister_explorer("test_crashing")
+
+
+def test_a_crashing_explorer_is_recorded_as_failed_and_retried(
+    tmp_path: Path, crashing_explorer: str
+) -> None:
+    setup_file = write_setup(tmp_path / "in")
+    out = tmp_path / "out"
+    summary = run(
+        str(setup_file),
+        out_dir=out,
+        explorers=["nearest_frontier", crashing_explorer],
+        workers=1,
+        retries=2,
+        progress=False,
+        report=False,
+    )
+    crashed = "test__room-v1__test_crashing__greedy__r0"
+    assert summary.failed == (crashed,)
+    assert summary.attempts == 1 + 3
+    record = json.loads((out / "runs" / crashed / "error.json").read_text())
+    assert [a["attempt"] for a in record["attempts"]] == [1, 2, 3]  # bounded: 1 + 2 retries
+    for attempt in record["attempts"]:
+        assert attempt["type"] == "ZeroDivisionError"
+        assert attempt["message"] == "explorer bug: no goal after 2 steps"
+        assert "in choose" in attempt["traceback"]
+    assert record["run"]["explorer"] == crashing_explorer
+    assert not (out / "runs" / crashed / "scorecard.json").exists()
+
+    table = read_results(out / "results.parquet")
+    status = dict(
+        zip(table.column("run_id").to_pylist(), table.column("status").to_pylist(), strict=False)
+    )
+    assert status[crashed] == "failed"
+    assert status["test__room-v1__nearest_frontier__greedy__r0"] == "success"
+    rows = {r.algorithm: r for r in summary.rows}
+    assert (rows["test_crashing+greedy"].runs, rows["test_crashing+greedy"].crashed) == (1, 1)
+
+    # A resumed sweep tries the crashed run again (the budget is per invocation) and keeps
+    # every attempt on record.
+    again = run(
+        str(setup_file),
+        out_dir=out,
+        explorers=["nearest_frontier", crashing_explorer],
+        workers=1,
+        retries=0,
+        resume=True,
+        progress=False,
+        report=False,
+    )
+    assert (again.skipped, again.attempts, again.failed) == (1, 1, (crashed,))
+    record = json.loads((out / "runs" / crashed / "error.json").read_text())
+    assert [a["attempt"] for a in record["attempts"]] == [1, 2, 3, 1]
+
+
+def test_a_transient_failure_succeeds_on_retry(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    summary = run(
+        str(write_setup(tmp_path / "in")),
+        out_dir=out,
+        workers=1,
+        retries=1,
+        task=flaky_task,
+        progress=False,
+        report=False,
+    )
+    run_id = "test__room-v1__nearest_frontier__greedy__r0"
+    assert (summary.failed, summary.attempts, summary.executed) == ((), 2, 1)
+    assert (out / "runs" / run_id / "scorecard.json").is_file()
+    record = json.loads((out / "runs" / run_id / "error.json").read_text())
+    assert [(a["attempt"], a["type"]) for a in record["attempts"]] == [(1, "OSError")]
+
+
+def test_no_retries_means_one_attempt(tmp_path: Path) -> None:
+    summary = run(
+        str(write_setup(tmp_path / "in")),
+        out_dir=tmp_path / "out",
+        workers=1,
+        retries=0,
+        task=flaky_task,
+        progress=False,
+        report=False,
+    )
+    assert (summary.attempts, len(summary.failed)) == (1, 1)
+
+
+def test_a_dead_worker_process_is_retried(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    summary = run(
+        str(write_setup(tmp_path / "in")),
+        out_dir=out,
+        executor="local",
+        workers=2,
+        task=dying_task,
+        progress=False,
+        report=False,
+    )
+    run_id = "test__room-v1__nearest_frontier__greedy__r0"
+    assert (summary.failed, summary.attempts) == ((), 2)
+    record = json.loads((out / "runs" / run_id / "error.json").read_text())
+    assert [a["type"] for a in record["attempts"]] == ["WorkerDied"]
+
+
+def test_a_folder_with_results_is_never_overwritten(tmp_path: Path) -> None:
+    setup_file = write_setup(tmp_path / "in")
+    out = tmp_path / "out"
+    run(str(setup_file), out_dir=out, workers=1, task=seed_task, progress=False, report=False)
+    before = _mtimes(out)
+    with pytest.raises(
+        MrscoreError,
+        match=r"out: already holds the results of a sweep and is never overwritten; add "
+        r"--resume to continue it, or give another --out folder$",
+    ):
+        run(str(setup_file), out_dir=out, workers=1, task=seed_task, progress=False, report=False)
+    assert _mtimes(out) == before
+
+
+def test_resume_adds_runs_and_keeps_the_finished_ones(tmp_path: Path) -> None:
+    setup_file = write_setup(tmp_path / "in")
+    out = tmp_path / "out"
+    run(
+        str(setup_file),
+        out_dir=out,
+        runs=1,
+        workers=1,
+        task=seed_task,
+        progress=False,
+        report=False,
+    )
+    before = _mtimes(out)
+    summary = run(
+        str(setup_file),
+        out_dir=out,
+        runs=3,
+        workers=1,
+        task=seed_task,
+        resume=True,
+        progress=False,
+        report=False,
+    )
+    assert (summary.skipped, summary.executed, summary.planned) == (1, 2, 3)
+    after = _mtimes(out)
+    assert {k: after[k] for k in before} == before
+    assert len(read_results(out / "results.parquet").column("run_id").unique()) == 3
+
+
+def test_resume_refuses_a_changed_setup(tmp_path: Path) -> None:
+    setup_file = write_setup(tmp_path / "in")
+    out = tmp_path / "out"
+    run(str(setup_file), out_dir=out, workers=1, task=seed_task, progress=False, report=False)
+    geometry = tmp_path / "in" / "room.geometry.yaml"
+    doc = yaml.safe_load(geometry.read_text())
+    doc["obstacles"][-1]["polygon"][2] = [4.2, 2.0]  # a shorter middle wall
+    doc["obstacles"][-1]["polygon"][3] = [4.0, 2.0]
+    geometry.write_text(yaml.safe_dump(doc))
+    with pytest.raises(
+        MrscoreError,
+        match=r"plan.json: setup test/room-v1 hash = '[0-9a-f]{12}': the setup changed since "
+        r"these runs were made \(now [0-9a-f]{12}\); results of different setups must not mix; "
+        r"run it into a new --out folder$",
+    ):
+        run(
+            str(setup_file),
+            out_dir=out,
+            workers=1,
+            task=seed_task,
+            resume=True,
+            progress=False,
+            report=False,
+        )
+
+
+def test_resume_refuses_another_seed(tmp_path: Path) -> None:
+    setup_file = write_setup(tmp_path / "in")
+    out = tmp_path / "out"
+    run(str(setup_file), out_dir=out, workers=1, task=seed_task, progress=False, report=False)
+    with pytest.raises(
+        MrscoreError,
+        match=r"seed = 1000: was planned with this seed, now 7; "
+        r"resume with the same --seed",
+    ):
+        run(
+            str(setup_file),
+            out_dir=out,
+            seed=7,
+            workers=1,
+            task=seed_task,
+            resume=True,
+            progress=False,
+            report=False,
+        )
+
+
+def test_resume_refuses_another_reference(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    run(
+        str(write_setup(tmp_path / "a")),
+        out_dir=out,
+        workers=1,
+        task=seed_task,
+        progress=False,
+        report=False,
+    )
+    other = write_setup(tmp_path / "b", setup_id="test/other-v1")
+    with pytest.raises(
+        MrscoreError,
+        match=r"setups = 'test/room-v1': this folder holds runs of "
+        r"a setup that the reference does not contain",
+    ):
+        run(
+            str(other),
+            out_dir=out,
+            workers=1,
+            task=seed_task,
+            resume=True,
+            progress=False,
+            report=False,
+        )
+
+
+def test_unknown_explorer_lists_the_registered_ones(tmp_path: Path) -> None:
+    with pytest.raises(
+        MrscoreError,
+        match=r"--explorer = 'frontierz': unknown explorer; use one "
+        r"of .*nearest_frontier",
+    ):
+        run(
+            str(write_setup(tmp_path / "in")),
+            out_dir=tmp_path / "out",
+            explorers=["frontierz"],
+            progress=False,
+            report=False,
+        )
+    assert not (tmp_path / "out").exists()  # refused before anything is written
+
+
+def test_missing_file_and_negative_retries_are_one_line(tmp_path: Path) -> None:
+    with pytest.raises(
+        MrscoreError,
+        match=r"nope.yaml: no such setup or sweep file; give a "
+        r"setup id, a sweep id",
+    ):
+        run(str(tmp_path / "nope.yaml"), out_dir=tmp_path / "out", progress=False, report=False)
+    with pytest.raises(MrscoreError, match=r"--retries = -1: must be 0 or more"):
+        run(str(write_setup(tmp_path / "in")), out_dir=tmp_path / "o", retries=-1)
+
+
+def test_registry_ids_resolve_with_the_sweep_algorithms(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    root = tmp_path / "db" / "test"
+    write_sweep(root, explorers=("nearest_frontier",), mergers=("greedy", "probabilistic"))
+    registry = Registry(tmp_path / "db")
+    monkeypatch.setattr("mrscore.setups.registry.default_registry", lambda: registry)
+    summary = run(
+        "test/room-sweep-v1",
+        out_dir=tmp_path / "out",
+        runs=1,
+        workers=1,
+        task=seed_task,
+        progress=False,
+        report=False,
+    )
+    assert summary.planned == 4
+    assert _run_dirs(tmp_path / "out") == sorted(
+        f"test__room-n{n}-v1__nearest_frontier__{m}__r0"
+        for n in (1, 2)
+        for m in ("greedy", "probabilistic")
+    )
+    one = run(
+        "test/room-n2-v1",
+        out_dir=tmp_path / "one",
+        runs=1,
+        workers=1,
+        task=seed_task,
+        mergers=["probabilistic"],
+        progress=False,
+        report=False,
+    )
+    assert one.planned == 1
+    assert os.listdir(tmp_path / "one" / "runs") == [
+        "test__room-n2-v1__nearest_frontier__probabilistic__r0"
+    ]
+
+
+def test_a_folder_in_use_by_another_run_is_refused(tmp_path: Path) -> None:
+    setup_file = write_setup(tmp_path / "in")
+    out = tmp_path / "out"
+    with (
+        RunStore(out.resolve()).locked(),
+        pytest.raises(
+            MrscoreError,
+            match=rf"out: is being written by another mrscore run \(pid {os.getpid()}\); wait",
+        ),
+    ):
+        run(str(setup_file), out_dir=out, workers=1, task=seed_task, progress=False, report=False)
+    # Released with the holder: the folder is usable again.
+    run(str(setup_file), out_dir=out, workers=1, task=seed_task, progress=False, report=False)
