@@ -1,24 +1,36 @@
 """Scorer benchmark: prints figures, asserts nothing.
 
-1. A 1,000,000-pose TUM trajectory: mrscore reading it and computing its path length (the
-   exploration cost) through the library, against ``evo_traj tum FILE`` on the same file in
-   the same run (when evo is installed).
-2. A ROS 2 mcap bag of large OccupancyGrid messages, several times larger than the memory
+1. A 1,000,000-pose TUM trajectory, against ``evo_traj tum FILE`` on the same file in the same
+   run (when evo is installed), each in a fresh process, several repetitions (median wall
+   time and median CPU time, user + system, since the machine may be shared):
+
+   - ``mrscore score --setup S --map M --trajectory FILE --json`` (a small setup file and its
+     map, so the whole scoring run is included: start-up, setup, ground truth, reading, all
+     metrics);
+   - ``python -c`` reading the file and computing its path length (the exploration cost);
+   - warm library calls in this process, with each of the two readers of
+     :mod:`mrscore.adapters._scan` (numpy's ``loadtxt``; the compiled scanner).
+
+2. Ground truth from a 4000 x 4000 map_server map resampled onto the scoring grid
+   (``resample_classes``): same lattice, a coarser one, and a rotated map.
+3. A ROS 2 mcap bag of large OccupancyGrid messages, several times larger than the memory
    the reader may use: read in a fresh process whose peak resident memory is reported with
    the bag's size.
 
-Usage: ``python benchmarks/bench_scorer.py [--poses N] [--bag-mb MB] [--keep DIR]``
+Usage: ``python benchmarks/bench_scorer.py [--poses N] [--repeat K] [--bag-mb MB] [--keep DIR]``
 """
 
 from __future__ import annotations
 
 import argparse
-import math
+import resource
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -42,7 +54,64 @@ def write_tum_file(path: Path, n: int) -> None:
         np.savetxt(fh, table, fmt="%.6f")
 
 
-def bench_tum(folder: Path, n: int) -> None:
+_SETUP = """kind: setup
+spec_version: 1
+id: bench/room-v1
+robot_types:
+  - name: bot
+    locomotion: {max_linear_speed_m_s: 1.0, max_angular_speed_rad_s: 1.0, footprint_radius_m: 0.2}
+    laser: {beams: 90, field_of_view_deg: 180, max_range_m: 5.0, rate_hz: 5}
+fleet:
+  groups: [{robot_type: bot, count: 1}]
+  start: {kind: explicit, poses: [{x_m: 5.0, y_m: 5.0}]}
+environment:
+  extent: {x_min_m: 0, y_min_m: 0, x_max_m: 10, y_max_m: 10}
+  ground_truth: {kind: occupancy_map, yaml: gt.yaml}
+protocol: {scoring_resolution_m: 0.1}
+"""
+
+
+def write_small_setup(folder: Path) -> tuple[Path, Path]:
+    """A 10 m x 10 m room (a wall ring, 0.1 m cells) as a setup file and its map."""
+    from mrscore.adapters.map_server import write_map
+    from mrscore.maps.grid import OccupancyGrid
+
+    room = np.zeros((100, 100), np.int8)
+    room[0, :] = room[-1, :] = room[:, 0] = room[:, -1] = 100
+    gt = write_map(OccupancyGrid(room, 0.1, (0.0, 0.0, 0.0)), folder / "gt.yaml")
+    setup = folder / "room.setup.yaml"
+    setup.write_text(_SETUP)
+    return setup, Path(gt)
+
+
+def fresh(cmd: list[str]) -> tuple[float, float, str]:
+    """Wall time (s), CPU time (user + system, s) and stdout of one fresh process."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    out = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu, out.stdout
+
+
+def median_of(samples: list[tuple[float, float, str]]) -> tuple[float, float]:
+    return statistics.median(s[0] for s in samples), statistics.median(s[1] for s in samples)
+
+
+def warm(call: Callable[[], Any], repeat: int) -> float:
+    """Median wall time (s) of ``repeat`` calls after one warm-up call."""
+    call()
+    runs = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        call()
+        runs.append(time.perf_counter() - t0)
+    return statistics.median(runs)
+
+
+def bench_tum(folder: Path, n: int, repeat: int) -> None:
+    from mrscore.adapters import _scan
     from mrscore.adapters.trajectory_files import read_tum
     from mrscore.metrics.paths import path_length_m
 
@@ -51,41 +120,89 @@ def bench_tum(folder: Path, n: int) -> None:
     write_tum_file(path, n)
     size_mb = path.stat().st_size / 1e6
     print(f"TUM file: {n:,} poses, {size_mb:.1f} MB (written in {time.perf_counter() - t0:.1f} s)")
+    setup, gt = write_small_setup(folder)
 
-    # First call in a fresh process: imports and the compiled scanner's on-disk cache included.
-    code = (
-        "import time; t0 = time.perf_counter();"
-        "from mrscore.adapters.trajectory_files import read_tum;"
-        "from mrscore.metrics.paths import path_length_m;"
-        f"tr = read_tum({str(path)!r}); cost = path_length_m(tr);"
-        "print(time.perf_counter() - t0, cost)"
+    reader = (
+        "from mrscore.adapters.trajectory_files import read_tum\n"
+        "from mrscore.metrics.paths import path_length_m\n"
+        f"print(path_length_m(read_tum({str(path)!r})))"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    cold_s, cold_cost = (float(v) for v in out.stdout.split())
-
-    runs = []
-    cost = math.nan
-    for _ in range(3):
-        t0 = time.perf_counter()
-        tr = read_tum(path)
-        cost = path_length_m(tr)
-        runs.append(time.perf_counter() - t0)
-    warm_s = min(runs)
-    print(f"mrscore read + cost, in a fresh process (imports included): {cold_s:.3f} s")
-    print(f"mrscore read + cost, warm (best of 3 library calls):       {warm_s:.3f} s")
-    print(f"  cost = {cost:.3f} m (fresh process: {cold_cost:.3f} m)")
-
+    cli = [sys.executable, "-c", "from mrscore.cli import main; main()"]
+    cli += ["score", "--setup", str(setup), "--map", str(gt)]
+    cli += ["--trajectory", f"robot_0={path}", "--json"]
     evo = shutil.which("evo_traj")
-    if evo is None:
-        print("evo_traj not installed (pip install evo): no comparison")
+    runs: dict[str, list[tuple[float, float, str]]] = {"cli": [], "reader": [], "evo": []}
+    for _ in range(repeat):  # interleaved, so that both see the same load on the machine
+        runs["cli"].append(fresh(cli))
+        runs["reader"].append(fresh([sys.executable, "-c", reader]))
+        if evo is not None:
+            runs["evo"].append(fresh([evo, "tum", str(path)]))
+    cost_fresh = float(runs["reader"][0][2])
+
+    def read_and_cost() -> float:
+        return path_length_m(read_tum(path))
+
+    def with_reader(compiled: bool) -> float:
+        """Warm median with one of the two readers forced."""
+        saved = _scan.NUMBA_AFTER_BYTES, _scan._bytes_read
+        _scan.NUMBA_AFTER_BYTES = 0 if compiled else 10**15
+        _scan._bytes_read = 0
+        if not compiled:
+            _scan._numba_scan = None  # a cache; the compiled scanner is not lost
+        try:
+            return warm(read_and_cost, repeat)
+        finally:
+            _scan.NUMBA_AFTER_BYTES, _scan._bytes_read = saved
+
+    warm_loadtxt = with_reader(compiled=False)
+    warm_numba = with_reader(compiled=True)
+    cost = read_and_cost()
+
+    def row(label: str, wall_cpu: tuple[float, float]) -> None:
+        print(f"  {label:<58} {wall_cpu[0]:6.3f} / {wall_cpu[1]:.3f}")
+
+    cli_med, reader_med = median_of(runs["cli"]), median_of(runs["reader"])
+    print(f"medians of {repeat} fresh processes (wall s / CPU s):")
+    row("mrscore score --setup S --map M --trajectory FILE --json", cli_med)
+    row("python -c 'read_tum + path_length_m'", reader_med)
+    evo_med = median_of(runs["evo"]) if evo is not None else None
+    if evo_med is not None:
+        row("evo_traj tum FILE", evo_med)
+    else:
+        print("  evo_traj not installed (pip install evo): no comparison")
+    print(f"warm library call, read + cost (median of {repeat}):")
+    print(f"  loadtxt reader:   {warm_loadtxt:.3f} s")
+    print(f"  compiled scanner: {warm_numba:.3f} s")
+    print(f"  cost = {cost:.3f} m (fresh process: {cost_fresh:.3f} m)")
+    if evo_med is None:
         return
-    t0 = time.perf_counter()
-    subprocess.run([evo, "tum", str(path)], capture_output=True, check=True)
-    evo_s = time.perf_counter() - t0
-    print(f"evo_traj tum FILE (subprocess):                             {evo_s:.3f} s")
-    print(
-        f"ratio evo / mrscore: {evo_s / cold_s:.1f}x (fresh process), {evo_s / warm_s:.1f}x (warm)"
-    )
+    print("ratio evo / mrscore (wall, CPU):")
+    for label, med in (("fresh mrscore score", cli_med), ("fresh read + cost", reader_med)):
+        print(f"  {label:<20} {evo_med[0] / med[0]:5.1f}x {evo_med[1] / med[1]:5.1f}x")
+    print(f"  {'warm, best reader':<20} {evo_med[0] / min(warm_loadtxt, warm_numba):5.1f}x")
+
+
+def bench_ground_truth(side: int, repeat: int) -> None:
+    from mrscore.maps.grid import OccupancyGrid
+    from mrscore.maps.ground_truth import resample_classes
+    from mrscore.spec.setup import Extent
+
+    rng = np.random.default_rng(11)
+    blocks = rng.choice(np.array([-1, 0, 100], np.int8), size=(side // 8, side // 8))
+    data = np.repeat(np.repeat(blocks, 8, axis=0), 8, axis=1)
+    res = 0.05
+    size_m = side * res
+    extent = Extent(x_min_m=0.0, y_min_m=0.0, x_max_m=size_m, y_max_m=size_m)
+    print(f"ground truth: a {side} x {side} map_server map of {res} m cells")
+    cases = [
+        ("same lattice", (0.0, 0.0, 0.0), res),
+        ("coarser, 0.1 m (2 x 2 sub-samples)", (0.0, 0.0, 0.0), 0.1),
+        ("rotated 0.3 rad", (size_m * 0.15, -size_m * 0.15, 0.3), res),
+    ]
+    for name, origin, target_res in cases:
+        source = OccupancyGrid(data, res, origin)
+        dt = warm(lambda: resample_classes(source, extent, target_res), repeat)  # noqa: B023
+        print(f"  resample_classes, {name}: {dt:.3f} s")
 
 
 # Peak resident memory of the process itself, MB: VmHWM belongs to the address space and is
@@ -201,6 +318,8 @@ def bench_bag(folder: Path, target_mb: float, side: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--poses", type=int, default=1_000_000)
+    parser.add_argument("--repeat", type=int, default=5, help="fresh processes per command")
+    parser.add_argument("--gt-side", type=int, default=4000)
     parser.add_argument("--bag-mb", type=float, default=600.0)
     parser.add_argument("--map-side", type=int, default=1000)
     parser.add_argument("--keep", type=Path, default=None, help="write the files here")
@@ -208,7 +327,9 @@ def main() -> None:
     folder = args.keep or Path(tempfile.mkdtemp(prefix="mrscore-bench-"))
     folder.mkdir(parents=True, exist_ok=True)
     try:
-        bench_tum(folder, args.poses)
+        bench_tum(folder, args.poses, args.repeat)
+        if args.gt_side > 0:
+            bench_ground_truth(args.gt_side, max(1, args.repeat // 2))
         if args.bag_mb > 0:
             bench_bag(folder, args.bag_mb, args.map_side)
     finally:

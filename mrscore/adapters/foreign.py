@@ -106,7 +106,6 @@ def score_foreign(
     Raises:
         MrscoreError: any input cannot be read or scored (one line).
     """
-    from mrscore.runlog.io import read_runlog, write_runlog
     from mrscore.scoring.score import score_run, write_scorecard
 
     the_setup = resolve_setup(setup) if isinstance(setup, str) else setup
@@ -119,6 +118,9 @@ def score_foreign(
                 "--runlog: a RunLog is scored as it is; do not give maps, trajectories, bags or "
                 "a folder with it"
             )
+        # The on-disk RunLog (and pyarrow) only when one is read or written.
+        from mrscore.runlog.io import read_runlog
+
         runlog = read_runlog(Path(runlog_dir))
     else:
         runlog = ingest(
@@ -142,6 +144,8 @@ def score_foreign(
         written = Path(out_dir)
         written.mkdir(parents=True, exist_ok=True)
         if runlog_dir is None:
+            from mrscore.runlog.io import write_runlog
+
             write_runlog(runlog, written / "runlog", overwrite=True)
         write_scorecard(card, written / "scorecard.json")
     return ForeignScore(runlog=runlog, card=card, out_dir=written)

@@ -2,6 +2,10 @@
 
 Errors derived from :class:`mrscore.errors.MrscoreError` are printed as one line on stderr with
 exit code 1; anything else is a bug and shows its traceback.
+
+Start-up is kept short: :func:`main` registers only the module of the verb on the command line
+(all of them for ``--help`` or an unknown verb), and every verb module imports its library
+inside the command function.
 """
 
 from __future__ import annotations
@@ -15,19 +19,43 @@ from mrscore.errors import MrscoreError
 #: CLI modules, each registering its verbs on :data:`app` when imported.
 _VERB_MODULES = ("validate", "setups", "score", "run", "report", "leaderboard")
 
+#: The module that registers each top-level verb (or group of verbs).
+_MODULE_OF_VERB = {
+    "leaderboard": "leaderboard",
+    "report": "report",
+    "run": "run",
+    "score": "score",
+    "setups": "setups",
+    "spec": "validate",
+    "validate": "validate",
+}
 
-def _load_verbs() -> None:
+
+def _load_module(name: str) -> None:
+    try:
+        importlib.import_module(f"mrscore.cli.{name}")
+    except ModuleNotFoundError as exc:
+        # A verb module missing from this installation drops its verb; a missing dependency
+        # inside it is a real error.
+        if exc.name != f"mrscore.cli.{name}":
+            raise
+
+
+def _load_verbs(argv: list[str] | None = None) -> None:
+    """Register the verbs on :data:`app`: all of them, or with ``argv`` (the arguments after
+    the program name) only the module of the verb that ``argv`` starts with, if it is a known
+    one (the root command has no option but ``--help``, so the verb comes first)."""
+    module = _MODULE_OF_VERB.get(argv[0]) if argv else None
+    if module is not None:
+        _load_module(module)
+        return
     for name in _VERB_MODULES:
-        try:
-            importlib.import_module(f"mrscore.cli.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"mrscore.cli.{name}":
-                raise
+        _load_module(name)
 
 
 def main() -> None:
     """Entry point of the ``mrscore`` console script."""
-    _load_verbs()
+    _load_verbs(sys.argv[1:])
     try:
         app()
     except MrscoreError as exc:

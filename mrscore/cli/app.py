@@ -14,3 +14,10 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
+
+
+@app.callback()
+def _root() -> None:
+    # A callback keeps ``mrscore`` a group of verbs even when only the one verb asked for is
+    # registered (typer would otherwise run a lone command without its name).
+    pass

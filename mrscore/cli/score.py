@@ -6,22 +6,15 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.console import Console
-from rich.table import Table
 
-from mrscore.adapters.foreign import (
-    ForeignScore,
-    parse_align,
-    score_foreign,
-    split_robot,
-    summary_json,
-)
 from mrscore.cli.app import app
 from mrscore.errors import AdapterError
-from mrscore.scoring.scorecard import PAPER_METRICS
+
+if TYPE_CHECKING:
+    from mrscore.adapters.foreign import ForeignScore
 
 #: Provenance entries worth a column in the table (the JSON and the ScoreCard have all).
 _NOTE_KEYS = ("pose_source", "end_map", "censored", "outside_cells")
@@ -36,6 +29,11 @@ def _format(value: float | None) -> str:
 
 
 def _print_table(result: ForeignScore) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    from mrscore.scoring.scorecard import PAPER_METRICS
+
     card = result.card
     console = Console()
     table = Table(
@@ -148,6 +146,10 @@ def score_command(
     if pose_source not in (None, "ground_truth", "estimate"):
         raise AdapterError(f"--pose-source = {pose_source!r}: use ground_truth or estimate")
     import sys
+
+    # The library is imported here, not at the top: registering the verb must stay cheap
+    # for every other command.
+    from mrscore.adapters.foreign import parse_align, score_foreign, split_robot, summary_json
 
     result = score_foreign(
         setup,

@@ -5,20 +5,19 @@ from __future__ import annotations
 import importlib
 import json
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich import box
-from rich.console import Console
-from rich.table import Table
 
 from mrscore.cli.app import app
 from mrscore.errors import MrscoreError, problem
-from mrscore.setups.registry import default_registry
-from mrscore.spec.hashing import setup_hash
-from mrscore.spec.loader import dump_yaml, load_setup_or_sweep
-from mrscore.spec.setup import Setup
-from mrscore.spec.sweep import Sweep
+
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from mrscore.setups.registry import Registry
+    from mrscore.spec.setup import Setup
+    from mrscore.spec.sweep import Sweep
 
 setups_app = typer.Typer(
     name="setups",
@@ -48,6 +47,13 @@ def _part(module: str, name: str) -> Any:
     return found
 
 
+def default_registry() -> Registry:
+    """The reference setup database (imported on use: registering the verbs stays cheap)."""
+    from mrscore.setups.registry import default_registry as registry
+
+    return registry()
+
+
 def _one_setup(ref: str) -> Setup:
     """A single setup by id or file; a sweep is refused with the ids it holds."""
     resolved = default_registry().resolve(ref)
@@ -66,6 +72,8 @@ def _one_setup(ref: str) -> Setup:
 
 def _console() -> Console:
     """Rich on a terminal; wide plain text when piped, so that tables do not wrap."""
+    from rich.console import Console
+
     console = Console()
     if not console.is_terminal:
         console = Console(width=250)
@@ -84,6 +92,9 @@ def list_command(
     ] = None,
 ) -> None:
     """List the setups and sweeps of the reference database."""
+    from rich import box
+    from rich.table import Table
+
     entries = [e for e in default_registry().entries() if family is None or e.family == family]
     if as_json:
         rows = [
@@ -126,6 +137,12 @@ def show_command(
     ref: Annotated[str, typer.Argument(help="A setup or sweep id, or a setup/sweep file.")],
 ) -> None:
     """Print a setup (every field, defaults filled in) or a sweep as YAML."""
+    from rich.console import Console
+
+    from mrscore.spec.hashing import setup_hash
+    from mrscore.spec.loader import dump_yaml, load_setup_or_sweep
+    from mrscore.spec.setup import Setup
+
     registry = default_registry()
     model: Setup | Sweep
     if ref in registry.sweep_ids():
@@ -160,6 +177,9 @@ def describe_command(
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
     """Terrain descriptors of the ground truth: areas, obstacle density, forks, corridor widths."""
+    from rich import box
+    from rich.table import Table
+
     describe = _part("mrscore.maps.descriptors", "describe")
     setup = _one_setup(ref)
     values = describe(setup).model_dump(mode="json")
@@ -195,7 +215,7 @@ def export_map_command(
     grid = load_ground_truth(setup).grid(resolution_m)
     name = setup.id.replace("/", "_")
     written = write_map(grid, out / f"{name}.yaml")
-    _plain(Console(), f"wrote {written}")
+    _plain(_console(), f"wrote {written}")
 
 
 @import_app.command("movingai")
@@ -207,7 +227,7 @@ def import_movingai_command(
     """Import a MovingAI benchmark grid as a setup."""
     importer = _part("mrscore.setups.importers", "import_movingai")
     written = importer(file, setup_id, out)
-    _plain(Console(), f"wrote {written}")
+    _plain(_console(), f"wrote {written}")
 
 
 @import_app.command("map-server")
@@ -219,4 +239,4 @@ def import_map_server_command(
     """Import a map_server map (YAML + image) as a setup."""
     importer = _part("mrscore.setups.importers", "import_map_server")
     written = importer(yaml_file, setup_id, out)
-    _plain(Console(), f"wrote {written}")
+    _plain(_console(), f"wrote {written}")

@@ -4,15 +4,16 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.console import Console
 
 from mrscore.cli.app import app
-from mrscore.spec.problems import Problem
-from mrscore.spec.schema import check_schemas, default_schema_dir, write_schemas
-from mrscore.validate import validate_paths
+
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from mrscore.spec.problems import Problem
 
 spec_app = typer.Typer(
     name="spec",
@@ -50,6 +51,11 @@ def validate_command(
     strict: Annotated[bool, typer.Option("--strict", help="Treat warnings as errors.")] = False,
 ) -> None:
     """Check files against the spec and lint them; exit 1 when any error is found."""
+    # Imported here so that registering the verb does not load the models and the lints.
+    from rich.console import Console
+
+    from mrscore.validate.core import validate_paths
+
     report = validate_paths(paths, strict=strict)
     if as_json:
         typer.echo(json.dumps(report.to_json(), indent=2, ensure_ascii=False))
@@ -74,6 +80,10 @@ def schemas_command(
     ] = False,
 ) -> None:
     """Write (or check) the JSON Schema of every kind, generated from the models."""
+    from rich.console import Console
+
+    from mrscore.spec.schema import check_schemas, default_schema_dir, write_schemas
+
     folder = out if out is not None else default_schema_dir()
     statuses = check_schemas(folder) if check else write_schemas(folder)
     console = Console()

@@ -18,13 +18,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage, signal
-from scipy.spatial import cKDTree
 
 from mrscore.maps.grid import OCCUPIED, OccupancyGrid
+
+if TYPE_CHECKING:
+    from scipy.spatial import cKDTree
 
 #: Yaw step of the coarse search, degrees.
 COARSE_YAW_STEP_DEG = 2.0
@@ -98,6 +100,10 @@ def _coarse_search(
     """The ``keep`` best (x, y, yaw) on the yaw grid, by FFT cross-correlation of rasterised
     point sets (local maxima over yaw, best first). Several are kept because at a coarse
     resolution the true yaw may score a little below a neighbouring wrong one."""
+    # Imported here: scipy.signal (and the scipy.stats it pulls in) takes about a second to
+    # import, which every ``mrscore score`` would pay for an alignment few runs ask for.
+    from scipy import ndimage, signal
+
     dst_img, dst_lo = _rasterise(dst, res, pad=2)
     # Closeness to a wall: 1 on a wall, falling off over about a coarse cell.
     dist = ndimage.distance_transform_edt(dst_img == 0)
@@ -199,6 +205,8 @@ def estimate_alignment(
     if src.shape[0] > MAX_ICP_POINTS:
         rng = np.random.default_rng(seed)
         src = src[rng.choice(src.shape[0], MAX_ICP_POINTS, replace=False)]
+    from scipy.spatial import cKDTree
+
     tree = cKDTree(dst)
     res = max(map.resolution_m, ground_truth.resolution_m)
     inlier_m = INLIER_CELLS * ground_truth.resolution_m

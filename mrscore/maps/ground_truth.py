@@ -133,31 +133,51 @@ class GroundTruth:
 
 def resample_classes(source: OccupancyGrid, extent: Extent, resolution_m: float) -> OccupancyGrid:
     """Resample ``source``'s trinary classes onto the grid of ``extent`` (rule in
-    :meth:`GroundTruth.grid`)."""
+    :meth:`GroundTruth.grid`).
+
+    Each target cell of ``resolution_m`` takes k x k sub-samples, k = ceil(resolution_m /
+    source resolution): occupied when at least k of them are, else free when free ones are
+    at least as many as unknown ones, else unknown. Sub-samples off the source are unknown.
+
+    Returns:
+        A grid of ``grid_shape(extent, resolution_m)`` cells with its corner at the extent's
+        lower-left corner and yaw 0.
+    """
+    # The metrics' nearest-cell sampler (per-axis index vectors when the yaws agree, row
+    # blocks when they do not) is the one implementation of "the source cell under a point":
+    # each sub-sample offset is the cell centres of a shifted copy of the target lattice.
+    from mrscore.metrics.resample import GridSampler, map_classes
+
     rows, cols = grid_shape(extent, resolution_m)
-    classes = source.trinary()
+    classes = map_classes(source)
     k = max(1, math.ceil(resolution_m / source.resolution_m - 1e-9))
     offsets = (np.arange(k) + 0.5) / k * resolution_m
-    cx = extent.x_min_m + np.arange(cols) * resolution_m
-    cy = extent.y_min_m + np.arange(rows) * resolution_m
+    # The sampler reads only the target's shape, resolution and origin.
+    shape_only = np.broadcast_to(np.int8(UNKNOWN), (rows, cols))
+    origin = (extent.x_min_m, extent.y_min_m, 0.0)
+
+    def sample(ox: float, oy: float) -> npt.NDArray[np.int8]:
+        corner = (extent.x_min_m + ox - resolution_m / 2, extent.y_min_m + oy - resolution_m / 2)
+        lattice = OccupancyGrid(data=shape_only, resolution_m=resolution_m, origin=(*corner, 0.0))
+        return GridSampler(source, lattice).sample(classes, UNKNOWN).astype(np.int8, copy=False)
+
+    if k == 1:
+        # One sub-sample: the rule keeps its class as it is.
+        data = sample(float(offsets[0]), float(offsets[0]))
+        return OccupancyGrid(data=data, resolution_m=resolution_m, origin=origin)
     n_occ = np.zeros((rows, cols), dtype=np.int32)
     n_free = np.zeros((rows, cols), dtype=np.int32)
     n_unknown = np.zeros((rows, cols), dtype=np.int32)
     for oy in offsets:
         for ox in offsets:
-            xx, yy = np.meshgrid(cx + ox, cy + oy)
-            r, c = source.world_to_cell(xx, yy)
-            inside = (r >= 0) & (r < source.rows) & (c >= 0) & (c < source.cols)
-            sample = np.full((rows, cols), UNKNOWN, dtype=np.int8)
-            sample[inside] = classes[r[inside], c[inside]]
-            n_occ += sample == OCCUPIED
-            n_free += sample == FREE
-            n_unknown += sample == UNKNOWN
+            sub = sample(float(ox), float(oy))
+            n_occ += sub == OCCUPIED
+            n_free += sub == FREE
+            n_unknown += sub == UNKNOWN
     data = np.full((rows, cols), UNKNOWN, dtype=np.int8)
     data[n_free >= n_unknown] = FREE
     # At least 1/k of the k*k sub-samples: a source wall one pixel thick crossing the cell.
     data[n_occ >= k] = OCCUPIED
-    origin = (extent.x_min_m, extent.y_min_m, 0.0)
     return OccupancyGrid(data=data, resolution_m=resolution_m, origin=origin)
 
 

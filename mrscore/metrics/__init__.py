@@ -5,32 +5,74 @@ Pure functions of grids, masks and trajectories (:mod:`~mrscore.metrics.resample
 :mod:`~mrscore.metrics.quality`), a registry of versioned metric definitions
 (:func:`metric`, :func:`registered_metrics`) and the prepared per-run inputs they read
 (:class:`MetricInputs`, :func:`prepare_inputs`).
+
+The names are imported on first use, so that one metric module does not pull in the others
+(nor scipy, which only the map metrics need).
 """
 
-from mrscore.metrics.coverage import (
-    CoverageSeries,
-    cells_needed,
-    coverage,
-    coverage_curve,
-    explored_area_m2,
-    normalised_area,
-)
-from mrscore.metrics.inputs import EndMap, MetricInputs, prepare_inputs
-from mrscore.metrics.paths import fleet_motion_start_s, motion_start_s, path_length_m
-from mrscore.metrics.quality import map_error_cells, tolerant_error_cells
-from mrscore.metrics.registry import (
-    MetricSpec,
-    Outcome,
-    get_metric,
-    metric,
-    registered_metrics,
-)
-from mrscore.metrics.resample import (
-    GridSampler,
-    known_outside_cells,
-    map_classes,
-    resample_to_grid,
-)
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from mrscore.metrics.coverage import (
+        CoverageSeries,
+        cells_needed,
+        coverage,
+        coverage_curve,
+        explored_area_m2,
+        normalised_area,
+    )
+    from mrscore.metrics.inputs import EndMap, MetricInputs, prepare_inputs
+    from mrscore.metrics.paths import fleet_motion_start_s, motion_start_s, path_length_m
+    from mrscore.metrics.quality import map_error_cells, tolerant_error_cells
+    from mrscore.metrics.registry import MetricSpec, Outcome, get_metric, metric, registered_metrics
+    from mrscore.metrics.resample import (
+        GridSampler,
+        known_outside_cells,
+        map_classes,
+        resample_to_grid,
+    )
+
+_LAZY = {
+    "CoverageSeries": "mrscore.metrics.coverage",
+    "EndMap": "mrscore.metrics.inputs",
+    "GridSampler": "mrscore.metrics.resample",
+    "MetricInputs": "mrscore.metrics.inputs",
+    "MetricSpec": "mrscore.metrics.registry",
+    "Outcome": "mrscore.metrics.registry",
+    "cells_needed": "mrscore.metrics.coverage",
+    "coverage": "mrscore.metrics.coverage",
+    "coverage_curve": "mrscore.metrics.coverage",
+    "explored_area_m2": "mrscore.metrics.coverage",
+    "fleet_motion_start_s": "mrscore.metrics.paths",
+    "get_metric": "mrscore.metrics.registry",
+    "known_outside_cells": "mrscore.metrics.resample",
+    "map_classes": "mrscore.metrics.resample",
+    "map_error_cells": "mrscore.metrics.quality",
+    "metric": "mrscore.metrics.registry",
+    "motion_start_s": "mrscore.metrics.paths",
+    "normalised_area": "mrscore.metrics.coverage",
+    "path_length_m": "mrscore.metrics.paths",
+    "prepare_inputs": "mrscore.metrics.inputs",
+    "registered_metrics": "mrscore.metrics.registry",
+    "resample_to_grid": "mrscore.metrics.resample",
+    "tolerant_error_cells": "mrscore.metrics.quality",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        msg = f"module 'mrscore.metrics' has no attribute {name!r}"
+        raise AttributeError(msg)
+    return getattr(importlib.import_module(module), name)
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "CoverageSeries",

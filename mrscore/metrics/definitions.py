@@ -13,7 +13,7 @@ from typing import Any
 from mrscore.maps.grid import FREE, OCCUPIED
 from mrscore.metrics.coverage import normalised_area
 from mrscore.metrics.inputs import MetricInputs
-from mrscore.metrics.paths import MOTION_THRESHOLD_M, MOTION_THRESHOLD_RAD, path_length_m
+from mrscore.metrics.paths import MOTION_THRESHOLD_M, MOTION_THRESHOLD_RAD
 from mrscore.metrics.registry import Outcome, metric
 
 NO_MAP_HISTORY = "the input has no map history (a single final map)"
@@ -80,9 +80,7 @@ def exploration_time(inp: MetricInputs) -> Outcome:
 
 
 def _fleet_distance(inp: MetricInputs) -> tuple[float, dict[str, float]]:
-    per_robot = {
-        r: path_length_m(tr, inp.t0_s, inp.stop_s) for r, tr in sorted(inp.trajectories.items())
-    }
+    per_robot = dict(inp.distances_m)
     return sum(per_robot.values()), per_robot
 
 

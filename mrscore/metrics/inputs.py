@@ -20,7 +20,7 @@ from mrscore.metrics.coverage import (
     coverage_curve,
     time_grid,
 )
-from mrscore.metrics.paths import fleet_motion_start_s
+from mrscore.metrics.paths import fleet_motion_start_s, path_length_m
 from mrscore.metrics.quality import (
     ClassCounts,
     class_counts,
@@ -150,6 +150,16 @@ class MetricInputs:
         if self.map_time_known and self.reached is not None:
             return max(self.reached[0], self.t0_s)
         return self.t_end_s
+
+    @cached_property
+    def distances_m(self) -> dict[str, float]:
+        """Planar path length (m) of every robot between t0 and :attr:`stop_s`, by robot name
+        (sorted); computed once, as the cost, the efficiency and the per-robot distances all
+        read it."""
+        return {
+            r: path_length_m(tr, self.t0_s, self.stop_s)
+            for r, tr in sorted(self.trajectories.items())
+        }
 
     @cached_property
     def curve(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:

@@ -4,21 +4,62 @@ Loading any document is read → identify kind and version → migrate older ver
 step → validate (:func:`load_document`). Setups are one parameter vector of the benchmark
 (:class:`Setup`); sweeps expand to many (:class:`Sweep`, :func:`expand`); every setup has a
 content hash (:func:`setup_hash`) that travels with the results derived from it.
+
+The names are imported on first use: importing one spec module (say
+:mod:`mrscore.spec.base`) does not build every model.
 """
 
-from mrscore.spec.base import SPEC_VERSION, SpecModel
-from mrscore.spec.hashing import canonical_json, setup_hash
-from mrscore.spec.loader import (
-    KINDS,
-    load_document,
-    load_setup,
-    load_setup_or_sweep,
-    load_sweep,
-    parse_document,
-)
-from mrscore.spec.problems import DocumentError, DocumentVersionError, Problem
-from mrscore.spec.setup import Setup
-from mrscore.spec.sweep import Sweep, expand
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from mrscore.spec.base import SPEC_VERSION, SpecModel
+    from mrscore.spec.hashing import canonical_json, setup_hash
+    from mrscore.spec.loader import (
+        KINDS,
+        load_document,
+        load_setup,
+        load_setup_or_sweep,
+        load_sweep,
+        parse_document,
+    )
+    from mrscore.spec.problems import DocumentError, DocumentVersionError, Problem
+    from mrscore.spec.setup import Setup
+    from mrscore.spec.sweep import Sweep, expand
+
+_LAZY = {
+    "DocumentError": "mrscore.spec.problems",
+    "DocumentVersionError": "mrscore.spec.problems",
+    "KINDS": "mrscore.spec.loader",
+    "Problem": "mrscore.spec.problems",
+    "SPEC_VERSION": "mrscore.spec.base",
+    "Setup": "mrscore.spec.setup",
+    "SpecModel": "mrscore.spec.base",
+    "Sweep": "mrscore.spec.sweep",
+    "canonical_json": "mrscore.spec.hashing",
+    "expand": "mrscore.spec.sweep",
+    "load_document": "mrscore.spec.loader",
+    "load_setup": "mrscore.spec.loader",
+    "load_setup_or_sweep": "mrscore.spec.loader",
+    "load_sweep": "mrscore.spec.loader",
+    "parse_document": "mrscore.spec.loader",
+    "setup_hash": "mrscore.spec.hashing",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        msg = f"module 'mrscore.spec' has no attribute {name!r}"
+        raise AttributeError(msg)
+    return getattr(importlib.import_module(module), name)
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "KINDS",

@@ -4,11 +4,54 @@ and submission bundles.
 :func:`validate_paths` never raises for bad input; every finding is a
 :class:`~mrscore.spec.problems.Problem` (file, field, value, severity, message, fix) in the
 returned :class:`ValidationReport`.
+
+The names are imported on first use, so that registering the command line verb stays cheap.
 """
 
-from mrscore.spec.problems import Problem
-from mrscore.validate.core import ValidationReport, validate_paths, validate_setup, validate_sweep
-from mrscore.validate.lints import LASER_NOMINAL_RANGE_M, nominal_laser, setup_lints, sweep_lints
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from mrscore.spec.problems import Problem
+    from mrscore.validate.core import (
+        ValidationReport,
+        validate_paths,
+        validate_setup,
+        validate_sweep,
+    )
+    from mrscore.validate.lints import (
+        LASER_NOMINAL_RANGE_M,
+        nominal_laser,
+        setup_lints,
+        sweep_lints,
+    )
+
+_LAZY = {
+    "LASER_NOMINAL_RANGE_M": "mrscore.validate.lints",
+    "Problem": "mrscore.spec.problems",
+    "ValidationReport": "mrscore.validate.core",
+    "nominal_laser": "mrscore.validate.lints",
+    "setup_lints": "mrscore.validate.lints",
+    "sweep_lints": "mrscore.validate.lints",
+    "validate_paths": "mrscore.validate.core",
+    "validate_setup": "mrscore.validate.core",
+    "validate_sweep": "mrscore.validate.core",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        msg = f"module 'mrscore.validate' has no attribute {name!r}"
+        raise AttributeError(msg)
+    return getattr(importlib.import_module(module), name)
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "LASER_NOMINAL_RANGE_M",

@@ -3,18 +3,26 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 import yaml
 
 from mrscore.adapters.map_server import write_map
 from mrscore.errors import GroundTruthError
 from mrscore.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
-from mrscore.maps.ground_truth import load_geometry, load_ground_truth, start_cells
-from mrscore.spec.setup import Setup
+from mrscore.maps.ground_truth import (
+    load_geometry,
+    load_ground_truth,
+    resample_classes,
+    start_cells,
+)
+from mrscore.maps.rasterize import grid_shape
+from mrscore.spec.setup import Extent, Setup
 
 EXTENT = {"x_min_m": 0.0, "y_min_m": 0.0, "x_max_m": 10.0, "y_max_m": 4.0}
 
@@ -198,7 +206,11 @@ def test_raster_ground_truth_with_yaw(tmp_path: Path) -> None:
     write_map(OccupancyGrid(data, 0.1, (4.0, 0.0, np.pi / 2)), tmp_path / "map.yaml")
     doc = setup_doc({"kind": "occupancy_map", "yaml": "map.yaml"})
     grid = load_ground_truth(Setup.model_validate(doc).with_base_dir(tmp_path)).grid(0.1)
-    at = lambda x, y: int(grid.data[tuple(int(v) for v in grid.world_to_cell(x, y))])  # noqa: E731
+
+    def at(x: float, y: float) -> int:
+        r, c = grid.world_to_cell(x, y)
+        return int(grid.data[int(r), int(c)])
+
     assert at(3.0, 0.5) == OCCUPIED  # map x in [0, 1) -> world y in [0, 1)
     assert at(3.0, 2.5) == FREE
     assert at(1.0, 0.5) == UNKNOWN  # beyond the map's 2 m width (world x < 2)
@@ -238,3 +250,61 @@ def test_more_robots_than_start_poses(tmp_path: Path) -> None:
     doc["fleet"]["start"] = {"kind": "explicit", "poses": [{"x_m": 1, "y_m": 1}]}
     with pytest.raises(GroundTruthError, match=r"fleet\.start: 2 robots but only 1 start poses"):
         start_cells(Setup.model_validate(doc), load_ground_truth(setup).grid(0.5))
+
+
+def per_point_resample(
+    source: OccupancyGrid, extent: Extent, resolution_m: float
+) -> npt.NDArray[np.int8]:
+    """The rule of ``resample_classes`` written point by point with ``world_to_cell``: the
+    reference the per-axis implementation must reproduce."""
+    rows, cols = grid_shape(extent, resolution_m)
+    classes = source.trinary()
+    k = max(1, math.ceil(resolution_m / source.resolution_m - 1e-9))
+    offsets = (np.arange(k) + 0.5) / k * resolution_m
+    cx = extent.x_min_m + np.arange(cols) * resolution_m
+    cy = extent.y_min_m + np.arange(rows) * resolution_m
+    counts = {cls: np.zeros((rows, cols), dtype=np.int32) for cls in (OCCUPIED, FREE, UNKNOWN)}
+    for oy in offsets:
+        for ox in offsets:
+            xx, yy = np.meshgrid(cx + ox, cy + oy)
+            r, c = source.world_to_cell(xx, yy)
+            inside = (r >= 0) & (r < source.rows) & (c >= 0) & (c < source.cols)
+            sample = np.full((rows, cols), UNKNOWN, dtype=np.int8)
+            sample[inside] = classes[r[inside], c[inside]]
+            for cls, n in counts.items():
+                n += sample == cls
+    data = np.full((rows, cols), UNKNOWN, dtype=np.int8)
+    data[counts[FREE] >= counts[UNKNOWN]] = FREE
+    data[counts[OCCUPIED] >= k] = OCCUPIED
+    return data
+
+
+@pytest.mark.parametrize(
+    ("origin", "resolution_m"),
+    [
+        ((0.5, -1.0, 0.0), 0.05),  # the same lattice shifted by whole cells
+        ((0.013, -0.41, 0.0), 0.05),  # same yaw, offset by a fraction of a cell
+        ((0.013, -0.41, 0.0), 0.2),  # coarser: 4 x 4 sub-samples
+        ((3.1, -0.7, 0.5), 0.05),  # rotated
+        ((3.1, -0.7, 0.5), 0.13),  # rotated, resolution not a multiple of the source's
+        ((5.0, 5.0, -2.0), 0.3),  # rotated past a quarter turn
+    ],
+)
+def test_resample_classes_matches_the_per_point_rule(
+    origin: tuple[float, float, float], resolution_m: float
+) -> None:
+    rng = np.random.default_rng(3)
+    # Blobs of every class (and occupancy values between the thresholds) so that each cell
+    # of the target mixes classes.
+    coarse = rng.choice(np.array([-1, 0, 10, 40, 70, 100], dtype=np.int8), size=(30, 40))
+    data = np.repeat(np.repeat(coarse, 3, axis=0), 3, axis=1)
+    data[rng.random(data.shape) < 0.05] = 100
+    source = OccupancyGrid(data, 0.05, origin)
+    extent = Extent(x_min_m=-1.0, y_min_m=-2.0, x_max_m=7.0, y_max_m=6.0)
+    got = resample_classes(source, extent, resolution_m)
+    expected = per_point_resample(source, extent, resolution_m)
+    assert got.data.shape == expected.shape
+    assert got.origin == (-1.0, -2.0, 0.0) and got.resolution_m == resolution_m
+    assert np.array_equal(got.data, expected)
+    # Not a trivial agreement: every class is present.
+    assert {int(v) for v in np.unique(got.data)} == {UNKNOWN, FREE, OCCUPIED}
