@@ -291,6 +291,8 @@ def fleet_size_figure(
             ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_xlabel("fleet size (robots)")
         ax.set_ylabel(f"{metric_label} ({unit})" if unit else metric_label)
+        # Values such as a completeness of 0.99001 must read as such, not as an offset.
+        ax.ticklabel_format(axis="y", useOffset=False, style="plain")
         ax.grid(True, linewidth=0.3)
     for k in range(len(panels), nrows * ncols):
         axes[k // ncols][k % ncols].set_visible(False)
