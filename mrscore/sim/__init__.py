@@ -13,7 +13,7 @@ from mrscore.sim.explorers import (
     register_explorer,
     unregister_explorer,
 )
-from mrscore.sim.fleet import DT_S, EXCHANGE_PERIOD_S, FleetSimulation, simulate
+from mrscore.sim.fleet import DT_S, EXCHANGE_PERIOD_S, FleetSimulation, LaserBackend, simulate
 from mrscore.sim.mergers import (
     GreedyMerger,
     Merger,
@@ -31,6 +31,7 @@ __all__ = [
     "FleetSimulation",
     "FrontierView",
     "GreedyMerger",
+    "LaserBackend",
     "Merger",
     "PeerInfo",
     "ProbabilisticMerger",

@@ -1,0 +1,360 @@
+"""Per-robot occupancy-grid mapping in log-odds (float32), in the ground-truth grid frame.
+
+A robot's map has the shape and origin of the ground-truth grid at the protocol's scoring
+resolution, so its coverage needs no resampling. A cell is FREE when its log-odds are at most
+``logit(FREE_THRESHOLD)`` and OCCUPIED when at least ``logit(OCCUPIED_THRESHOLD)`` (the
+map_server thresholds of :mod:`mrscore.maps.grid`), else unknown; the scorer's
+:meth:`~mrscore.maps.grid.OccupancyGrid.trinary` reads the written grids with the same rule.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from mrscore.maps.grid import FREE_THRESHOLD, OCCUPIED_THRESHOLD, UNKNOWN, OccupancyGrid
+
+#: Log-odds added to the cell a beam ends in (one hit makes a cell OCCUPIED).
+L_HIT = 0.9
+#: Log-odds added to every cell a beam passes through: one pass makes a cell FREE, as in
+#: gmapping, where a cell seen once without a hit is free.
+L_MISS = -1.5
+#: How far behind a return (in cells) the cells are marked OCCUPIED.
+HIT_DEPTH_CELLS = 1.0
+#: Log-odds are clamped to [-L_CLAMP, L_CLAMP] so that a cell can still change its class.
+L_CLAMP = 6.0
+#: Log-odds at or below which a cell is FREE.
+L_FREE_MAX = math.log(FREE_THRESHOLD / (1.0 - FREE_THRESHOLD))
+#: Log-odds at or above which a cell is OCCUPIED.
+L_OCC_MIN = math.log(OCCUPIED_THRESHOLD / (1.0 - OCCUPIED_THRESHOLD))
+
+LogOdds = npt.NDArray[np.float32]
+
+
+def new_map(shape: tuple[int, int]) -> tuple[LogOdds, npt.NDArray[np.float32]]:
+    """An empty map: log-odds 0 (unknown) and first-known times NaN, both of ``shape``."""
+    return np.zeros(shape, dtype=np.float32), np.full(shape, np.nan, dtype=np.float32)
+
+
+def known_mask(logodds: LogOdds) -> npt.NDArray[np.bool_]:
+    """True where a cell is FREE or OCCUPIED."""
+    return (logodds <= L_FREE_MAX) | (logodds >= L_OCC_MIN)
+
+
+@numba.njit(cache=True)
+def _walk(
+    logodds: LogOdds,
+    first_known: npt.NDArray[np.float32],
+    explorable: npt.NDArray[np.uint8],
+    x0: float,
+    y0: float,
+    x1: float,
+    y1: float,
+    delta: float,
+    last_delta: float,
+    skip_first: bool,
+    t_s: float,
+    stamp: npt.NDArray[np.int32],
+    scan_id: int,
+) -> int:
+    """Add ``delta`` to the cells of the segment (grid coordinates) and ``last_delta`` to the
+    cell it ends in (Amanatides-Woo traversal); returns the change in the number of known
+    explorable cells (a cell can also fall back to unknown on conflicting evidence).
+
+    A negative (free-space) update is applied to a cell at most once per scan: near the robot
+    many beams cross the same cell, and one scan is one observation of it. ``stamp`` holds
+    the id of the last scan that did so."""
+    rows, cols = logodds.shape
+    change = 0
+    cx = math.floor(x0)
+    cy = math.floor(y0)
+    ex = math.floor(x1)
+    ey = math.floor(y1)
+    dx = x1 - x0
+    dy = y1 - y0
+    step_x = 1 if dx > 0 else -1
+    step_y = 1 if dy > 0 else -1
+    if dx != 0.0:
+        t_dx = abs(1.0 / dx)
+        t_mx = ((cx + 1 - x0) if dx > 0 else (x0 - cx)) * t_dx
+    else:
+        t_dx = math.inf
+        t_mx = math.inf
+    if dy != 0.0:
+        t_dy = abs(1.0 / dy)
+        t_my = ((cy + 1 - y0) if dy > 0 else (y0 - cy)) * t_dy
+    else:
+        t_dy = math.inf
+        t_my = math.inf
+    n = abs(ex - cx) + abs(ey - cy)
+    lo = np.float32(-L_CLAMP)
+    hi = np.float32(L_CLAMP)
+    free_max = np.float32(L_FREE_MAX)
+    occ_min = np.float32(L_OCC_MIN)
+    d_mid = np.float32(delta)
+    d_last = np.float32(last_delta)
+    t32 = np.float32(t_s)
+    for i in range(n + 1):
+        if (i > 0 or not skip_first) and 0 <= cy < rows and 0 <= cx < cols:
+            d = d_last if i == n else d_mid
+            if d < 0:
+                if stamp[cy, cx] == scan_id:
+                    if i == n:
+                        break
+                    if t_mx < t_my:
+                        t_mx += t_dx
+                        cx += step_x
+                    else:
+                        t_my += t_dy
+                        cy += step_y
+                    continue
+                stamp[cy, cx] = scan_id
+            old = logodds[cy, cx]
+            v = old + d
+            if v > hi:
+                v = hi
+            elif v < lo:
+                v = lo
+            logodds[cy, cx] = v
+            was = 1 if (old <= free_max or old >= occ_min) else 0
+            now = 1 if (v <= free_max or v >= occ_min) else 0
+            if now != was:
+                change += (now - was) * int(explorable[cy, cx])
+                if now == 1 and math.isnan(first_known[cy, cx]):
+                    first_known[cy, cx] = t32
+        if i == n:
+            break
+        if t_mx < t_my:
+            t_mx += t_dx
+            cx += step_x
+        else:
+            t_my += t_dy
+            cy += step_y
+    return change
+
+
+@numba.njit(cache=True)
+def integrate_scan(
+    logodds: LogOdds,
+    first_known: npt.NDArray[np.float32],
+    explorable: npt.NDArray[np.uint8],
+    x0: float,
+    y0: float,
+    end_x: npt.NDArray[np.float64],
+    end_y: npt.NDArray[np.float64],
+    hit: npt.NDArray[np.bool_],
+    t_s: float,
+    stamp: npt.NDArray[np.int32],
+    scan_id: int,
+) -> int:
+    """Update a map with one scan, in place; returns the change in the number of known cells
+    of the explorable region (cells can also fall back to unknown on conflicting evidence).
+
+    Coordinates are continuous grid coordinates (column, row) in cells: world metres minus the
+    grid origin, divided by the resolution. Beam ``i`` runs from ``(x0, y0)`` to
+    ``(end_x[i], end_y[i])``; every cell it passes through gets :data:`L_MISS`. Without a return
+    (``hit[i]`` False) the end cell gets :data:`L_MISS` too; with one, the cells from the end
+    point to :data:`HIT_DEPTH_CELLS` behind it get :data:`L_HIT`. The depth matters: a wall
+    surface usually cuts a cell, and a beam that only marked the cell holding the hit point
+    would leave the wall's far half unknown forever, a frontier no robot can clear.
+    ``t_s`` is stored in ``first_known`` for newly known cells. ``stamp`` (int32, map shape,
+    kept between scans) and a ``scan_id`` that differs from every earlier one let each cell
+    take at most one :data:`L_MISS` per scan.
+    """
+    newly = 0
+    for i in range(end_x.shape[0]):
+        x1 = end_x[i]
+        y1 = end_y[i]
+        if hit[i]:
+            newly += _walk(
+                logodds,
+                first_known,
+                explorable,
+                x0,
+                y0,
+                x1,
+                y1,
+                L_MISS,
+                L_HIT,
+                False,
+                t_s,
+                stamp,
+                scan_id,
+            )
+            length = math.hypot(x1 - x0, y1 - y0)
+            if length > 0:
+                f = HIT_DEPTH_CELLS / length
+                x2 = x1 + f * (x1 - x0)
+                y2 = y1 + f * (y1 - y0)
+                newly += _walk(
+                    logodds,
+                    first_known,
+                    explorable,
+                    x1,
+                    y1,
+                    x2,
+                    y2,
+                    L_HIT,
+                    L_HIT,
+                    True,
+                    t_s,
+                    stamp,
+                    scan_id,
+                )
+        else:
+            newly += _walk(
+                logodds,
+                first_known,
+                explorable,
+                x0,
+                y0,
+                x1,
+                y1,
+                L_MISS,
+                L_MISS,
+                False,
+                t_s,
+                stamp,
+                scan_id,
+            )
+    return newly
+
+
+@numba.njit(cache=True)
+def clear_disc(
+    logodds: LogOdds,
+    first_known: npt.NDArray[np.float32],
+    explorable: npt.NDArray[np.uint8],
+    x0: float,
+    y0: float,
+    off_r: npt.NDArray[np.int64],
+    off_c: npt.NDArray[np.int64],
+    t_s: float,
+) -> int:
+    """Mark the cells under a robot's footprint (offsets around the cell of grid point
+    (x0, y0)) firmly FREE: the robot stands there, whatever others saw of its body. Returns
+    the change in known explorable cells."""
+    rows, cols = logodds.shape
+    r0 = math.floor(y0)
+    c0 = math.floor(x0)
+    change = 0
+    for j in range(off_r.shape[0]):
+        r = r0 + off_r[j]
+        c = c0 + off_c[j]
+        if 0 <= r < rows and 0 <= c < cols:
+            old = logodds[r, c]
+            was = 1 if (old <= L_FREE_MAX or old >= L_OCC_MIN) else 0
+            logodds[r, c] = -L_CLAMP
+            change += (1 - was) * int(explorable[r, c])
+            if math.isnan(first_known[r, c]):
+                first_known[r, c] = t_s
+    return change
+
+
+@numba.njit(cache=True)
+def adopt(
+    logodds: LogOdds,
+    first_known: npt.NDArray[np.float32],
+    explorable: npt.NDArray[np.uint8],
+    fused: LogOdds,
+    t_s: float,
+) -> tuple[int, int]:
+    """Replace ``logodds`` by ``fused`` (the result of a map merge), in place; cells known for
+    the first time get ``t_s``. Returns the change in known explorable cells and the number of
+    cells that became known for the first time.
+    """
+    rows, cols = logodds.shape
+    delta = 0
+    first = 0
+    for r in range(rows):
+        for c in range(cols):
+            old = logodds[r, c]
+            v = fused[r, c]
+            logodds[r, c] = v
+            was = 1 if (old <= L_FREE_MAX or old >= L_OCC_MIN) else 0
+            now = 1 if (v <= L_FREE_MAX or v >= L_OCC_MIN) else 0
+            if now == 1 and math.isnan(first_known[r, c]):
+                first_known[r, c] = t_s
+                first += 1
+            delta += (now - was) * int(explorable[r, c])
+    return delta, first
+
+
+@numba.njit(cache=True)
+def adopt_merge(
+    logodds: LogOdds,
+    first_known: npt.NDArray[np.float32],
+    explorable: npt.NDArray[np.uint8],
+    received: LogOdds,
+    t_s: float,
+    additive: bool,
+) -> tuple[int, int]:
+    """:func:`adopt` fused with a built-in merge, in one pass and without a temporary map:
+    ``additive`` False is the greedy merge (unknown cells take the received known value),
+    True the clamped log-odds sum. Same return values as :func:`adopt`."""
+    rows, cols = logodds.shape
+    free_max = np.float32(L_FREE_MAX)
+    occ_min = np.float32(L_OCC_MIN)
+    lo = np.float32(-L_CLAMP)
+    hi = np.float32(L_CLAMP)
+    t32 = np.float32(t_s)
+    delta = 0
+    first = 0
+    for r in range(rows):
+        for c in range(cols):
+            old = logodds[r, c]
+            w = received[r, c]
+            was_known = old <= free_max or old >= occ_min
+            if additive:
+                v = min(hi, max(lo, old + w))
+            elif not was_known and (w <= free_max or w >= occ_min):
+                v = w
+            else:
+                continue
+            logodds[r, c] = v
+            now_known = v <= free_max or v >= occ_min
+            if now_known and not was_known:
+                delta += int(explorable[r, c])
+                if math.isnan(first_known[r, c]):
+                    first_known[r, c] = t32
+                    first += 1
+            elif was_known and not now_known:
+                delta -= int(explorable[r, c])
+    return delta, first
+
+
+def to_occupancy_grid(
+    logodds: LogOdds, resolution_m: float, origin: tuple[float, float, float]
+) -> OccupancyGrid:
+    """The map as an :class:`OccupancyGrid`: -1 for unknown cells, else the occupancy percent,
+    kept on the right side of the map_server thresholds so the classes survive rounding."""
+    p = 100.0 / (1.0 + np.exp(-logodds.astype(np.float64)))
+    data = np.full(logodds.shape, UNKNOWN, dtype=np.int8)
+    free = logodds <= L_FREE_MAX
+    occ = logodds >= L_OCC_MIN
+    free_max = math.floor(FREE_THRESHOLD * 100.0)
+    occ_min = math.ceil(OCCUPIED_THRESHOLD * 100.0)
+    data[free] = np.minimum(np.rint(p[free]), free_max).astype(np.int8)
+    data[occ] = np.maximum(np.rint(p[occ]), occ_min).astype(np.int8)
+    return OccupancyGrid(data=data, resolution_m=resolution_m, origin=origin)
+
+
+__all__ = [
+    "HIT_DEPTH_CELLS",
+    "L_CLAMP",
+    "L_FREE_MAX",
+    "L_HIT",
+    "L_MISS",
+    "L_OCC_MIN",
+    "LogOdds",
+    "adopt",
+    "adopt_merge",
+    "clear_disc",
+    "integrate_scan",
+    "known_mask",
+    "new_map",
+    "to_occupancy_grid",
+]

@@ -1,0 +1,219 @@
+"""Path planning on an inflated, coarse copy of a robot's map.
+
+The planning grid has blocks of ``k x k`` fine map cells (about :data:`PLANNING_CELL_M` on a
+side). Known OCCUPIED fine cells are inflated by the robot's footprint radius plus half a fine
+cell; a block is traversable when one of its fine cells is known FREE and its centre cell is not
+inside the inflation. Dijkstra from the robot (8-connected, no corner cutting) gives the
+distance to every block at once, or stops at the first goal block for the nearest frontier.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from mrscore.sim.mapping import L_FREE_MAX, L_OCC_MIN, LogOdds
+
+#: Codes of the planning grid (see :func:`traversable_blocks`).
+CLOSED = 0
+REACHABLE = 1
+OPEN = 2
+
+#: Target edge length of a planning block, metres (a 0.2 m map plans on 0.4 m blocks).
+PLANNING_CELL_M = 0.4
+
+
+def block_size(resolution_m: float) -> int:
+    """Fine cells per planning-block edge for a map of ``resolution_m``."""
+    return max(1, math.floor(PLANNING_CELL_M / resolution_m + 1e-9))
+
+
+def disc_offsets(radius_cells: float) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """Row and column offsets of the cells whose centres lie within ``radius_cells``."""
+    n = math.ceil(radius_cells)
+    rr, cc = np.mgrid[-n : n + 1, -n : n + 1]
+    inside = rr * rr + cc * cc <= radius_cells * radius_cells + 1e-9
+    return rr[inside].astype(np.int64), cc[inside].astype(np.int64)
+
+
+@numba.njit(cache=True)
+def traversable_blocks(
+    logodds: LogOdds, k: int, off_r: npt.NDArray[np.int64], off_c: npt.NDArray[np.int64]
+) -> npt.NDArray[np.uint8]:
+    """The coarse planning grid; shape ``(ceil(rows/k), ceil(cols/k))``.
+
+    Codes: :data:`OPEN` (2) the block's centre cell is outside the inflation and at least two
+    thirds of its known-or-unknown cells are FREE (outside the inflation): paths may cross it;
+    :data:`REACHABLE` (1) the centre is outside the inflation and some cell is FREE, but
+    more are unknown: a path may end there (a frontier goal) but not cross it, so that paths do
+    not run through unexplored gaps; :data:`CLOSED` (0) otherwise. ``off_r``/``off_c`` are
+    the inflation disc (see :func:`disc_offsets`)."""
+    rows, cols = logodds.shape
+    blocked = np.zeros((rows, cols), dtype=np.uint8)
+    for r in range(rows):
+        for c in range(cols):
+            if logodds[r, c] >= L_OCC_MIN:
+                for j in range(off_r.shape[0]):
+                    rr = r + off_r[j]
+                    cc = c + off_c[j]
+                    if 0 <= rr < rows and 0 <= cc < cols:
+                        blocked[rr, cc] = 1
+    nr = (rows + k - 1) // k
+    nc = (cols + k - 1) // k
+    out = np.zeros((nr, nc), dtype=np.uint8)
+    half = k // 2
+    for br in range(nr):
+        for bc in range(nc):
+            cr = min(rows - 1, br * k + half)
+            cc = min(cols - 1, bc * k + half)
+            if blocked[cr, cc]:
+                continue
+            free = 0
+            unknown = 0
+            for r in range(br * k, min(rows, br * k + k)):
+                for c in range(bc * k, min(cols, bc * k + k)):
+                    v = logodds[r, c]
+                    if v <= L_FREE_MAX:
+                        if not blocked[r, c]:
+                            free += 1
+                    elif v < L_OCC_MIN:
+                        unknown += 1
+            if free > 0:
+                out[br, bc] = OPEN if free >= 2 * unknown else REACHABLE
+    return out
+
+
+@numba.njit(cache=True)
+def _push(hd: npt.NDArray[np.float64], hi: npt.NDArray[np.int64], n: int, d: float, i: int) -> int:
+    j = n
+    hd[j] = d
+    hi[j] = i
+    while j > 0:
+        p = (j - 1) // 2
+        if hd[p] <= hd[j]:
+            break
+        hd[p], hd[j] = hd[j], hd[p]
+        hi[p], hi[j] = hi[j], hi[p]
+        j = p
+    return n + 1
+
+
+@numba.njit(cache=True)
+def _pop(hd: npt.NDArray[np.float64], hi: npt.NDArray[np.int64], n: int) -> int:
+    n -= 1
+    hd[0] = hd[n]
+    hi[0] = hi[n]
+    j = 0
+    while True:
+        a = 2 * j + 1
+        if a >= n:
+            break
+        b = a + 1
+        m = b if (b < n and hd[b] < hd[a]) else a
+        if hd[j] <= hd[m]:
+            break
+        hd[m], hd[j] = hd[j], hd[m]
+        hi[m], hi[j] = hi[j], hi[m]
+        j = m
+    return n
+
+
+@numba.njit(cache=True)
+def dijkstra(
+    traversable: npt.NDArray[np.uint8],
+    start: int,
+    goals: npt.NDArray[np.uint8],
+    early_exit: bool,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], int]:
+    """Shortest 8-connected paths from flat index ``start`` over :data:`OPEN` blocks; a path
+    may also end in a goal block that is :data:`REACHABLE`.
+
+    Returns ``(dist, parent, found)``: distances in blocks (inf where unreached), the parent of
+    every settled block (-1 at the start) and, with ``early_exit``, the first goal block settled
+    (the nearest one, -1 if none); without it ``found`` is -1 and every block is settled.
+    The start block counts as traversable even when the map says otherwise (a robot next to an
+    obstacle must still be able to leave).
+    """
+    nr, nc = traversable.shape
+    n = nr * nc
+    dist = np.full(n, np.inf)
+    parent = np.full(n, -1, dtype=np.int64)
+    done = np.zeros(n, dtype=np.uint8)
+    hd = np.empty(8 * n + 8)
+    hi = np.empty(8 * n + 8, dtype=np.int64)
+    size = _push(hd, hi, 0, 0.0, start)
+    dist[start] = 0.0
+    sq2 = math.sqrt(2.0)
+    flat_t = traversable.ravel()
+    flat_g = goals.ravel()
+    while size > 0:
+        d = hd[0]
+        u = hi[0]
+        size = _pop(hd, hi, size)
+        if done[u]:
+            continue
+        done[u] = 1
+        if early_exit and flat_g[u] and u != start:
+            return dist, parent, u
+        if flat_t[u] != OPEN and u != start:
+            continue
+        ur = u // nc
+        uc = u % nc
+        for dr in range(-1, 2):
+            for dc in range(-1, 2):
+                if dr == 0 and dc == 0:
+                    continue
+                vr = ur + dr
+                vc = uc + dc
+                if vr < 0 or vr >= nr or vc < 0 or vc >= nc:
+                    continue
+                v = vr * nc + vc
+                if done[v] or not (flat_t[v] == OPEN or (flat_t[v] == REACHABLE and flat_g[v])):
+                    continue
+                if dr != 0 and dc != 0:
+                    # No corner cutting: both orthogonal neighbours must be open.
+                    if flat_t[ur * nc + vc] != OPEN or flat_t[vr * nc + uc] != OPEN:
+                        continue
+                    nd = d + sq2
+                else:
+                    nd = d + 1.0
+                if nd < dist[v]:
+                    dist[v] = nd
+                    parent[v] = u
+                    size = _push(hd, hi, size, nd, v)
+    if early_exit and flat_g[start]:
+        return dist, parent, start
+    return dist, parent, -1
+
+
+@numba.njit(cache=True)
+def extract_path(parent: npt.NDArray[np.int64], goal: int) -> npt.NDArray[np.int64]:
+    """Flat block indices (int64 array) from the start to ``goal`` (inclusive) following
+    ``parent`` (from :func:`dijkstra`)."""
+    n = 1
+    b = goal
+    while parent[b] >= 0:
+        b = parent[b]
+        n += 1
+    out = np.empty(n, dtype=np.int64)
+    b = goal
+    for i in range(n - 1, -1, -1):
+        out[i] = b
+        b = parent[b]
+    return out
+
+
+__all__ = [
+    "CLOSED",
+    "OPEN",
+    "PLANNING_CELL_M",
+    "REACHABLE",
+    "block_size",
+    "dijkstra",
+    "disc_offsets",
+    "extract_path",
+    "traversable_blocks",
+]
