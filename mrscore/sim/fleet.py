@@ -959,9 +959,7 @@ class FleetSimulation:
             run_id=run_id,
             setup_id=self.setup.id,
             setup_hash=self.setup_hash,
-            algorithm=AlgorithmInfo(
-                explorer=self.explorer_name, merger=self.merger_name, name="mrscore-sim"
-            ),
+            algorithm=AlgorithmInfo(explorer=self.explorer_name, merger=self.merger_name),
             seed=self.seed,
             run_index=self.run_index,
             clock="simulation",

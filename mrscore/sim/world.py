@@ -14,16 +14,38 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
+import sys
 from collections.abc import Iterable, Sequence
+from types import ModuleType
 
 import numpy as np
 import numpy.typing as npt
-import pybullet
 import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
 from mrscore.errors import SimulationError, problem
+
+
+def _import_pybullet_quietly() -> ModuleType:
+    """Import pybullet without the build-date banner it writes on the C-level stderr at import,
+    which would otherwise open every run's output (once per worker process)."""
+    if "pybullet" in sys.modules:
+        return sys.modules["pybullet"]
+    sys.stderr.flush()
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, "wb") as devnull:
+            os.dup2(devnull.fileno(), 2)
+            import pybullet as module
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+    return module
+
+
+pybullet = _import_pybullet_quietly()
 
 #: Rays per rayTestBatch call: pybullet silently returns nothing for a batch of its
 #: MAX_RAY_INTERSECTION_BATCH_SIZE (16384) rays, so stay one below.
