@@ -1,0 +1,130 @@
+"""Issue-level acceptance: ``mrscore score`` gives the paper's five metrics for a two-robot run
+recorded as a ROS 1 bag and as ROS 2 bags (sqlite3 and mcap), against the reference setup
+``paper2015/loop-n2-v1``, and they equal values computed by hand from the scene.
+
+The scene (header stamps equal record times, seconds from the start of the bag):
+
+- ``robot_0`` stands at (-38, 38) until t = 1 s, then drives along +x at 0.5 m/s;
+  ``robot_1`` stands at (-38, 36) until t = 2 s, then does the same. Odometry at 10 Hz.
+- ``/robot_0/map`` at t = 1 s knows the west half of the ground truth (x < 0), at t = 11 s all
+  of it; ``/robot_1/map`` at t = 1 s knows the east half. Maps are exact copies of the
+  ground-truth cells, in the ground truth's frame.
+- The merged ``/map`` at t = 15 s knows every cell, ten corridor cells of it wrongly occupied.
+
+By hand, with P = |E|·a the explorable area (a = 0.04 m²):
+exploration time = 11 - 1 = 10 s (robot_0's map reaches 99 % at t = 11 s; motion starts at
+t = 1 s); cost = 0.5·(11 - 1) + 0.5·(11 - 2) = 9.5 m (paths up to the exploration time);
+completeness = 1 (the merged map knows all of E); quality = (P - 10·a)/P;
+efficiency = P/9.5 m² per m.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "adapters"))
+from bag_factory import RECORD_START_NS, Scene, grid_msg, odom_msg, write_bag  # noqa: E402
+
+from mrscore.maps.ground_truth import load_ground_truth, start_cells  # noqa: E402
+from mrscore.maps.regions import explorable_region  # noqa: E402
+from mrscore.setups.registry import default_registry  # noqa: E402
+
+SETUP_ID = "paper2015/loop-n2-v1"
+RESOLUTION_M = 0.2
+CELL_AREA_M2 = RESOLUTION_M * RESOLUTION_M
+WRONG_CELLS = 10
+
+
+def _ns(t_s: float) -> int:
+    return RECORD_START_NS + round(t_s * 1e9)
+
+
+def _scene() -> tuple[Scene, float]:
+    setup = default_registry().get(SETUP_ID)
+    truth = load_ground_truth(setup).grid(RESOLUTION_M)
+    classes = np.asarray(truth.data, dtype=np.int8)
+    region = explorable_region(classes, start_cells(setup, truth))
+    p_m2 = float(region.sum()) * CELL_AREA_M2
+    origin = truth.origin
+    half = classes.shape[1] // 2
+    west = np.full_like(classes, -1)
+    west[:, :half] = classes[:, :half]
+    east = np.full_like(classes, -1)
+    east[:, half:] = classes[:, half:]
+    merged = classes.copy()
+    # Ten free cells of the west corridor (x = -36 m), read as occupied by the merged map.
+    rows = np.arange(150, 150 + WRONG_CELLS)
+    assert (merged[rows, 20] == 0).all() and region[rows, 20].all()
+    merged[rows, 20] = 100
+
+    scene = Scene()
+    t_s = 0.0
+    for i in range(151):  # 0 .. 15 s at 10 Hz
+        t_s = i * 0.1
+        for k, (y, start_s) in enumerate(((38.0, 1.0), (36.0, 2.0))):
+            x = -38.0 + 0.5 * max(0.0, t_s - start_s)
+            scene.add(
+                f"/robot_{k}/odom",
+                "nav_msgs/msg/Odometry",
+                _ns(t_s) + k,
+                odom_msg(x, y, 0.0, RECORD_START_NS * 1e-9 + t_s, "world"),
+            )
+
+    def add_map(topic: str, data: np.ndarray, t: float) -> None:
+        stamp = RECORD_START_NS * 1e-9 + t
+        scene.add(
+            topic, "nav_msgs/msg/OccupancyGrid", _ns(t) + 7, grid_msg(data, RESOLUTION_M, origin, stamp, "world")
+        )
+
+    add_map("/robot_0/map", west, 1.0)
+    add_map("/robot_1/map", east, 1.0)
+    add_map("/robot_0/map", classes, 11.0)
+    add_map("/map", merged, 15.0)
+    return scene, p_m2
+
+
+@pytest.fixture(scope="module")
+def scene() -> tuple[Scene, float]:
+    return _scene()
+
+
+@pytest.mark.parametrize("kind", ["ros1", "sqlite3", "mcap"])
+def test_bag_of_a_two_robot_run_scores_as_computed_by_hand(
+    kind: str, scene: tuple[Scene, float], tmp_path: Path
+) -> None:
+    recorded, p_m2 = scene
+    bag = write_bag(tmp_path / ("run.bag" if kind == "ros1" else "run"), recorded, kind)
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "mrscore",
+            "score",
+            "--setup",
+            SETUP_ID,
+            "--bag",
+            str(bag),
+            "--profile",
+            "explore_lite_multirobot_map_merge",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    doc = json.loads(done.stdout)
+    assert doc["setup_id"] == SETUP_ID
+    m = doc["metrics"]
+    assert m["exploration_time"] == pytest.approx(10.0, abs=1e-6)
+    assert m["exploration_cost"] == pytest.approx(9.5, abs=1e-6)
+    assert m["map_completeness"] == pytest.approx(1.0)
+    assert m["map_quality"] == pytest.approx((p_m2 - WRONG_CELLS * CELL_AREA_M2) / p_m2)
+    assert m["exploration_efficiency"] == pytest.approx(p_m2 / 9.5)
+    assert doc["status"] == "success"
