@@ -29,11 +29,11 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "adapters"))
-from bag_factory import RECORD_START_NS, Scene, grid_msg, odom_msg, write_bag  # noqa: E402
+from bag_factory import RECORD_START_NS, Scene, grid_msg, odom_msg, write_bag
 
-from mrscore.maps.ground_truth import load_ground_truth, start_cells  # noqa: E402
-from mrscore.maps.regions import explorable_region  # noqa: E402
-from mrscore.setups.registry import default_registry  # noqa: E402
+from mrscore.maps.ground_truth import load_ground_truth, start_cells
+from mrscore.maps.regions import explorable_region
+from mrscore.setups.registry import default_registry
 
 SETUP_ID = "paper2015/loop-n2-v1"
 RESOLUTION_M = 0.2
@@ -78,9 +78,8 @@ def _scene() -> tuple[Scene, float]:
 
     def add_map(topic: str, data: np.ndarray, t: float) -> None:
         stamp = RECORD_START_NS * 1e-9 + t
-        scene.add(
-            topic, "nav_msgs/msg/OccupancyGrid", _ns(t) + 7, grid_msg(data, RESOLUTION_M, origin, stamp, "world")
-        )
+        build = grid_msg(data, RESOLUTION_M, origin, stamp, "world")
+        scene.add(topic, "nav_msgs/msg/OccupancyGrid", _ns(t) + 7, build)
 
     add_map("/robot_0/map", west, 1.0)
     add_map("/robot_1/map", east, 1.0)
