@@ -7,10 +7,41 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
+from rich.console import Console
+from rich.table import Table
 
 from mrscore.cli.app import app
+from mrscore.runner.plan import where_text
+from mrscore.runner.sweep import (
+    LASER_BACKENDS,
+    PlannedSweep,
+    check_laser_backend,
+    plan_sweep,
+    stdout_console,
+)
 from mrscore.runner.sweep import run as run_sweep
-from mrscore.runner.sweep import stdout_console
+
+
+def _print_plan(planned: PlannedSweep, laser_backend: str, console: Console) -> None:
+    """The plan as a table: one row per run, in the order the runs are submitted."""
+    table = Table(title=f"plan of {planned.resolved.reference}", title_justify="left")
+    for column in ("run id", "setup", "explorer", "merger", "run", "seed"):
+        table.add_column(column, justify="right" if column in ("run", "seed") else "left")
+    for spec in planned.plan:
+        table.add_row(
+            spec.run_id,
+            spec.setup_id,
+            spec.explorer,
+            spec.merger,
+            str(spec.run_index),
+            str(spec.seed),
+        )
+    console.print(table)
+    subset = f" ({where_text(planned.where)})" if planned.where else ""
+    console.print(
+        f"{len(planned.plan)} runs of {len(planned.resolved.setups)} setups{subset} with the "
+        f"{laser_backend} laser; nothing was run"
+    )
 
 
 @app.command(
@@ -67,7 +98,34 @@ def run_command(
     ] = None,
     resume: Annotated[
         bool,
-        typer.Option("--resume", help="Continue the sweep in --out; finished runs are kept."),
+        typer.Option(
+            "--resume",
+            help="Continue the sweep in --out (or start it if the folder does not exist yet); "
+            "finished runs are kept.",
+        ),
+    ] = False,
+    where: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--where",
+            metavar="AXIS=VALUES",
+            help="Run only the setups whose label AXIS has one of VALUES: a comma list of "
+            "names and inclusive ranges, e.g. n=1..4 or terrain=maze,office (repeatable; "
+            "every filter must hold).",
+        ),
+    ] = None,
+    laser: Annotated[
+        str,
+        typer.Option(
+            "--laser",
+            help=f"How the simulator casts laser beams: {' or '.join(LASER_BACKENDS)}.",
+        ),
+    ] = LASER_BACKENDS[0],
+    list_plan: Annotated[
+        bool,
+        typer.Option(
+            "--list", help="Print the plan (runs, setups, algorithms, seeds); run nothing."
+        ),
     ] = False,
     retries: Annotated[
         int,
@@ -90,6 +148,18 @@ def run_command(
     attempt (everything else is written), 130 when interrupted (finished runs are kept).
     """
     console = stdout_console()
+    if list_plan:
+        check_laser_backend(laser)
+        planned = plan_sweep(
+            setup_or_sweep,
+            explorers=explorer or None,
+            mergers=merger or None,
+            runs=runs,
+            seed=seed,
+            where=where or None,
+        )
+        _print_plan(planned, laser, console)
+        return
     try:
         summary = run_sweep(
             setup_or_sweep,
@@ -107,13 +177,17 @@ def run_command(
             report=not no_report,
             max_wall_s=max_wall_s,
             console=console,
+            where=where or None,
+            laser_backend=laser,
         )
     except KeyboardInterrupt:
         # Finished runs are on disk already; say how to continue instead of a traceback.
-        where = f" --out {out}" if out is not None else ""
+        again = "".join(f" --where {w}" for w in where or ())
+        again += f" --laser {laser}" if laser != LASER_BACKENDS[0] else ""
+        again += f" --out {out}" if out is not None else ""
         print(
             f"mrscore: interrupted; finished runs are kept, continue with: mrscore run "
-            f"{setup_or_sweep}{where} --resume",
+            f"{setup_or_sweep}{again} --resume",
             file=sys.stderr,
         )
         raise typer.Exit(code=130) from None

@@ -176,3 +176,150 @@ def build_plan(
                         )
                     )
     return plan
+
+
+#: ``--where`` filters: axis name → the value terms given for it (names or ``a..b`` ranges).
+Where = dict[str, tuple[str, ...]]
+
+_WHERE_FIX = "give AXIS=VALUES, e.g. --where n=1..4 or --where terrain=maze,office"
+
+
+def _number(text: str) -> float | None:
+    try:
+        value = float(text)
+    except ValueError:
+        return None
+    return value if value == value else None  # NaN is no number to compare with
+
+
+def _range_ends(axis: str, term: str) -> tuple[float, float] | None:
+    """The inclusive ends of the range term ``a..b``; ``None`` when ``term`` is a plain value."""
+    if ".." not in term:
+        return None
+    low_text, _, high_text = term.partition("..")
+    low, high = _number(low_text.strip()), _number(high_text.strip())
+    if low is None or high is None:
+        raise MrscoreError(
+            problem(
+                None,
+                f"--where {axis}",
+                term,
+                "a range needs a number at each end",
+                "write it as LOW..HIGH, e.g. 1..8, or list the values with commas",
+            )
+        )
+    if high < low:
+        raise MrscoreError(
+            problem(
+                None,
+                f"--where {axis}",
+                term,
+                "the range ends below its start",
+                f"write it as {high_text.strip()}..{low_text.strip()}",
+            )
+        )
+    return low, high
+
+
+def parse_where(texts: Sequence[str]) -> Where:
+    """Parse ``--where AXIS=VALUES`` options into axis → value terms.
+
+    ``VALUES`` is a comma list whose terms are value names (``maze``, ``4``) or inclusive
+    numeric ranges (``1..8``). An axis given twice gets the terms of both (``--where n=1
+    --where n=4`` is ``--where n=1,4``). Axis order is the order given; duplicate terms are
+    dropped.
+
+    Raises:
+        MrscoreError: a text without ``=``, an empty axis or value list, or a range whose ends
+            are not numbers or are swapped.
+    """
+    where: dict[str, list[str]] = {}
+    for text in texts:
+        axis, sep, values = text.partition("=")
+        axis = axis.strip()
+        terms = [t.strip() for t in values.split(",") if t.strip()]
+        if not sep or not axis or not terms:
+            raise MrscoreError(problem(None, "--where", text, "is not AXIS=VALUES", _WHERE_FIX))
+        for term in terms:
+            _range_ends(axis, term)  # validates ranges now, before anything is planned
+        known = where.setdefault(axis, [])
+        known.extend(t for t in terms if t not in known)
+    return {axis: tuple(terms) for axis, terms in where.items()}
+
+
+def _matches(axis: str, term: str, value: str) -> bool:
+    ends = _range_ends(axis, term)
+    number = _number(value)
+    if ends is not None:
+        return number is not None and ends[0] <= number <= ends[1]
+    if term == value:
+        return True
+    # "4" and "4.0" name the same fleet size.
+    wanted = _number(term)
+    return wanted is not None and number is not None and wanted == number
+
+
+def setup_axes(setups: Sequence[Setup]) -> list[str]:
+    """The axis names of ``setups``: their label keys, in order of first appearance."""
+    return list(dict.fromkeys(key for setup in setups for key in setup.labels))
+
+
+def select_setups(setups: Sequence[Setup], where: Where) -> list[Setup]:
+    """The setups whose ``labels`` satisfy every filter of ``where``, in their order.
+
+    A setup passes a filter when its label for the axis matches one of the filter's terms
+    (equal name, equal number, or a number inside a range term). Filters on different axes
+    must all pass.
+
+    Raises:
+        MrscoreError: an axis that no setup has a label for (the message lists the axes), a
+            term that matches no value of its axis (the message lists the values), or
+            filters that together leave no setup.
+    """
+    if not where:
+        return list(setups)
+    axes = setup_axes(setups)
+    for axis, terms in where.items():
+        if axis not in axes:
+            fix = (
+                f"use one of {', '.join(axes)}"
+                if axes
+                else "drop --where: these setups have no labels to filter on"
+            )
+            raise MrscoreError(problem(None, "--where", axis, "is not an axis of this sweep", fix))
+        values = list(dict.fromkeys(s.labels[axis] for s in setups if axis in s.labels))
+        for term in terms:
+            if not any(_matches(axis, term, value) for value in values):
+                raise MrscoreError(
+                    problem(
+                        None,
+                        f"--where {axis}",
+                        term,
+                        "selects no setup",
+                        f"the values of {axis} are {', '.join(values)}",
+                    )
+                )
+    selected = [
+        setup
+        for setup in setups
+        if all(
+            axis in setup.labels and any(_matches(axis, t, setup.labels[axis]) for t in terms)
+            for axis, terms in where.items()
+        )
+    ]
+    if not selected:
+        raise MrscoreError(
+            problem(
+                None,
+                "--where",
+                where_text(where),
+                "these filters together select no setup",
+                "loosen one of them (see `mrscore run ... --list` for the setups)",
+            )
+        )
+    return selected
+
+
+def where_text(where: Where) -> str:
+    """``where`` as command-line options, e.g. ``--where n=1..4 --where terrain=maze``."""
+    return " ".join(f"--where {axis}={','.join(terms)}" for axis, terms in where.items())

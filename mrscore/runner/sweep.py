@@ -7,12 +7,13 @@ picks up where the interrupted invocation stopped without redoing a finished run
 
 from __future__ import annotations
 
+import dataclasses
 import secrets
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 from rich.console import Console
 from rich.progress import (
@@ -31,8 +32,12 @@ from mrscore.runner.plan import (
     DEFAULT_EXPLORERS,
     DEFAULT_MERGERS,
     RunSpec,
+    Where,
     build_plan,
+    parse_where,
     safe_name,
+    select_setups,
+    where_text,
 )
 from mrscore.runner.results import crashed_scorecard, write_tables
 from mrscore.runner.store import PLAN_VERSION, RunStore, read_json, write_json_atomic
@@ -41,8 +46,19 @@ from mrscore.runner.task import Outcome, RunJob, Task, simulate_and_score
 from mrscore.scoring.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
 
+if TYPE_CHECKING:
+    from mrscore.sim import LaserBackend
+
 #: Rebuild results.parquet after a completed run at most this often (seconds); always at the end.
 RESULTS_EVERY_S = 2.0
+
+#: The report links one page per run (final map, trajectories, coverage) up to this many runs;
+#: beyond, rendering every run would take longer than the sweep is worth browsing run by run.
+RUN_PAGES_MAX_RUNS = 24
+
+#: The simulator's laser backends (``mrscore.sim.simulate(laser_backend=...)``); the default
+#: first.
+LASER_BACKENDS: tuple[str, ...] = ("pybullet", "compiled")
 
 
 @dataclass(frozen=True)
@@ -100,14 +116,20 @@ def resolve_reference(ref: str) -> ResolvedReference:
     return _from_sweep(ref, registry.sweep(ref), list(resolved))
 
 
-def default_out_dir(resolved: ResolvedReference) -> Path:
-    """``mrscore-out/<id>``: the sweep's id, or the setup's, made file-system safe."""
+def default_out_dir(resolved: ResolvedReference, where: Where | None = None) -> Path:
+    """``mrscore-out/<id>``: the sweep's id, or the setup's, made file-system safe.
+
+    With ``--where`` filters the name also holds them (``..__n-1..4__terrain-maze``), so that
+    each subset of a sweep gets its own folder and resuming it finds that folder again.
+    """
     if resolved.sweep_id is not None:
         name = resolved.sweep_id
     elif len(resolved.setups) == 1:
         name = resolved.setups[0].id
     else:
         name = resolved.reference
+    for axis, terms in (where or {}).items():
+        name += f"__{axis}-{'_'.join(terms)}"
     return Path("mrscore-out") / safe_name(name)
 
 
@@ -136,6 +158,88 @@ def _setup_hash(setup: Setup) -> str:
     from mrscore.spec.hashing import setup_hash
 
     return setup_hash(setup)
+
+
+def check_laser_backend(laser_backend: str) -> None:
+    """Refuse a laser backend that the simulator does not have.
+
+    Raises:
+        MrscoreError: ``laser_backend`` is not one of :data:`LASER_BACKENDS`.
+    """
+    if laser_backend not in LASER_BACKENDS:
+        raise MrscoreError(
+            problem(
+                None,
+                "--laser",
+                laser_backend,
+                "unknown laser backend",
+                f"use one of {', '.join(LASER_BACKENDS)}",
+            )
+        )
+
+
+@dataclass(frozen=True)
+class PlannedSweep:
+    """The runs an invocation asks for, before anything runs.
+
+    Attributes:
+        resolved: the reference, its setups narrowed to those the ``where`` filters select.
+        setup_hashes: setup id → ``setup_hash`` of each selected setup.
+        plan: the run matrix over the selected setups.
+        where: the parsed ``--where`` filters (empty: every setup).
+        explorers, mergers: the algorithm names the plan uses.
+    """
+
+    resolved: ResolvedReference
+    setup_hashes: dict[str, str]
+    plan: list[RunSpec]
+    where: Where
+    explorers: list[str]
+    mergers: list[str]
+
+
+def plan_sweep(
+    ref: str,
+    *,
+    explorers: Sequence[str] | None = None,
+    mergers: Sequence[str] | None = None,
+    runs: int | None = None,
+    seed: int | None = None,
+    where: Sequence[str] | None = None,
+) -> PlannedSweep:
+    """Resolve ``ref``, keep the setups that the ``where`` filters select, and plan the runs.
+
+    Nothing is written. The arguments are those of :func:`run`; ``where`` holds
+    ``AXIS=VALUES`` texts (see :func:`mrscore.runner.plan.parse_where`).
+
+    Raises:
+        MrscoreError: unknown reference or algorithm, a bad or empty filter, bad options.
+    """
+    filters = parse_where(where or ())
+    resolved = resolve_reference(ref)
+    resolved = dataclasses.replace(resolved, setups=select_setups(resolved.setups, filters))
+    known_explorers, known_mergers = _known_algorithms()
+    explorer_names = list(explorers or resolved.explorers or DEFAULT_EXPLORERS)
+    merger_names = list(mergers or resolved.mergers or DEFAULT_MERGERS)
+    setup_hashes = {s.id: _setup_hash(s) for s in resolved.setups}
+    plan = build_plan(
+        resolved.setups,
+        [setup_hashes[s.id] for s in resolved.setups],
+        explorers=explorer_names,
+        mergers=merger_names,
+        runs=runs,
+        seed=seed,
+        known_explorers=known_explorers,
+        known_mergers=known_mergers,
+    )
+    return PlannedSweep(
+        resolved=resolved,
+        setup_hashes=setup_hashes,
+        plan=plan,
+        where=filters,
+        explorers=explorer_names,
+        mergers=merger_names,
+    )
 
 
 @dataclass(frozen=True)
@@ -191,9 +295,10 @@ def _plan_document(
 
 
 def _merge_with_stored(
-    store: RunStore, plan: list[RunSpec], hashes: dict[str, str]
+    store: RunStore, plan: list[RunSpec], hashes: dict[str, str], options: dict[str, Any]
 ) -> list[RunSpec]:
-    """The stored plan's runs followed by the new ones; refuses a changed setup or seed."""
+    """The stored plan's runs followed by the new ones; refuses a changed setup, seed,
+    ``--where`` subset or laser backend."""
     if not store.plan_path.is_file():
         return plan
     doc = read_json(store.plan_path)
@@ -201,10 +306,40 @@ def _merge_with_stored(
     try:
         stored_setups = {str(s["id"]): str(s["hash"]) for s in doc["setups"]}
         stored_runs = [RunSpec.from_json(r) for r in doc["runs"]]
-    except (KeyError, TypeError, ValueError):
+        stored_options = doc.get("options") or {}
+        # Plans written before these options existed ran every setup with pybullet beams.
+        stored_where = {
+            str(k): tuple(str(t) for t in v) for k, v in (stored_options.get("where") or {}).items()
+        }
+        stored_laser = str(stored_options.get("laser_backend") or LASER_BACKENDS[0])
+    except (AttributeError, KeyError, TypeError, ValueError):
         raise MrscoreError(
             problem(store.plan_path, None, None, "is not a plan written by mrscore run", fix)
         ) from None
+    where = {str(k): tuple(v) for k, v in options["where"].items()}
+    laser = str(options["laser_backend"])
+    if stored_where != where:
+        raise MrscoreError(
+            problem(
+                store.plan_path,
+                "options.where",
+                where_text(stored_where) or "(none)",
+                "these runs were made for this subset of setups, now "
+                + (where_text(where) or "(none)"),
+                f"resume with the same --where, or {fix}",
+            )
+        )
+    if stored_laser != laser:
+        raise MrscoreError(
+            problem(
+                store.plan_path,
+                "options.laser_backend",
+                stored_laser,
+                f"these runs were simulated with this laser backend, now {laser}",
+                f"results of two backends must not mix; resume with --laser {stored_laser}, "
+                f"or {fix}",
+            )
+        )
     for setup_id, stored_hash in stored_setups.items():
         if setup_id not in hashes:
             raise MrscoreError(
@@ -341,6 +476,8 @@ def run(
     max_wall_s: float | None = None,
     report: bool = True,
     console: Console | None = None,
+    where: Sequence[str] | None = None,
+    laser_backend: str = "pybullet",
 ) -> RunSummary:
     """Run the setup or sweep ``ref`` and write its runs, results and summary into ``out_dir``.
 
@@ -363,24 +500,38 @@ def run(
         task: what runs one job (default: simulate with :func:`mrscore.sim.simulate`, then
             score); must be picklable for worker processes.
         max_wall_s: wall-clock budget per simulation in seconds (default unbounded).
-        report: build the HTML report at the end when the report module is available.
+        report: build the HTML report at the end when the report module is available; with
+            at most :data:`RUN_PAGES_MAX_RUNS` runs it also links a page per run.
         console: where the summary table goes (default stdout).
+        where: ``AXIS=VALUES`` filters on the setups' labels (see
+            :func:`mrscore.runner.plan.parse_where`); only the selected setups run. Recorded
+            in ``plan.json``; a resume must give the same filters.
+        laser_backend: ``"pybullet"`` or ``"compiled"``, passed to
+            :func:`mrscore.sim.simulate`; recorded in ``plan.json`` (a resume must use the
+            same) and by the simulator in every RunLog.
 
     Returns:
         What was done and the paths written.
 
     Raises:
-        MrscoreError: unknown reference or algorithm, bad options, ``out_dir`` already
-            holding results without ``resume``, or a resumed folder whose setups changed.
+        MrscoreError: unknown reference or algorithm, bad options or filters, ``out_dir``
+            already holding results without ``resume``, or a resumed folder whose setups,
+            seeds, filters or laser backend changed.
     """
     started = time.perf_counter()
     if retries < 0:
         raise MrscoreError(
             problem(None, "--retries", retries, "must be 0 or more", "give --retries 0 or more")
         )
+    check_laser_backend(laser_backend)
     out = stdout_console() if console is None else console
-    resolved = resolve_reference(ref)
-    store = RunStore(Path(default_out_dir(resolved) if out_dir is None else out_dir).resolve())
+    planned = plan_sweep(
+        ref, explorers=explorers, mergers=mergers, runs=runs, seed=seed, where=where
+    )
+    resolved, setup_hashes, plan = planned.resolved, planned.setup_hashes, planned.plan
+    store = RunStore(
+        Path(default_out_dir(resolved, planned.where) if out_dir is None else out_dir).resolve()
+    )
     if store.root.exists() and not store.root.is_dir():
         raise MrscoreError(
             problem(store.root, None, None, "is a file, not a folder", "give --out a folder path")
@@ -395,25 +546,11 @@ def run(
                 "add --resume to continue it, or give another --out folder",
             )
         )
-    known_explorers, known_mergers = _known_algorithms()
-    explorer_names = list(explorers or resolved.explorers or DEFAULT_EXPLORERS)
-    merger_names = list(mergers or resolved.mergers or DEFAULT_MERGERS)
-    setup_hashes = {s.id: _setup_hash(s) for s in resolved.setups}
-    plan = build_plan(
-        resolved.setups,
-        [setup_hashes[s.id] for s in resolved.setups],
-        explorers=explorer_names,
-        mergers=merger_names,
-        runs=runs,
-        seed=seed,
-        known_explorers=known_explorers,
-        known_mergers=known_mergers,
-    )
     # Validate the executor options before anything is written.
     make_executor(executor, workers=workers, scheduler=scheduler)
     options: dict[str, Any] = {
-        "explorers": explorer_names,
-        "mergers": merger_names,
+        "explorers": planned.explorers,
+        "mergers": planned.mergers,
         "runs": runs,
         "seed": seed,
         "executor": executor,
@@ -421,10 +558,12 @@ def run(
         "scheduler": scheduler,
         "retries": retries,
         "max_wall_s": max_wall_s,
+        "where": {axis: list(terms) for axis, terms in planned.where.items()},
+        "laser_backend": laser_backend,
     }
     with store.locked():
         if resume:
-            plan = _merge_with_stored(store, plan, setup_hashes)
+            plan = _merge_with_stored(store, plan, setup_hashes, options)
         store.prepare()
         cards = _load_finished(store, plan) if resume else {}
         write_json_atomic(store.plan_path, _plan_document(resolved, setup_hashes, plan, options))
@@ -436,6 +575,7 @@ def run(
             task=simulate_and_score if task is None else task,
             retries=retries,
             max_wall_s=max_wall_s,
+            laser_backend=cast("LaserBackend", laser_backend),
         )
         skipped = len(cards)
         try:
@@ -444,7 +584,11 @@ def run(
             # Also on Ctrl-C or an executor error: the tables then hold every finished run.
             rows = sweep.finish()
     print_summary(rows, out)
-    report_path = _build_report(store.root, ref) if report else None
+    report_path = (
+        _build_report(store.root, ref, run_pages=len(plan) <= RUN_PAGES_MAX_RUNS)
+        if report
+        else None
+    )
     return RunSummary(
         out_dir=store.root,
         planned=len(plan),
@@ -476,6 +620,7 @@ class _Sweep:
         task: Task,
         retries: int,
         max_wall_s: float | None,
+        laser_backend: LaserBackend = "pybullet",
     ) -> None:
         self.store = store
         self.resolved = resolved
@@ -485,6 +630,7 @@ class _Sweep:
         self.task = task
         self.retries = retries
         self.max_wall_s = max_wall_s
+        self.laser_backend: LaserBackend = laser_backend
         self.setups = {s.id: s for s in resolved.setups}
         self.token = secrets.token_hex(3)
         self.attempts = 0
@@ -498,6 +644,7 @@ class _Sweep:
             staging_dir=self.store.staging_dir(spec.run_id, attempt, self.token),
             attempt=attempt,
             max_wall_s=self.max_wall_s,
+            laser_backend=self.laser_backend,
         )
 
     def rebuild(self) -> list[SummaryRow]:
@@ -613,9 +760,10 @@ def _record(store: RunStore, outcome: Outcome) -> None:
     )
 
 
-def _build_report(results_dir: Path, reference: str) -> Path | None:
-    """Build the HTML report when the report module is installed; a failure is a note, not
-    an error (the runs and tables are written already)."""
+def _build_report(results_dir: Path, reference: str, *, run_pages: bool) -> Path | None:
+    """Build the HTML report when the report module is installed (with a page per run when
+    ``run_pages``); a failure is a note, not an error (the runs and tables are written
+    already)."""
     try:
         from mrscore.report import build_report
     except ImportError:
@@ -626,7 +774,7 @@ def _build_report(results_dir: Path, reference: str) -> Path | None:
     # A sweep given as a file is not in the reference database: its folder is its registry.
     registry = Registry(path.resolve().parent) if path.is_file() else None
     try:
-        return Path(build_report(results_dir, registry=registry))
+        return Path(build_report(results_dir, registry=registry, run_pages=run_pages))
     except MrscoreError as exc:
         Console(stderr=True).print(f"report not built: {exc}", markup=False, highlight=False)
         return None

@@ -15,10 +15,16 @@ import traceback
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from mrscore.runner.plan import RunSpec
 from mrscore.scoring.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
+
+if TYPE_CHECKING:
+    # Only the type: importing the simulator pulls in pybullet, which a worker needs only
+    # when it simulates.
+    from mrscore.sim import LaserBackend
 
 #: Receives the simulated fraction of the run done, in [0, 1].
 ProgressFn = Callable[[float], None]
@@ -34,6 +40,9 @@ class RunJob:
         staging_dir: where the task writes the RunLog; it does not exist yet.
         attempt: 1 for the first attempt, 2 for the first retry, ...
         max_wall_s: wall-clock budget of the simulation in seconds (``None``: unbounded).
+        laser_backend: how the simulator casts the laser beams, ``"pybullet"`` (its batched
+            ray tests) or ``"compiled"``; recorded by the simulator in the RunLog's
+            ``meta.notes["simulator"]["laser_backend"]``.
     """
 
     spec: RunSpec
@@ -41,6 +50,7 @@ class RunJob:
     staging_dir: Path
     attempt: int = 1
     max_wall_s: float | None = None
+    laser_backend: LaserBackend = "pybullet"
 
 
 #: A task: runs ``job`` (writing its RunLog into ``job.staging_dir``) and returns its scores.
@@ -129,6 +139,7 @@ def simulate_and_score(job: RunJob, progress: ProgressFn | None = None) -> Score
         run_index=spec.run_index,
         progress=progress,
         max_wall_s=job.max_wall_s,
+        laser_backend=job.laser_backend,
     )
     # The run's id is the plan's, whatever the simulator chose, so that the RunLog, its
     # directory and its ScoreCard agree.

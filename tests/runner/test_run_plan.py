@@ -1,14 +1,24 @@
-"""The run matrix: order, ids, seeds, and the errors for bad options."""
+"""The run matrix: order, ids, seeds, ``--where`` filters, and the errors for bad options."""
 
 from __future__ import annotations
 
 import re
 
 import pytest
-from runner_helpers import tiny_setup
+from runner_helpers import setup_body, tiny_setup
 
 from mrscore.errors import MrscoreError
-from mrscore.runner.plan import RunSpec, build_plan, make_run_id, safe_name
+from mrscore.runner.plan import (
+    RunSpec,
+    build_plan,
+    make_run_id,
+    parse_where,
+    safe_name,
+    select_setups,
+    setup_axes,
+    where_text,
+)
+from mrscore.spec.setup import Setup
 
 
 def test_run_ids_are_stable_and_file_system_safe() -> None:
@@ -80,3 +90,100 @@ def test_a_setup_given_twice_is_refused() -> None:
     a = tiny_setup("test/a-v1")
     with pytest.raises(MrscoreError, match=r"already gives"):
         build_plan([a, a], ["h", "h"], explorers=["e"], mergers=["m"])
+
+
+# --------------------------------------------------------------------------- --where
+
+
+def _labelled(setup_id: str, **labels: str) -> Setup:
+    return Setup.model_validate({"id": setup_id, "labels": labels, **setup_body()})
+
+
+def _grid() -> list[Setup]:
+    """Terrains × fleet sizes, as a sweep expands them (labels are value names)."""
+    return [
+        _labelled(f"test/{terrain}-n{n}-v1", terrain=terrain, n=str(n))
+        for terrain in ("maze", "office")
+        for n in (1, 2, 4, 8)
+    ]
+
+
+def _ids(setups: list[Setup]) -> list[str]:
+    return [s.id for s in setups]
+
+
+def test_where_parses_lists_and_ranges_and_merges_an_axis_given_twice() -> None:
+    where = parse_where(["terrain=maze", "n=1,2, 4..6", "n=2,9"])
+    assert where == {"terrain": ("maze",), "n": ("1", "2", "4..6", "9")}
+    assert where_text(where) == "--where terrain=maze --where n=1,2,4..6,9"
+    assert parse_where([]) == {}
+
+
+def test_where_selects_by_labels_in_sweep_order() -> None:
+    setups = _grid()
+    assert setup_axes(setups) == ["terrain", "n"]
+    chosen = select_setups(setups, parse_where(["terrain=maze", "n=1..4"]))
+    assert _ids(chosen) == ["test/maze-n1-v1", "test/maze-n2-v1", "test/maze-n4-v1"]
+    # A list mixing names and ranges; "8.0" names the same number as "8".
+    chosen = select_setups(setups, parse_where(["n=1,7..8.0"]))
+    assert _ids(chosen) == [
+        "test/maze-n1-v1",
+        "test/maze-n8-v1",
+        "test/office-n1-v1",
+        "test/office-n8-v1",
+    ]
+    assert select_setups(setups, {}) == setups
+
+
+def test_where_an_unknown_axis_lists_the_axes() -> None:
+    with pytest.raises(
+        MrscoreError,
+        match=r"^--where = 'size': is not an axis of this sweep; use one of terrain, n$",
+    ):
+        select_setups(_grid(), parse_where(["size=2"]))
+
+
+def test_where_without_labels_says_to_drop_it() -> None:
+    with pytest.raises(
+        MrscoreError,
+        match=r"^--where = 'n': is not an axis of this sweep; drop --where: these setups have "
+        r"no labels to filter on$",
+    ):
+        select_setups([tiny_setup()], parse_where(["n=1"]))
+
+
+@pytest.mark.parametrize("term", ["3", "9..12", "lab"])
+def test_where_a_value_that_selects_nothing_lists_the_values(term: str) -> None:
+    with pytest.raises(
+        MrscoreError,
+        match=rf"^--where n = '{re.escape(term)}': selects no setup; "
+        r"the values of n are 1, 2, 4, 8$",
+    ):
+        select_setups(_grid(), parse_where([f"n=1,{term}"]))
+
+
+def test_where_filters_that_together_select_nothing_are_refused() -> None:
+    # Not a full product: the office was only run with 8 robots.
+    setups = [_labelled("test/maze-n1-v1", terrain="maze", n="1")]
+    setups.append(_labelled("test/office-n8-v1", terrain="office", n="8"))
+    with pytest.raises(
+        MrscoreError,
+        match=r"^--where = '--where terrain=office --where n=1': these filters together "
+        r"select no setup; loosen one of them",
+    ):
+        select_setups(setups, parse_where(["terrain=office", "n=1"]))
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("n", r"^--where = 'n': is not AXIS=VALUES; give AXIS=VALUES, e.g. --where n=1..4"),
+        ("=4", r"^--where = '=4': is not AXIS=VALUES"),
+        ("n=", r"^--where = 'n=': is not AXIS=VALUES"),
+        ("n=a..4", r"^--where n = 'a..4': a range needs a number at each end; write it as "),
+        ("n=8..2", r"^--where n = '8..2': the range ends below its start; write it as 2..8$"),
+    ],
+)
+def test_where_bad_texts_are_one_line(text: str, message: str) -> None:
+    with pytest.raises(MrscoreError, match=message):
+        parse_where([text])

@@ -1,5 +1,6 @@
 """The runner end to end with the real simulator on a tiny room: the output folder, executors
-that agree, resume after SIGKILL, crashes recorded and retried, never overwriting."""
+that agree, resume after SIGKILL, crashes recorded and retried, never overwriting, sweep
+subsets (``where``), the laser backend, and the run pages of the report."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, get_args
 
 import pyarrow as pa
 import pytest
@@ -21,10 +22,12 @@ from runner_helpers import dying_task, flaky_task, seed_task, write_setup, write
 from mrscore.errors import MrscoreError
 from mrscore.runlog.io import read_runlog
 from mrscore.runner import RunStore, run
+from mrscore.runner import sweep as sweep_module
+from mrscore.runner.sweep import LASER_BACKENDS, default_out_dir, plan_sweep
 from mrscore.scoring.results import read_results
 from mrscore.scoring.score import read_scorecard
 from mrscore.setups.registry import Registry
-from mrscore.sim import register_explorer, unregister_explorer
+from mrscore.sim import LaserBackend, register_explorer, unregister_explorer
 from mrscore.sim.explorers import FrontierView
 from mrscore.spec.hashing import setup_hash
 from mrscore.spec.loader import load_sweep
@@ -40,7 +43,11 @@ def _sorted(table: pa.Table) -> list[dict[str, Any]]:
 
 
 def _run_dirs(out: Path) -> list[str]:
-    return sorted(p.name for p in (out / "runs").iterdir())
+    return sorted(p.name for p in (out / "runs").iterdir() if p.is_dir())
+
+
+def _run_pages(out: Path) -> list[str]:
+    return sorted(p.name for p in (out / "runs").glob("*.html"))
 
 
 def test_a_sweep_writes_runs_results_summary_and_plan(tmp_path: Path) -> None:
@@ -52,6 +59,10 @@ def test_a_sweep_writes_runs_results_summary_and_plan(tmp_path: Path) -> None:
     assert (summary.planned, summary.skipped, summary.executed, summary.attempts) == (2, 0, 2, 2)
     assert summary.failed == ()
     assert _run_dirs(out) == [N1, N2]  # nothing half-done (staging) left behind
+    # A small sweep: the report links a page per run, written beside the run folders.
+    assert _run_pages(out) == [f"{N1}.html", f"{N2}.html"]
+    html = summary.report_path.read_text()
+    assert f'href="runs/{N1}.html"' in html and f'href="runs/{N2}.html"' in html
     for run_id in (N1, N2):
         card = read_scorecard(out / "runs" / run_id / "scorecard.json")
         runlog = read_runlog(out / "runs" / run_id)
@@ -89,11 +100,12 @@ def test_a_sweep_writes_runs_results_summary_and_plan(tmp_path: Path) -> None:
 def test_process_pool_and_dask_give_the_in_process_results(tmp_path: Path) -> None:
     sweep_file = write_sweep(tmp_path / "in")
     tables = {}
-    for name, options in {
+    executors: dict[str, dict[str, Any]] = {
         "inline": {"workers": 1},
         "pool": {"executor": "local", "workers": 2},
         "dask": {"executor": "dask", "workers": 2},
-    }.items():
+    }
+    for name, options in executors.items():
         summary = run(
             str(sweep_file), out_dir=tmp_path / name, progress=False, report=False, **options
         )
@@ -480,3 +492,168 @@ def test_a_folder_in_use_by_another_run_is_refused(tmp_path: Path) -> None:
         run(str(setup_file), out_dir=out, workers=1, task=seed_task, progress=False, report=False)
     # Released with the holder: the folder is usable again.
     run(str(setup_file), out_dir=out, workers=1, task=seed_task, progress=False, report=False)
+
+
+# --------------------------------------------------------------------------- subsets
+
+
+def test_where_runs_a_subset_records_it_and_resumes_it(tmp_path: Path) -> None:
+    sweep_file = write_sweep(tmp_path / "in", sizes=(1, 2, 3))
+    out = tmp_path / "out"
+    summary = run(
+        str(sweep_file), out_dir=out, where=["n=2..3"], workers=1, progress=False, report=False
+    )
+    n3 = "test__room-n3-v1__nearest_frontier__greedy__r0"
+    assert (summary.planned, summary.executed, summary.failed) == (2, 2, ())
+    assert _run_dirs(out) == [N2, n3]
+    plan = json.loads((out / "plan.json").read_text())
+    assert plan["options"]["where"] == {"n": ["2..3"]}
+    assert [s["id"] for s in plan["setups"]] == ["test/room-n2-v1", "test/room-n3-v1"]
+    assert sorted(set(read_results(out / "results.parquet").column("run_id").to_pylist())) == [
+        N2,
+        n3,
+    ]
+
+    before = _mtimes(out)
+    again = run(
+        str(sweep_file),
+        out_dir=out,
+        where=["n=2..3"],
+        workers=1,
+        resume=True,
+        progress=False,
+        report=False,
+    )
+    assert (again.planned, again.skipped, again.executed) == (2, 2, 0)
+    assert _mtimes(out) == before
+
+
+@pytest.mark.parametrize(
+    ("where", "now"), [(["n=2"], "--where n=2"), (None, r"\(none\)"), (["n=3,2"], "--where n=3,2")]
+)
+def test_resume_refuses_another_subset(tmp_path: Path, where: list[str] | None, now: str) -> None:
+    sweep_file = write_sweep(tmp_path / "in", sizes=(1, 2, 3))
+    out = tmp_path / "out"
+    options: dict[str, Any] = {"workers": 1, "task": seed_task, "progress": False, "report": False}
+    run(str(sweep_file), out_dir=out, where=["n=2,3"], **options)
+    with pytest.raises(
+        MrscoreError,
+        match=rf"plan.json: options.where = '--where n=2,3': these runs were made for this "
+        rf"subset of setups, now {now}; resume with the same --where, or run it into a new "
+        r"--out folder$",
+    ):
+        run(str(sweep_file), out_dir=out, where=where, resume=True, **options)
+
+
+def test_where_errors_come_before_anything_is_written(tmp_path: Path) -> None:
+    sweep_file = write_sweep(tmp_path / "in")
+    with pytest.raises(
+        MrscoreError, match=r"--where = 'terrain': is not an axis of this sweep; use one of n$"
+    ):
+        run(str(sweep_file), out_dir=tmp_path / "out", where=["terrain=maze"], progress=False)
+    with pytest.raises(
+        MrscoreError, match=r"--where n = '5': selects no setup; the values of n are 1, 2$"
+    ):
+        run(str(sweep_file), out_dir=tmp_path / "out", where=["n=5"], progress=False)
+    assert not (tmp_path / "out").exists()
+
+
+def test_plan_sweep_and_the_default_folder_of_a_subset(tmp_path: Path) -> None:
+    sweep_file = write_sweep(tmp_path / "in", sizes=(1, 2, 3, 4))
+    planned = plan_sweep(str(sweep_file), where=["n=1", "n=3..4"], runs=2)
+    assert [s.id for s in planned.resolved.setups] == [
+        "test/room-n1-v1",
+        "test/room-n3-v1",
+        "test/room-n4-v1",
+    ]
+    assert [(s.setup_id, s.run_index) for s in planned.plan][:2] == [
+        ("test/room-n1-v1", 0),
+        ("test/room-n1-v1", 1),
+    ]
+    assert len(planned.plan) == 6 and planned.where == {"n": ("1", "3..4")}
+    # Each subset has its own default folder, the whole sweep keeps its plain one.
+    assert default_out_dir(planned.resolved, planned.where) == Path(
+        "mrscore-out/test__room-sweep-v1__n-1_3..4"
+    )
+    assert default_out_dir(planned.resolved) == Path("mrscore-out/test__room-sweep-v1")
+
+
+# --------------------------------------------------------------------------- laser backend
+
+
+def test_the_laser_backends_are_the_simulators() -> None:
+    assert set(LASER_BACKENDS) == set(get_args(LaserBackend))
+    assert LASER_BACKENDS[0] == "pybullet"  # the default of simulate()
+
+
+def test_the_compiled_laser_is_used_recorded_and_never_mixed(tmp_path: Path) -> None:
+    setup_file = write_setup(tmp_path / "in")
+    out = tmp_path / "out"
+    summary = run(
+        str(setup_file),
+        out_dir=out,
+        laser_backend="compiled",
+        workers=1,
+        progress=False,
+        report=False,
+    )
+    run_id = "test__room-v1__nearest_frontier__greedy__r0"
+    assert summary.failed == () and summary.successes == 1
+    runlog = read_runlog(out / "runs" / run_id)
+    assert runlog.meta.notes["simulator"]["laser_backend"] == "compiled"
+    assert json.loads((out / "plan.json").read_text())["options"]["laser_backend"] == "compiled"
+
+    with pytest.raises(
+        MrscoreError,
+        match=r"plan.json: options.laser_backend = 'compiled': these runs were simulated with "
+        r"this laser backend, now pybullet; results of two backends must not mix; resume with "
+        r"--laser compiled, or run it into a new --out folder$",
+    ):
+        run(str(setup_file), out_dir=out, workers=1, resume=True, progress=False, report=False)
+    again = run(
+        str(setup_file),
+        out_dir=out,
+        laser_backend="compiled",
+        workers=1,
+        resume=True,
+        progress=False,
+        report=False,
+    )
+    assert (again.skipped, again.executed) == (1, 0)
+
+    default = tmp_path / "default"
+    run(str(setup_file), out_dir=default, workers=1, progress=False, report=False)
+    notes = read_runlog(default / "runs" / run_id).meta.notes
+    assert notes["simulator"]["laser_backend"] == "pybullet"
+
+
+def test_an_unknown_laser_backend_is_refused_before_anything_is_written(tmp_path: Path) -> None:
+    with pytest.raises(
+        MrscoreError,
+        match=r"^--laser = 'optix': unknown laser backend; use one of pybullet, compiled$",
+    ):
+        run(str(write_setup(tmp_path / "in")), out_dir=tmp_path / "out", laser_backend="optix")
+    assert not (tmp_path / "out").exists()
+
+
+# --------------------------------------------------------------------------- resume, report
+
+
+def test_resume_of_a_folder_that_does_not_exist_starts_the_run(tmp_path: Path) -> None:
+    setup_file = write_setup(tmp_path / "in")
+    out = tmp_path / "new" / "out"
+    first = run(str(setup_file), out_dir=out, workers=1, resume=True, progress=False, report=False)
+    assert (first.planned, first.skipped, first.executed, first.failed) == (1, 0, 1, ())
+    second = run(str(setup_file), out_dir=out, workers=1, resume=True, progress=False, report=False)
+    assert (second.skipped, second.executed, second.attempts) == (1, 0, 0)
+    assert second.rows == first.rows
+
+
+def test_a_larger_sweep_has_no_run_pages(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # The limit is lowered so that two runs stand for a sweep too large for run pages.
+    monkeypatch.setattr(sweep_module, "RUN_PAGES_MAX_RUNS", 1)
+    out = tmp_path / "out"
+    summary = run(str(write_sweep(tmp_path / "in")), out_dir=out, workers=1, progress=False)
+    assert summary.report_path == out / "report.html" and summary.report_path.is_file()
+    assert _run_pages(out) == []
+    assert 'href="runs/' not in summary.report_path.read_text()
