@@ -62,7 +62,7 @@ def problem(
     if file is not None:
         parts.append(str(file))
     if field:
-        shown = repr(value) if not isinstance(value, str) else repr(value)
+        shown = repr(value)
         if len(shown) > 80:
             shown = shown[:77] + "..."
         parts.append(f"{field} = {shown}" if value is not None else field)

@@ -25,6 +25,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from mrscore import __version__
 from mrscore.adapters.bags import BagContents, natural_key, read_bag
 from mrscore.adapters.profile import AdapterProfile
 from mrscore.adapters.trajectory_files import TrajectoryFormat, read_trajectory
@@ -45,15 +46,6 @@ from mrscore.trajectories.trajectory import PoseSource, Trajectory
 AlignMode = Literal["none", "auto"] | tuple[float, float, float]
 MapInput = Path | str | tuple[str | None, Path | str]
 TrajectoryInput = tuple[str | None, Path | str]
-
-
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("mrscore")
-    except PackageNotFoundError:
-        return "unknown"
 
 
 def _shift_trajectory(tr: Trajectory, dt: float) -> Trajectory:
@@ -366,7 +358,7 @@ def ingest(
         robots=tuple(robots),
         start_time_s=min(times) if times else None,
         end_time_s=max(times) if times else None,
-        software={"mrscore": _version()},
+        software={"mrscore": __version__},
         notes={**notes, "profile": profile.name if profile is not None else None},
     )
     return RunLog(meta=meta, trajectories=trajs, maps=InMemoryMaps(snapshots))

@@ -33,8 +33,6 @@ writing.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal
@@ -44,6 +42,7 @@ import numpy.typing as npt
 import yaml
 from PIL import Image, UnidentifiedImageError
 
+from mrscore._atomic import atomic_write_bytes, atomic_write_text
 from mrscore.errors import AdapterError, problem
 from mrscore.maps.grid import (
     FREE,
@@ -362,17 +361,6 @@ def read_map(
 # --------------------------------------------------------------------------- writing
 
 
-def _atomic_write(path: Path, payload: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(payload)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def map_image_pixels(grid: OccupancyGrid) -> npt.NDArray[np.uint8]:
     """The trinary grey image of ``grid`` in image row order: 254 free, 0 occupied, 205 unknown."""
     classes = grid.trinary()
@@ -415,7 +403,7 @@ def write_map(
         buf = io.BytesIO()
         Image.fromarray(pixels, mode="L").save(buf, format="PNG")
         payload = buf.getvalue()
-    _atomic_write(image_path, payload)
+    atomic_write_bytes(image_path, payload)
     x, y, yaw = grid.origin
     doc = {
         "image": image_path.name,
@@ -427,7 +415,7 @@ def write_map(
         "free_thresh": FREE_THRESHOLD,
     }
     text = yaml.safe_dump(doc, sort_keys=False, default_flow_style=None)
-    _atomic_write(yaml_path, text.encode("utf-8"))
+    atomic_write_text(yaml_path, text)
     return yaml_path
 
 

@@ -111,8 +111,10 @@ def _planarity_warning(
     path: Path,
     z: npt.NDArray[np.float64] | None,
     tilt_cos: npt.NDArray[np.float64] | None,
+    stacklevel: int = 3,
 ) -> None:
-    """Warn once if the poses leave the plane (``tilt_cos``: cosine of the tilt per pose)."""
+    """Warn once if the poses leave the plane (``tilt_cos``: cosine of the tilt per pose);
+    ``stacklevel`` points the warning at the caller of the public reader."""
     if z is not None and z.size:
         span = float(np.nanmax(z) - np.nanmin(z))
         if span > MAX_Z_SPAN_M:
@@ -120,7 +122,7 @@ def _planarity_warning(
                 f"{path}: z spans {span:.2f} m (more than {MAX_Z_SPAN_M} m); the trajectory "
                 "is projected onto the x-y plane and its path length is measured there",
                 AdapterWarning,
-                stacklevel=3,
+                stacklevel=stacklevel,
             )
     if tilt_cos is not None and tilt_cos.size:
         worst = math.degrees(math.acos(max(-1.0, min(1.0, float(np.nanmin(tilt_cos))))))
@@ -129,7 +131,7 @@ def _planarity_warning(
                 f"{path}: poses tilt up to {worst:.1f} deg from the plane (more than "
                 f"{MAX_TILT_DEG} deg); only x, y and yaw about z are kept",
                 AdapterWarning,
-                stacklevel=3,
+                stacklevel=stacklevel,
             )
 
 
@@ -143,6 +145,32 @@ def _quaternion_tilt_cos(
     n2 = qx * qx + qy * qy + qz * qz + qw * qw
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.asarray(1.0 - 2.0 * (qx * qx + qy * qy) / n2, dtype=np.float64)
+
+
+def _quaternion_trajectory(
+    path: Path,
+    t_s: npt.NDArray[np.float64],
+    xyz_m: npt.NDArray[np.float64],
+    quaternion: tuple[npt.NDArray[np.float64], ...],
+    result: ScanResult,
+    source: PoseSource,
+    allow_unsorted: bool,
+) -> Trajectory:
+    """The trajectory of poses given as positions (N, 3) and quaternions ``(qx, qy, qz, qw)``
+    (TUM, EuRoC), with the planarity warning for the caller of the public reader."""
+    qx, qy, qz, qw = quaternion
+    traj = make_trajectory(
+        path,
+        t_s,
+        xyz_m[:, 0],
+        xyz_m[:, 1],
+        quaternion_yaw(qx, qy, qz, qw),
+        line_numbers=result.line_numbers,
+        source=source,
+        allow_unsorted=allow_unsorted,
+    )
+    _planarity_warning(path, xyz_m[:, 2], _quaternion_tilt_cos(qx, qy, qz, qw), stacklevel=4)
+    return traj
 
 
 def make_trajectory(
@@ -240,18 +268,9 @@ def read_tum(
             f"{p}:{int(result.line_numbers[i])}: the quaternion qx qy qz qw is all zeros; "
             "write a unit quaternion (0 0 0 1 for no rotation)"
         )
-    traj = make_trajectory(
-        p,
-        v[:, 0],
-        v[:, 1],
-        v[:, 2],
-        quaternion_yaw(qx, qy, qz, qw),
-        line_numbers=result.line_numbers,
-        source=source,
-        allow_unsorted=allow_unsorted,
+    return _quaternion_trajectory(
+        p, v[:, 0], v[:, 1:4], (qx, qy, qz, qw), result, source, allow_unsorted
     )
-    _planarity_warning(p, v[:, 3], _quaternion_tilt_cos(qx, qy, qz, qw))
-    return traj
 
 
 def write_tum(traj: Trajectory, path: str | Path) -> None:
@@ -359,20 +378,10 @@ def read_euroc(
     result = scan_numbers(buf, start=0, ncols=ncols, comma=True)
     _finish_scan(p, result, buf, _EUROC_RULE.replace("at least 8", f"{ncols}"))
     v = result.values
-    t = v[:, 0] * 1e-9
     qw, qx, qy, qz = v[:, 4], v[:, 5], v[:, 6], v[:, 7]
-    traj = make_trajectory(
-        p,
-        t,
-        v[:, 1],
-        v[:, 2],
-        quaternion_yaw(qx, qy, qz, qw),
-        line_numbers=result.line_numbers,
-        source=source,
-        allow_unsorted=allow_unsorted,
+    return _quaternion_trajectory(
+        p, v[:, 0] * 1e-9, v[:, 1:4], (qx, qy, qz, qw), result, source, allow_unsorted
     )
-    _planarity_warning(p, v[:, 3], _quaternion_tilt_cos(qx, qy, qz, qw))
-    return traj
 
 
 # --------------------------------------------------------------------------- CSV

@@ -218,25 +218,33 @@ def export_map_command(
     _plain(_console(), f"wrote {written}")
 
 
+#: The options every importer takes: the id of the new setup and where to write it.
+_NewSetupId = Annotated[str, typer.Option("--id", help="Id of the new setup, ns/name-vN.")]
+_SetupOut = Annotated[Path, typer.Option("--out", help="Folder to write the setup into.")]
+
+
+def _run_importer(name: str, source: Path, setup_id: str, out: Path) -> None:
+    """Call the importer ``mrscore.setups.importers.<name>`` and print the file it wrote."""
+    importer = _part("mrscore.setups.importers", name)
+    written = importer(source, setup_id, out)
+    _plain(_console(), f"wrote {written}")
+
+
 @import_app.command("movingai")
 def import_movingai_command(
     file: Annotated[Path, typer.Argument(help="A MovingAI .map grid.")],
-    setup_id: Annotated[str, typer.Option("--id", help="Id of the new setup, ns/name-vN.")],
-    out: Annotated[Path, typer.Option("--out", help="Folder to write the setup into.")],
+    setup_id: _NewSetupId,
+    out: _SetupOut,
 ) -> None:
     """Import a MovingAI benchmark grid as a setup."""
-    importer = _part("mrscore.setups.importers", "import_movingai")
-    written = importer(file, setup_id, out)
-    _plain(_console(), f"wrote {written}")
+    _run_importer("import_movingai", file, setup_id, out)
 
 
 @import_app.command("map-server")
 def import_map_server_command(
     yaml_file: Annotated[Path, typer.Argument(help="A map_server map YAML.")],
-    setup_id: Annotated[str, typer.Option("--id", help="Id of the new setup, ns/name-vN.")],
-    out: Annotated[Path, typer.Option("--out", help="Folder to write the setup into.")],
+    setup_id: _NewSetupId,
+    out: _SetupOut,
 ) -> None:
     """Import a map_server map (YAML + image) as a setup."""
-    importer = _part("mrscore.setups.importers", "import_map_server")
-    written = importer(yaml_file, setup_id, out)
-    _plain(_console(), f"wrote {written}")
+    _run_importer("import_map_server", yaml_file, setup_id, out)

@@ -11,6 +11,7 @@ files they hold (``lstat``: links are refused, not followed).
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 import shutil
@@ -18,7 +19,7 @@ import stat
 import tarfile
 import tempfile
 import zipfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
@@ -193,28 +194,51 @@ def _zip_members(bundle: Path, zf: zipfile.ZipFile, limits: BundleLimits) -> lis
     return out
 
 
+def _extract_member(
+    bundle: Path,
+    dest: Path,
+    rel: PurePosixPath,
+    *,
+    name: str,
+    size: int,
+    is_dir: bool,
+    open_data: Callable[[], IO[bytes] | None],
+) -> None:
+    """Write one checked member (archive path ``rel``, ``size`` bytes) below ``dest``."""
+    if rel == PurePosixPath("."):
+        return
+    target = _target(dest, rel)
+    if is_dir:
+        target.mkdir(parents=True, exist_ok=True)
+        return
+    target.parent.mkdir(parents=True, exist_ok=True)
+    src = open_data()
+    if src is None:  # pragma: no cover - regular members always have data
+        return
+    with src:
+        _copy_bounded(src, target, size, name, bundle)
+
+
+def _unreadable(bundle: Path, exc: BaseException, archive_format: str) -> UnsafeBundleError:
+    """The error for an archive that failed while being extracted: a member written twice
+    (the file already exists) or an archive that cannot be read."""
+    if isinstance(exc, FileExistsError):
+        return UnsafeBundleError("duplicate_member", problem(
+            bundle, "member", str(exc.filename), "appears twice", "rebuild the archive"))
+    return UnsafeBundleError("bad_archive", problem(
+        bundle, None, None, f"is not a readable {archive_format} archive ({exc})",
+        "rebuild it with 'mrscore leaderboard pack'"))
+
+
 def _extract_zip(bundle: Path, dest: Path, limits: BundleLimits) -> None:
     try:
         with zipfile.ZipFile(bundle) as zf:
-            members = _zip_members(bundle, zf, limits)
-            for info, rel in members:
-                if rel == PurePosixPath("."):
-                    continue
-                target = _target(dest, rel)
-                if info.is_dir():
-                    target.mkdir(parents=True, exist_ok=True)
-                    continue
-                target.parent.mkdir(parents=True, exist_ok=True)
-                with zf.open(info) as src:
-                    _copy_bounded(src, target, info.file_size, info.filename, bundle)
+            for info, rel in _zip_members(bundle, zf, limits):
+                _extract_member(
+                    bundle, dest, rel, name=info.filename, size=info.file_size,
+                    is_dir=info.is_dir(), open_data=functools.partial(zf.open, info))
     except (zipfile.BadZipFile, zipfile.LargeZipFile, EOFError, OSError) as exc:
-        if isinstance(exc, FileExistsError):
-            raise UnsafeBundleError("duplicate_member", problem(
-                bundle, "member", str(exc.filename), "appears twice", "rebuild the archive"
-            )) from None
-        raise UnsafeBundleError("bad_archive", problem(
-            bundle, None, None, f"is not a readable zip archive ({exc})",
-            "rebuild it with 'mrscore leaderboard pack'")) from None
+        raise _unreadable(bundle, exc, "zip") from None
 
 
 def _tar_members(bundle: Path, tf: tarfile.TarFile, limits: BundleLimits) -> list[
@@ -250,28 +274,12 @@ def _tar_members(bundle: Path, tf: tarfile.TarFile, limits: BundleLimits) -> lis
 def _extract_tar(bundle: Path, dest: Path, limits: BundleLimits) -> None:
     try:
         with tarfile.open(bundle, "r:*") as tf:
-            members = _tar_members(bundle, tf, limits)
-            for member, rel in members:
-                if rel == PurePosixPath("."):
-                    continue
-                target = _target(dest, rel)
-                if member.isdir():
-                    target.mkdir(parents=True, exist_ok=True)
-                    continue
-                target.parent.mkdir(parents=True, exist_ok=True)
-                src = tf.extractfile(member)
-                if src is None:  # pragma: no cover - regular members always have data
-                    continue
-                with src:
-                    _copy_bounded(src, target, member.size, member.name, bundle)
+            for member, rel in _tar_members(bundle, tf, limits):
+                _extract_member(
+                    bundle, dest, rel, name=member.name, size=member.size,
+                    is_dir=member.isdir(), open_data=functools.partial(tf.extractfile, member))
     except (tarfile.TarError, EOFError, OSError) as exc:
-        if isinstance(exc, FileExistsError):
-            raise UnsafeBundleError("duplicate_member", problem(
-                bundle, "member", str(exc.filename), "appears twice", "rebuild the archive"
-            )) from None
-        raise UnsafeBundleError("bad_archive", problem(
-            bundle, None, None, f"is not a readable tar.gz archive ({exc})",
-            "rebuild it with 'mrscore leaderboard pack'")) from None
+        raise _unreadable(bundle, exc, "tar.gz") from None
 
 
 def scan_folder(root: Path, limits: BundleLimits = DEFAULT_LIMITS) -> list[str]:

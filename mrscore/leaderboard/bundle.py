@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal
 from pydantic import BaseModel, Field, field_validator, model_validator
 
 from mrscore import __version__
+from mrscore._atomic import atomic_file
 from mrscore.errors import BundleError, MrscoreError, problem
 from mrscore.leaderboard.archive import (
     DEFAULT_LIMITS,
@@ -301,8 +302,12 @@ def write_manifest(manifest: BundleManifest, root: Path) -> Path:
 
 def _archive(folder: Path, out: Path) -> None:
     files = sorted(p for p in folder.rglob("*") if p.is_file())
-    tmp = out.with_name(f".{out.name}.tmp")
-    if out.name.lower().endswith(".zip"):
+    with atomic_file(out) as tmp:
+        _write_archive(folder, files, tmp, zip_format=out.name.lower().endswith(".zip"))
+
+
+def _write_archive(folder: Path, files: list[Path], tmp: Path, *, zip_format: bool) -> None:
+    if zip_format:
         with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as zf:
             for p in files:
                 info = zipfile.ZipInfo(p.relative_to(folder).as_posix(), (1980, 1, 1, 0, 0, 0))
@@ -320,7 +325,6 @@ def _archive(folder: Path, out: Path) -> None:
                 ti.mode = 0o644
                 with p.open("rb") as src:
                     tf.addfile(ti, src)
-    os.replace(tmp, out)
 
 
 def pack(

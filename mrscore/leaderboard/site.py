@@ -22,9 +22,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from mrscore import __version__
+from mrscore._atomic import atomic_write_text
 from mrscore.errors import BundleError, problem
 from mrscore.leaderboard.bundle import CheckReport, VerifiedBundle, verify_bundle
-from mrscore.report.build import write_text_atomic
 from mrscore.report.html import ExportTable, export_table, render_page
 from mrscore.report.sweep import (
     FIGURE_METRICS,
@@ -246,7 +246,7 @@ def _write_pages(
         "figures": figures,
         "rankings": _ranking_tables(rankings),
     })
-    write_text_atomic(out_dir / "index.html", index)
+    atomic_write_text(out_dir / "index.html", index)
     for s in submissions:
         page = render_page("site_submission.html", {
             "title": s.label,
@@ -256,9 +256,9 @@ def _write_pages(
             "report": s.report,
             "summary": export_table("summary", "", summary_rows(s.rows, confidence)),
         })
-        write_text_atomic(out_dir / "submissions" / f"{s.slug}.html", page)
-    write_text_atomic(out_dir / "data" / "results.csv", to_csv(rows))
-    write_text_atomic(out_dir / "data" / "rankings.csv", to_csv(rankings))
+        atomic_write_text(out_dir / "submissions" / f"{s.slug}.html", page)
+    atomic_write_text(out_dir / "data" / "results.csv", to_csv(rows))
+    atomic_write_text(out_dir / "data" / "rankings.csv", to_csv(rankings))
     site = {
         "kind": "leaderboard_site",
         "site_version": 1,
@@ -270,7 +270,7 @@ def _write_pages(
         ],
         "refused": [{"bundle": r.bundle, "problems": list(r.problems)} for r in refused],
     }
-    write_text_atomic(out_dir / "site.json", json.dumps(site, indent=2, sort_keys=True) + "\n")
+    atomic_write_text(out_dir / "site.json", json.dumps(site, indent=2, sort_keys=True) + "\n")
 
 
 def read_site(out_dir: Path) -> dict[str, Any]:

@@ -22,6 +22,17 @@ FREE_THRESHOLD = 0.196
 OCCUPIED_THRESHOLD = 0.65
 
 
+def check_resolution_m(resolution_m: float) -> None:
+    """Check a cell size in metres.
+
+    Raises:
+        ValueError: ``resolution_m`` is not a positive finite number.
+    """
+    if not (resolution_m > 0 and math.isfinite(resolution_m)):
+        msg = f"resolution_m = {resolution_m} must be a positive number of metres"
+        raise ValueError(msg)
+
+
 @dataclass(frozen=True, eq=False)
 class OccupancyGrid:
     """An occupancy grid.
@@ -40,9 +51,7 @@ class OccupancyGrid:
         if self.data.ndim != 2:
             msg = f"occupancy grid data must be 2-D, got shape {self.data.shape}"
             raise ValueError(msg)
-        if not (self.resolution_m > 0 and math.isfinite(self.resolution_m)):
-            msg = f"resolution_m = {self.resolution_m} must be a positive number of metres"
-            raise ValueError(msg)
+        check_resolution_m(self.resolution_m)
 
     @property
     def rows(self) -> int:

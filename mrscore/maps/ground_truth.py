@@ -24,7 +24,7 @@ from shapely.geometry.base import BaseGeometry
 from shapely.ops import unary_union
 
 from mrscore.errors import AdapterError, GroundTruthError, problem
-from mrscore.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+from mrscore.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid, check_resolution_m
 from mrscore.maps.rasterize import grid_shape, rasterize
 from mrscore.spec.geometry import Geometry
 from mrscore.spec.setup import (
@@ -113,9 +113,7 @@ class GroundTruth:
             GroundTruthError: ``open_doors`` names a door that does not exist.
             ValueError: ``resolution_m`` is not a positive finite number.
         """
-        if not (resolution_m > 0 and math.isfinite(resolution_m)):
-            msg = f"resolution_m = {resolution_m} must be a positive number of metres"
-            raise ValueError(msg)
+        check_resolution_m(resolution_m)
         key = (float(resolution_m), frozenset(open_doors))
         cached = self._cache.get(key)
         if cached is not None:
@@ -201,6 +199,7 @@ def _resolve(setup: Setup, rel: str) -> Path:
 
 @lru_cache(maxsize=64)
 def _read_geometry(path: Path, mtime_ns: int) -> Geometry:
+    # ``mtime_ns`` is not read: it is part of the cache key, so an edited file is read again.
     try:
         text = path.read_text(encoding="utf-8")
         if path.suffix.lower() == ".json":

@@ -38,7 +38,7 @@ from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 from skimage import draw as _draw
 
-from mrscore.maps.grid import FREE, OCCUPIED, OccupancyGrid
+from mrscore.maps.grid import FREE, OCCUPIED, OccupancyGrid, check_resolution_m
 from mrscore.spec.setup import Extent
 
 #: skimage's scan-line polygon fill (rows, cols, shape) -> (row indices, col indices).
@@ -179,9 +179,7 @@ def rasterize(
     Raises:
         ValueError: ``resolution_m`` is not a positive finite number.
     """
-    if not (resolution_m > 0 and math.isfinite(resolution_m)):
-        msg = f"resolution_m = {resolution_m} must be a positive number of metres"
-        raise ValueError(msg)
+    check_resolution_m(resolution_m)
     rows, cols = grid_shape(extent, resolution_m)
     x0, y0 = extent.x_min_m, extent.y_min_m
     occupied = np.zeros((rows, cols), dtype=bool)

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -12,6 +10,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 from mrscore import __version__
+from mrscore._atomic import atomic_write_text
 from mrscore.errors import MrscoreError, ReportError, problem
 from mrscore.maps.grid import OccupancyGrid
 from mrscore.report.html import ExportTable, export_table, render_page
@@ -238,20 +237,6 @@ def sweep_section(
     )
 
 
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` through a temporary file and a rename, so a reader
-    never sees half a page."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def _page_name(run_id: str) -> str:
     # Run ids come from files; keep only characters that are safe in a file name and a URL.
     return re.sub(r"[^A-Za-z0-9_.\-]", "_", run_id).lstrip(".") or "run"
@@ -276,7 +261,7 @@ def write_run_pages(
             step(run_dir.name)
             view = run_section(run_dir, registry=registry)
             rel = f"{RUNS_DIR}/{_page_name(view.run_id)}.html"
-            write_text_atomic(out_dir / rel, render_page("report.html", {
+            atomic_write_text(out_dir / rel, render_page("report.html", {
                 "title": f"mrscore report: run {view.run_id}",
                 "subtitle": f"{view.setup_id} · {view.algorithm}",
                 "version": __version__,
@@ -367,6 +352,6 @@ def build_report(
     if out_dir is None:
         out_dir = results if results.is_dir() else results.parent
     out = Path(out_dir) / REPORT_FILE
-    write_text_atomic(out, html)
+    atomic_write_text(out, html)
     return out
 

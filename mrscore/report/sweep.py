@@ -46,14 +46,6 @@ FIGURE_METRICS: tuple[MetricInfo, ...] = (
     MetricInfo("map_completeness", "map completeness", "higher", None),
 )
 
-_INFO = {m.name: m for m in FIGURE_METRICS}
-
-
-def metric_info(name: str) -> MetricInfo:
-    """The display information of metric ``name`` (a neutral default for extras)."""
-    return _INFO.get(name, MetricInfo(name, name.replace("_", " "), "lower", None))
-
-
 @dataclass(frozen=True)
 class FigureView:
     """A figure ready for a page: anchor key, ``data:`` URI, alt text and caption."""

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import shutil
 import tempfile
 from collections.abc import Iterator, Mapping, Sequence
@@ -31,6 +30,7 @@ import numpy.typing as npt
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from mrscore._atomic import fsync_dir, fsync_file, replace_directory
 from mrscore.errors import MrscoreError, SpecError, problem
 from mrscore.maps.grid import OccupancyGrid
 from mrscore.runlog.model import MapSnapshot, RunEvent, RunLog, RunMeta
@@ -98,28 +98,6 @@ def _decompress(blob: pa.Buffer, size: int, encoding: str, where: str) -> pa.Buf
         )
         raise SpecError(msg) from None
     return out
-
-
-def _fsync_file(path: Path) -> None:
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def _fsync_dir(path: Path) -> None:
-    # Directory fsync makes the rename durable; not every platform supports it.
-    try:
-        fd = os.open(path, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
 
 
 class RunLogWriter:
@@ -307,23 +285,10 @@ class RunLogWriter:
         meta_json = self.meta.model_dump_json(indent=2)
         (self._tmp / META_FILE).write_text(meta_json + "\n", encoding="utf-8")
         for name in FILES:
-            _fsync_file(self._tmp / name)
-        _fsync_dir(self._tmp)
-        old: Path | None = None
-        if self.directory.exists():
-            # A directory cannot be replaced in one rename: move the old one aside first, so
-            # that at every instant the name points at a complete RunLog or at nothing.
-            old = Path(
-                tempfile.mkdtemp(
-                    prefix=f".{self.directory.name}.", suffix=".old", dir=self.directory.parent
-                )
-            )
-            os.rmdir(old)
-            os.rename(self.directory, old)
-        os.rename(self._tmp, self.directory)
-        _fsync_dir(self.directory.parent)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+            fsync_file(self._tmp / name)
+        fsync_dir(self._tmp)
+        # At every instant the name points at a complete RunLog or at nothing.
+        replace_directory(self._tmp, self.directory)
         self._done = True
         return self.directory
 

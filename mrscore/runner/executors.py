@@ -128,6 +128,19 @@ class InProcessExecutor:
             yield execute(task, job, report)
 
 
+def _worker_count(workers: int | None) -> int:
+    """``workers``, or one per CPU when it is ``None``.
+
+    Raises:
+        MrscoreError: ``workers < 1``.
+    """
+    if workers is not None and workers < 1:
+        raise MrscoreError(
+            problem(None, "--workers", workers, "must be at least 1", "give --workers 1 or more")
+        )
+    return (os.cpu_count() or 1) if workers is None else workers
+
+
 #: Consecutive broken pools, with no job finished in between, after which the pool gives up.
 _MAX_BARREN_POOLS = 3
 
@@ -142,13 +155,7 @@ class LocalExecutor:
     """
 
     def __init__(self, workers: int | None = None, *, start_method: str = "spawn") -> None:
-        n = (os.cpu_count() or 1) if workers is None else workers
-        if n < 1:
-            raise MrscoreError(
-                problem(
-                    None, "--workers", workers, "must be at least 1", "give --workers 1 or more"
-                )
-            )
+        n = _worker_count(workers)
         self._workers = n
         self._context = multiprocessing.get_context(start_method)
         self._pool: ProcessPoolExecutor | None = None
@@ -267,13 +274,7 @@ class DaskExecutor:
         *,
         connect_timeout_s: float = 20.0,
     ) -> None:
-        n = (os.cpu_count() or 1) if workers is None else workers
-        if n < 1:
-            raise MrscoreError(
-                problem(
-                    None, "--workers", workers, "must be at least 1", "give --workers 1 or more"
-                )
-            )
+        n = _worker_count(workers)
         self._address = scheduler_address
         self._workers = n
         self._timeout_s = connect_timeout_s
@@ -399,10 +400,7 @@ def make_executor(
     Raises:
         MrscoreError: unknown name, ``workers < 1``, or ``scheduler`` without ``dask``.
     """
-    if workers is not None and workers < 1:
-        raise MrscoreError(
-            problem(None, "--workers", workers, "must be at least 1", "give --workers 1 or more")
-        )
+    n = _worker_count(workers)
     if name == "local":
         if scheduler is not None:
             raise MrscoreError(
@@ -414,7 +412,6 @@ def make_executor(
                     "add --executor dask or drop --scheduler",
                 )
             )
-        n = (os.cpu_count() or 1) if workers is None else workers
         if n == 1:
             return InProcessExecutor(progress)
         return LocalExecutor(n)

@@ -22,11 +22,11 @@ import contextlib
 import json
 import os
 import shutil
-import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from mrscore._atomic import atomic_write_bytes, replace_directory
 from mrscore.errors import MrscoreError, problem
 
 PLAN_FILE = "plan.json"
@@ -43,36 +43,9 @@ _TRASH_PREFIX = ".trash-"
 PLAN_VERSION = 1
 
 
-def fsync_dir(directory: Path) -> None:
-    """Flush a directory entry (a rename) to disk where the platform allows it."""
-    with contextlib.suppress(OSError):
-        fd = os.open(directory, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-
-
-def write_bytes_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a flushed temporary sibling and a rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-    fsync_dir(path.parent)
-
-
 def write_json_atomic(path: Path, data: Any) -> None:
     """Write ``data`` as indented JSON to ``path`` atomically."""
-    write_bytes_atomic(path, (json.dumps(data, indent=2, sort_keys=False) + "\n").encode())
+    atomic_write_bytes(path, (json.dumps(data, indent=2, sort_keys=False) + "\n").encode())
 
 
 def read_json(path: Path) -> Any:
@@ -205,14 +178,8 @@ class RunStore:
             earlier = final / ERROR_FILE
             if earlier.is_file():
                 shutil.copy2(earlier, staged / ERROR_FILE)
-            trash = self.runs_dir / f"{_TRASH_PREFIX}{staged.name}"
-            shutil.rmtree(trash, ignore_errors=True)
-            os.replace(final, trash)
-            os.replace(staged, final)
-            shutil.rmtree(trash, ignore_errors=True)
-        else:
-            os.replace(staged, final)
-        fsync_dir(self.runs_dir)
+        # The trash name is one that opening the store sweeps away if a kill leaves it.
+        replace_directory(staged, final, aside=self.runs_dir / f"{_TRASH_PREFIX}{staged.name}")
         return final
 
     def record_failure(self, run_id: str, run: dict[str, Any], attempt: dict[str, Any]) -> None:

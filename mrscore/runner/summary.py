@@ -18,7 +18,7 @@ from typing import Any
 from rich.console import Console
 from rich.table import Table
 
-from mrscore.runner.store import write_bytes_atomic
+from mrscore._atomic import atomic_write_bytes
 
 #: Metric columns of the summary: (metric, column prefix, unit shown).
 SUMMARY_METRICS = (
@@ -100,7 +100,7 @@ def write_summary_csv(rows: Sequence[SummaryRow], path: Path) -> None:
     writer.writeheader()
     for row in rows:
         writer.writerow(row.csv_row())
-    write_bytes_atomic(path, buffer.getvalue().encode())
+    atomic_write_bytes(path, buffer.getvalue().encode())
 
 
 def summary_table(rows: Sequence[SummaryRow]) -> Table:

@@ -8,9 +8,7 @@ import :mod:`mrscore.scoring.scorecard` without a cycle.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
-
+from mrscore._lazy import lazy_exports
 from mrscore.scoring.scorecard import PAPER_METRICS, MetricValue, ScoreCard
 
 _LAZY = {
@@ -24,12 +22,7 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        msg = f"module 'mrscore.scoring' has no attribute {name!r}"
-        raise AttributeError(msg)
-    return getattr(importlib.import_module(module), name)
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY, globals())
 
 
 __all__ = [

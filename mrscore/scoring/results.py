@@ -7,9 +7,7 @@ unit, censored (see ``spec/v1/results.md``).
 
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -17,6 +15,7 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from mrscore._atomic import atomic_file
 from mrscore.errors import ScoringError, SpecError, SpecVersionError, problem
 from mrscore.scoring.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
@@ -126,17 +125,8 @@ def scorecards_to_table(
 
 
 def _atomic_write(table: pa.Table, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_file(path) as tmp:
         pq.write_table(table, tmp, compression="zstd")
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def write_results(table: pa.Table, path: Path) -> Path:

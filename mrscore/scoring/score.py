@@ -5,14 +5,14 @@ ScoreCard. Also the ScoreCard's JSON file (written atomically).
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from mrscore import __version__
+from mrscore._atomic import atomic_write_text
 from mrscore.errors import ScoringError, SpecError, problem
 from mrscore.maps.grid import FREE, UNKNOWN
 from mrscore.metrics.coverage import thin_curve
@@ -30,15 +30,6 @@ if TYPE_CHECKING:
 AREA_BASES = ("explorable", "free")
 #: Ground-truth poses are preferred to the robot's own estimates (DESIGN §5).
 _POSE_PREFERENCE: tuple[PoseSource, ...] = ("ground_truth", "estimate")
-
-
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("mrscore")
-    except PackageNotFoundError:
-        return "unknown"
 
 
 def _chosen_trajectories(runlog: RunLog) -> tuple[dict[str, Trajectory], dict[str, str]]:
@@ -295,7 +286,7 @@ def scorecard_from_inputs(
         status="success" if _success(inputs) else "failed",
         metrics=ordered,
         coverage_curve=curve,
-        software={**meta.software, "mrscore_scorer": _version()},
+        software={**meta.software, "mrscore_scorer": __version__},
     )
 
 
@@ -322,17 +313,7 @@ def write_scorecard(card: ScoreCard, path: Path) -> Path:
     """
     path = Path(path)
     text = _json_safe(card) + "\n"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write_text(path, text)
     return path
 
 

@@ -24,6 +24,7 @@ from shapely import affinity
 from shapely.geometry import Point, Polygon, box
 from shapely.ops import unary_union
 
+from mrscore._atomic import atomic_write_text
 from mrscore.spec.geometry import Geometry, Obstacle
 from mrscore.spec.setup import Extent
 
@@ -606,10 +607,7 @@ def write_geometry(geometry: Geometry, path: Path) -> Path:
     """Write ``geometry`` as a YAML geometry file (deterministic bytes, atomic); returns
     ``path``."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(geometry_text(geometry), encoding="utf-8")
-    tmp.replace(path)
+    atomic_write_text(path, geometry_text(geometry))
     return path
 
 

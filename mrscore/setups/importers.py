@@ -18,10 +18,8 @@ from __future__ import annotations
 import itertools
 import json
 import math
-import os
 import re
 import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +32,7 @@ from scipy import ndimage
 from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
+from mrscore._atomic import atomic_write_text
 from mrscore.adapters.map_server import MapYaml, read_map, write_map
 from mrscore.errors import AdapterError, problem
 from mrscore.maps.grid import FREE, OCCUPIED, OccupancyGrid
@@ -265,17 +264,6 @@ def choose_start_poses(
 # --------------------------------------------------------------------------- setups
 
 
-def _atomic_text(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def _write_setup(
     setup_id: str,
     out_dir: Path,
@@ -326,7 +314,7 @@ def _write_setup(
     path = out_dir / f"{_stem(setup_id)}.yaml"
     text = f"# Imported from {Path(source).name} by mrscore.setups.importers.\n"
     text += yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=96)
-    _atomic_text(path, text)
+    atomic_write_text(path, text)
     return path
 
 
@@ -389,7 +377,7 @@ def import_map_server(yaml_path: Path, setup_id: str, out_dir: Path, *, robots: 
     doc = yaml.safe_load(yaml_path.read_text(encoding="utf-8"))
     doc["image"] = image_copy.name
     map_copy = out_dir / f"{stem}.yaml"
-    _atomic_text(map_copy, yaml.safe_dump(doc, sort_keys=False, default_flow_style=None))
+    atomic_write_text(map_copy, yaml.safe_dump(doc, sort_keys=False, default_flow_style=None))
     description = (
         f"Imported from the map_server map {yaml_path.name} ({grid.cols} x {grid.rows} cells of "
         f"{grid.resolution_m} m). Robot and protocol: the paper's defaults."

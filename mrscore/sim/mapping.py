@@ -16,6 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from mrscore.maps.grid import FREE_THRESHOLD, OCCUPIED_THRESHOLD, UNKNOWN, OccupancyGrid
+from mrscore.sim.traversal import axis_start
 
 #: Log-odds added to the cell a beam ends in (one hit makes a cell OCCUPIED).
 L_HIT = 0.9
@@ -73,22 +74,8 @@ def _walk(
     cy = math.floor(y0)
     ex = math.floor(x1)
     ey = math.floor(y1)
-    dx = x1 - x0
-    dy = y1 - y0
-    step_x = 1 if dx > 0 else -1
-    step_y = 1 if dy > 0 else -1
-    if dx != 0.0:
-        t_dx = abs(1.0 / dx)
-        t_mx = ((cx + 1 - x0) if dx > 0 else (x0 - cx)) * t_dx
-    else:
-        t_dx = math.inf
-        t_mx = math.inf
-    if dy != 0.0:
-        t_dy = abs(1.0 / dy)
-        t_my = ((cy + 1 - y0) if dy > 0 else (y0 - cy)) * t_dy
-    else:
-        t_dy = math.inf
-        t_my = math.inf
+    step_x, t_dx, t_mx = axis_start(x0, x1 - x0)
+    step_y, t_dy, t_my = axis_start(y0, y1 - y0)
     n = abs(ex - cx) + abs(ey - cy)
     lo = np.float32(-L_CLAMP)
     hi = np.float32(L_CLAMP)
@@ -100,31 +87,24 @@ def _walk(
     for i in range(n + 1):
         if (i > 0 or not skip_first) and 0 <= cy < rows and 0 <= cx < cols:
             d = d_last if i == n else d_mid
-            if d < 0:
-                if stamp[cy, cx] == scan_id:
-                    if i == n:
-                        break
-                    if t_mx < t_my:
-                        t_mx += t_dx
-                        cx += step_x
-                    else:
-                        t_my += t_dy
-                        cy += step_y
-                    continue
+            # A cell already freed by this scan is passed over (see the docstring).
+            apply = d >= 0 or stamp[cy, cx] != scan_id
+            if apply and d < 0:
                 stamp[cy, cx] = scan_id
-            old = logodds[cy, cx]
-            v = old + d
-            if v > hi:
-                v = hi
-            elif v < lo:
-                v = lo
-            logodds[cy, cx] = v
-            was = 1 if (old <= free_max or old >= occ_min) else 0
-            now = 1 if (v <= free_max or v >= occ_min) else 0
-            if now != was:
-                change += (now - was) * int(explorable[cy, cx])
-                if now == 1 and math.isnan(first_known[cy, cx]):
-                    first_known[cy, cx] = t32
+            if apply:
+                old = logodds[cy, cx]
+                v = old + d
+                if v > hi:
+                    v = hi
+                elif v < lo:
+                    v = lo
+                logodds[cy, cx] = v
+                was = 1 if (old <= free_max or old >= occ_min) else 0
+                now = 1 if (v <= free_max or v >= occ_min) else 0
+                if now != was:
+                    change += (now - was) * int(explorable[cy, cx])
+                    if now == 1 and math.isnan(first_known[cy, cx]):
+                        first_known[cy, cx] = t32
         if i == n:
             break
         if t_mx < t_my:
@@ -168,58 +148,21 @@ def integrate_scan(
     for i in range(end_x.shape[0]):
         x1 = end_x[i]
         y1 = end_y[i]
-        if hit[i]:
+        # Free space up to the end point; the end cell itself is a hit or one more miss.
+        end_delta = L_HIT if hit[i] else L_MISS
+        newly += _walk(
+            logodds, first_known, explorable, x0, y0, x1, y1,
+            L_MISS, end_delta, False, t_s, stamp, scan_id,
+        )  # fmt: skip
+        length = math.hypot(x1 - x0, y1 - y0)
+        if hit[i] and length > 0:
+            f = HIT_DEPTH_CELLS / length
+            x2 = x1 + f * (x1 - x0)
+            y2 = y1 + f * (y1 - y0)
             newly += _walk(
-                logodds,
-                first_known,
-                explorable,
-                x0,
-                y0,
-                x1,
-                y1,
-                L_MISS,
-                L_HIT,
-                False,
-                t_s,
-                stamp,
-                scan_id,
-            )
-            length = math.hypot(x1 - x0, y1 - y0)
-            if length > 0:
-                f = HIT_DEPTH_CELLS / length
-                x2 = x1 + f * (x1 - x0)
-                y2 = y1 + f * (y1 - y0)
-                newly += _walk(
-                    logodds,
-                    first_known,
-                    explorable,
-                    x1,
-                    y1,
-                    x2,
-                    y2,
-                    L_HIT,
-                    L_HIT,
-                    True,
-                    t_s,
-                    stamp,
-                    scan_id,
-                )
-        else:
-            newly += _walk(
-                logodds,
-                first_known,
-                explorable,
-                x0,
-                y0,
-                x1,
-                y1,
-                L_MISS,
-                L_MISS,
-                False,
-                t_s,
-                stamp,
-                scan_id,
-            )
+                logodds, first_known, explorable, x1, y1, x2, y2,
+                L_HIT, L_HIT, True, t_s, stamp, scan_id,
+            )  # fmt: skip
     return newly
 
 

@@ -19,6 +19,8 @@ import numpy as np
 import numpy.typing as npt
 from shapely.geometry import Polygon
 
+from mrscore.sim.traversal import axis_start
+
 #: Edge length of the buckets edges are sorted into, metres.
 BUCKET_M = 2.0
 #: Codes of :meth:`EdgeIndex.cast` for a ray that hit no circle.
@@ -155,22 +157,8 @@ def _cast(
         gy = (py - oy) / size
         bx = math.floor(gx)
         by = math.floor(gy)
-        gdx = dx / size
-        gdy = dy / size
-        step_x = 1 if gdx > 0 else -1
-        step_y = 1 if gdy > 0 else -1
-        if gdx != 0.0:
-            t_dx = abs(1.0 / gdx)
-            t_mx = ((bx + 1 - gx) if gdx > 0 else (gx - bx)) * t_dx
-        else:
-            t_dx = math.inf
-            t_mx = math.inf
-        if gdy != 0.0:
-            t_dy = abs(1.0 / gdy)
-            t_my = ((by + 1 - gy) if gdy > 0 else (gy - by)) * t_dy
-        else:
-            t_dy = math.inf
-            t_my = math.inf
+        step_x, t_dx, t_mx = axis_start(gx, dx / size)
+        step_y, t_dy, t_my = axis_start(gy, dy / size)
         t_cell = 0.0
         while t_cell <= best:
             if 0 <= by < rows and 0 <= bx < cols:

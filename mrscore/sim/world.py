@@ -12,7 +12,7 @@ one mesh with a bounding-volume tree casts rays about 1.6 times faster than one 
 
 from __future__ import annotations
 
-import itertools
+import importlib
 import math
 import os
 import sys
@@ -26,6 +26,7 @@ from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
 from mrscore.errors import SimulationError, problem
+from mrscore.sim.raycast import polygon_edges
 
 
 def _import_pybullet_quietly() -> ModuleType:
@@ -38,7 +39,7 @@ def _import_pybullet_quietly() -> ModuleType:
     try:
         with open(os.devnull, "wb") as devnull:
             os.dup2(devnull.fileno(), 2)
-            import pybullet as module
+            module = importlib.import_module("pybullet")
     finally:
         os.dup2(saved, 2)
         os.close(saved)
@@ -70,15 +71,11 @@ def side_mesh(polygons: Iterable[Polygon], height_m: float) -> tuple[list[list[f
     ``height_m`` (exterior and hole rings alike)."""
     vertices: list[list[float]] = []
     indices: list[int] = []
-    for poly in polygons:
-        for ring in (poly.exterior, *poly.interiors):
-            xy = list(ring.coords)
-            for (ax, ay), (bx, by) in itertools.pairwise(xy):
-                if ax == bx and ay == by:
-                    continue
-                b = len(vertices)
-                vertices += [[ax, ay, 0.0], [bx, by, 0.0], [bx, by, height_m], [ax, ay, height_m]]
-                indices += [b, b + 1, b + 2, b, b + 2, b + 3]
+    # One quad (two triangles) per ring edge: the same edges the ray caster tests.
+    for ax, ay, bx, by in polygon_edges(polygons).tolist():
+        b = len(vertices)
+        vertices += [[ax, ay, 0.0], [bx, by, 0.0], [bx, by, height_m], [ax, ay, height_m]]
+        indices += [b, b + 1, b + 2, b, b + 2, b + 3]
     return vertices, indices
 
 
@@ -143,6 +140,12 @@ class World:
         vertices, indices = side_mesh(polygons, self.height_m)
         if not indices:
             return -1
+        return self._static_mesh(vertices, indices, 0.0)
+
+    def _static_mesh(
+        self, vertices: Sequence[Sequence[float]], indices: list[int], z_m: float
+    ) -> int:
+        """A fixed (massless) body of the triangle mesh, its origin raised to ``z_m``."""
         shape = pybullet.createCollisionShape(
             pybullet.GEOM_MESH,
             vertices=vertices,
@@ -152,7 +155,10 @@ class World:
         )
         return int(
             pybullet.createMultiBody(
-                baseMass=0, baseCollisionShapeIndex=shape, physicsClientId=self.client
+                baseMass=0,
+                baseCollisionShapeIndex=shape,
+                basePosition=[0.0, 0.0, z_m],
+                physicsClientId=self.client,
             )
         )
 
@@ -172,21 +178,7 @@ class World:
         for i in range(sides):
             j = (i + 1) % sides
             indices += [i, j, sides + j, i, sides + j, sides + i]
-        shape = pybullet.createCollisionShape(
-            pybullet.GEOM_MESH,
-            vertices=vertices,
-            indices=indices,
-            flags=pybullet.GEOM_FORCE_CONCAVE_TRIMESH,
-            physicsClientId=self.client,
-        )
-        body = int(
-            pybullet.createMultiBody(
-                baseMass=0,
-                baseCollisionShapeIndex=shape,
-                basePosition=[0.0, 0.0, height_m / 2.0],
-                physicsClientId=self.client,
-            )
-        )
+        body = self._static_mesh(vertices, indices, height_m / 2.0)
         self._body_z[body] = height_m / 2.0
         return body
 

@@ -33,7 +33,7 @@ unit-less fields::
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 Document = dict[str, Any]
@@ -65,6 +65,12 @@ def _move(src: Document, key: str, dst: Document, new_key: str) -> None:
         dst[new_key] = src.pop(key)
 
 
+def _rename(src: Document, dst: Document, new_names: Mapping[str, str]) -> None:
+    """:func:`_move` every old key of ``new_names`` (old → new name), in the table's order."""
+    for key, new_key in new_names.items():
+        _move(src, key, dst, new_key)
+
+
 def _carry(src: Document, dst: Document) -> None:
     # Unknown keys keep their old names so that validation reports them, never drops them.
     for key, value in src.items():
@@ -92,22 +98,26 @@ def _setup_v0_to_v1(doc: Document) -> Document:
     robot = _mapping(data, "robot", "")
     laser_v0 = _mapping(robot, "laser", "robot.")
     laser: Document = {}
-    _move(laser_v0, "model", laser, "model_name")
-    _move(laser_v0, "beams", laser, "beams")
-    _move(laser_v0, "fov", laser, "field_of_view_deg")
-    _move(laser_v0, "min_range", laser, "min_range_m")
-    _move(laser_v0, "range", laser, "max_range_m")
-    _move(laser_v0, "rate", laser, "rate_hz")
-    _move(laser_v0, "noise", laser, "range_noise_std_m")
+    _rename(laser_v0, laser, {
+        "model": "model_name",
+        "beams": "beams",
+        "fov": "field_of_view_deg",
+        "min_range": "min_range_m",
+        "range": "max_range_m",
+        "rate": "rate_hz",
+        "noise": "range_noise_std_m",
+    })  # fmt: skip
     _carry(laser_v0, laser)
     drive = robot.pop("drive", "differential")
     drives = {"differential": "differential_drive", "holonomic": "holonomic"}
     if not isinstance(drive, str) or drive not in drives:
         raise MigrationError("robot.drive", drive, "must be differential or holonomic")
     locomotion: Document = {"model": drives[drive]}
-    _move(robot, "max_speed", locomotion, "max_linear_speed_m_s")
-    _move(robot, "max_rotation_speed", locomotion, "max_angular_speed_rad_s")
-    _move(robot, "radius", locomotion, "footprint_radius_m")
+    _rename(robot, locomotion, {
+        "max_speed": "max_linear_speed_m_s",
+        "max_rotation_speed": "max_angular_speed_rad_s",
+        "radius": "footprint_radius_m",
+    })  # fmt: skip
     robot_type: Document = {"name": "robot"}
     _move(robot, "model", robot_type, "model_name")
     robot_type["locomotion"] = locomotion
@@ -139,9 +149,7 @@ def _setup_v0_to_v1(doc: Document) -> Document:
         }
     else:
         first: Document = {}
-        _move(start_v0, "x", first, "x_m")
-        _move(start_v0, "y", first, "y_m")
-        _move(start_v0, "yaw", first, "yaw_rad")
+        _rename(start_v0, first, {"x": "x_m", "y": "y_m", "yaw": "yaw_rad"})
         start = {"kind": "line", "first": first, "step_x_m": 0.0}
         spacing = start_v0.pop("spacing", 2.0)
         if isinstance(spacing, bool) or not isinstance(spacing, int | float):
@@ -191,12 +199,14 @@ def _setup_v0_to_v1(doc: Document) -> Document:
 
     protocol_v0 = _mapping(data, "protocol", "")
     protocol: Document = {}
-    _move(protocol_v0, "target", protocol, "target_explored_fraction")
-    _move(protocol_v0, "timeout", protocol, "timeout_s")
-    _move(protocol_v0, "runs", protocol, "runs")
-    _move(protocol_v0, "rate", protocol, "sampling_rate_hz")
-    _move(protocol_v0, "resolution", protocol, "scoring_resolution_m")
-    _move(protocol_v0, "seeds", protocol, "seeds")
+    _rename(protocol_v0, protocol, {
+        "target": "target_explored_fraction",
+        "timeout": "timeout_s",
+        "runs": "runs",
+        "rate": "sampling_rate_hz",
+        "resolution": "scoring_resolution_m",
+        "seeds": "seeds",
+    })  # fmt: skip
     _carry(protocol_v0, protocol)
     out["protocol"] = protocol
     _carry(data, out)

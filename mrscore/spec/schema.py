@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mrscore._atomic import atomic_write_text
 from mrscore.errors import MrscoreError
 from mrscore.resources import data_dir
 from mrscore.spec.base import SPEC_VERSION
@@ -89,9 +90,7 @@ def write_schemas(out_dir: Path | None = None) -> list[SchemaStatus]:
         if text is None:
             out.append(SchemaStatus(kind, path, "unavailable", detail))
             continue
-        tmp = path.with_suffix(".json.tmp")
-        tmp.write_text(text, encoding="utf-8")
-        tmp.replace(path)
+        atomic_write_text(path, text)
         out.append(SchemaStatus(kind, path, "ok"))
     return out
 

@@ -8,9 +8,8 @@ radians, counter-clockwise from +x.
 from __future__ import annotations
 
 import math
-from typing import Annotated, Literal
-
 from pathlib import Path
+from typing import Annotated, Literal
 
 from pydantic import Field, PrivateAttr, model_validator
 

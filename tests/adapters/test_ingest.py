@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from bag_factory import two_robot_scene, write_bag
+from map_setup import write_map_setup
 
 from mrscore.adapters.ingest import ingest
 from mrscore.adapters.map_server import write_map
@@ -19,31 +20,18 @@ from mrscore.runlog.model import MERGED
 from mrscore.spec.loader import load_setup
 from mrscore.trajectories.trajectory import Trajectory
 
-SETUP = """kind: setup
-spec_version: 1
-id: test/strip-v1
-robot_types:
-  - name: bot
-    locomotion: {max_linear_speed_m_s: 1.0, max_angular_speed_rad_s: 1.0, footprint_radius_m: 0.2}
-    laser: {beams: 90, field_of_view_deg: 180, max_range_m: 5.0, rate_hz: 5}
-fleet:
-  groups: [{robot_type: bot, count: 2}]
-  start: {kind: explicit, poses: [{x_m: 0.25, y_m: 1.25}, {x_m: 0.25, y_m: 1.75}]}
-environment:
-  extent: {x_min_m: -0.5, y_min_m: 0, x_max_m: 3.5, y_max_m: 3}
-  ground_truth: {kind: occupancy_map, yaml: gt.yaml}
-protocol: {scoring_resolution_m: 0.5, sampling_rate_hz: 5}
-"""
-
 
 @pytest.fixture()
 def setup_file(tmp_path: Path) -> Path:
     gt = np.zeros((6, 8), np.int8)
     gt[0, :] = 100
-    write_map(OccupancyGrid(gt, 0.5, (-0.5, 0.0, 0.0)), tmp_path / "gt.yaml")
-    path = tmp_path / "setup.yaml"
-    path.write_text(SETUP)
-    return path
+    return write_map_setup(
+        tmp_path,
+        "test/strip-v1",
+        OccupancyGrid(gt, 0.5, (-0.5, 0.0, 0.0)),
+        [(0.25, 1.25), (0.25, 1.75)],
+        {"scoring_resolution_m": 0.5, "sampling_rate_hz": 5},
+    )
 
 
 def test_bag_to_runlog(tmp_path: Path, setup_file: Path) -> None:

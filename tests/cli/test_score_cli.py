@@ -10,26 +10,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from map_setup import write_map_setup
 
 from mrscore.adapters.map_server import write_map
 from mrscore.cli import main
 from mrscore.maps.grid import OccupancyGrid
-
-SETUP = """kind: setup
-spec_version: 1
-id: test/room-v1
-robot_types:
-  - name: bot
-    locomotion: {max_linear_speed_m_s: 1.0, max_angular_speed_rad_s: 1.0, footprint_radius_m: 0.2}
-    laser: {beams: 90, field_of_view_deg: 180, max_range_m: 5.0, rate_hz: 5}
-fleet:
-  groups: [{robot_type: bot, count: 2}]
-  start: {kind: explicit, poses: [{x_m: 2.5, y_m: 2.5}, {x_m: 3.5, y_m: 2.5}]}
-environment:
-  extent: {x_min_m: 0, y_min_m: 0, x_max_m: 10, y_max_m: 10}
-  ground_truth: {kind: occupancy_map, yaml: gt.yaml}
-protocol: {scoring_resolution_m: 1.0}
-"""
 
 
 def _room() -> np.ndarray:
@@ -49,12 +34,17 @@ def world(tmp_path: Path) -> Path:
     drives 4 m and robot_1 3 m: cost 7 m, efficiency 50/7 m²/m. The map carries no time, so
     there is no exploration time.
     """
-    write_map(OccupancyGrid(_room(), 1.0, (0.0, 0.0, 0.0)), tmp_path / "gt.yaml")
+    write_map_setup(
+        tmp_path,
+        "test/room-v1",
+        OccupancyGrid(_room(), 1.0, (0.0, 0.0, 0.0)),
+        [(2.5, 2.5), (3.5, 2.5)],
+        {"scoring_resolution_m": 1.0},
+    )
     explored = _room()
     explored[:, 5:] = -1
     explored[4, 2] = explored[5, 2] = 100
     write_map(OccupancyGrid(explored, 1.0, (0.0, 0.0, 0.0)), tmp_path / "explored.yaml")
-    (tmp_path / "setup.yaml").write_text(SETUP)
     (tmp_path / "robot_0.tum").write_text(
         "".join(f"{t} 2.5 {2.5 + t} 0 0 0 0 1\n" for t in range(5))
     )
