@@ -158,9 +158,12 @@ def fleet_figures(
         if not points:
             continue
         unit = unit_of(rows, info.name)
+        # Panels in the order the results list the terrains: a sweep's own axis order (the
+        # paper's loop, cross, zigzag, maze), not the alphabet.
+        present = {p.terrain for p in points}
+        terrains = [t for t in dict.fromkeys(str(r["terrain"]) for r in rows) if t in present]
         fig = fleet_size_figure(points, metric_label=info.label, unit=unit,
-                                confidence=confidence, algorithms=algos)
-        terrains = sorted({p.terrain for p in points})
+                                confidence=confidence, algorithms=algos, terrains=terrains)
         paper = f" (the paper's figure {info.paper_figure})" if info.paper_figure else ""
         out.append(FigureView(
             key=f"fig-{info.name}",
