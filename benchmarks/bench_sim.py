@@ -3,7 +3,8 @@
 Runs the reference simulator on ``paper2015/maze-n{N}-v1`` (the paper's robot: 180 beams over
 180°, 30 m, 10 Hz; the paper's fleet and protocol) for N = 1, 10 and 30 robots, each run capped
 at ``--sim-s`` simulated seconds, and prints robot-seconds per second and where the time went
-(cProfile, top functions). Then it estimates the wall time of the paper's whole sweep
+(cProfile, top functions, from a repeat of each run: the figures come from runs without
+the profiler). Then it estimates the wall time of the paper's whole sweep
 (4 terrains x 30 fleet sizes x 2 mergers x 5 runs = 1200 runs) on a 2-core machine:
 
 - for each terrain, full runs (to the target or the 2000 s timeout) at a few sample fleet sizes
@@ -45,15 +46,15 @@ def _setup(terrain: str, n: int, sim_s: float | None):  # type: ignore[no-untype
 
 
 def throughput(n: int, sim_s: float, profile: bool, backend: str) -> float:
-    """Robot-seconds per wall-clock second on the maze with ``n`` robots."""
+    """Robot-seconds per wall-clock second on the maze with ``n`` robots.
+
+    The figure comes from a run without the profiler (cProfile slows Python code by a third or
+    more); with ``profile`` the same run is repeated under cProfile for the table only.
+    """
     setup = _setup("maze", n, sim_s)
-    prof = cProfile.Profile() if profile else None
+    seed = setup.protocol.seed_for(0)
     t0 = time.perf_counter()
-    if prof is not None:
-        prof.enable()
-    log = simulate(setup, seed=setup.protocol.seed_for(0), laser_backend=backend)  # type: ignore[arg-type]
-    if prof is not None:
-        prof.disable()
+    log = simulate(setup, seed=seed, laser_backend=backend)  # type: ignore[arg-type]
     wall = time.perf_counter() - t0
     sim = float(log.meta.sim_time_s or 0.0)
     rate = n * sim / wall
@@ -61,11 +62,16 @@ def throughput(n: int, sim_s: float, profile: bool, backend: str) -> float:
         f"[{backend:8s}] maze n={n:2d}: {sim:7.1f} s simulated in {wall:6.1f} s wall -> "
         f"{rate:7.1f} robot-s/s ({log.meta.status}, coverage {log.meta.notes['coverage']:.3f})"
     )
-    if prof is not None:
+    if profile:
+        prof = cProfile.Profile()
+        prof.enable()
+        simulate(setup, seed=seed, laser_backend=backend)  # type: ignore[arg-type]
+        prof.disable()
         out = io.StringIO()
         pstats.Stats(prof, stream=out).sort_stats("tottime").print_stats(8)
         lines = [ln for ln in out.getvalue().splitlines() if ln.strip()]
         start = next(i for i, ln in enumerate(lines) if ln.lstrip().startswith("ncalls"))
+        print("    (profiled repeat of the same run, cProfile)")
         print("\n".join("    " + ln for ln in lines[start : start + 9]))
     return rate
 

@@ -257,10 +257,12 @@ def read_tum(
     buf = _read_bytes(p, "TUM trajectory")
     result = scan_numbers(buf, start=0, ncols=8)
     _finish_scan(p, result, buf, _TUM_RULE)
-    v = result.values
-    if v.shape[0] == 0:
+    if result.values.shape[0] == 0:
         raise AdapterError(f"{p}: holds no poses; {_TUM_RULE}, one line per pose")
-    qx, qy, qz, qw = v[:, 4], v[:, 5], v[:, 6], v[:, 7]
+    # One contiguous array per field: the element-wise work below is then several times
+    # faster than on the strided columns of the row-major table.
+    v = np.ascontiguousarray(result.values.T)
+    qx, qy, qz, qw = v[4], v[5], v[6], v[7]
     zero_q = (qx == 0) & (qy == 0) & (qz == 0) & (qw == 0)
     if bool(zero_q.any()):
         i = int(np.argmax(zero_q))
@@ -268,9 +270,8 @@ def read_tum(
             f"{p}:{int(result.line_numbers[i])}: the quaternion qx qy qz qw is all zeros; "
             "write a unit quaternion (0 0 0 1 for no rotation)"
         )
-    return _quaternion_trajectory(
-        p, v[:, 0], v[:, 1:4], (qx, qy, qz, qw), result, source, allow_unsorted
-    )
+    quaternion = (qx, qy, qz, qw)
+    return _quaternion_trajectory(p, v[0], v[1:4].T, quaternion, result, source, allow_unsorted)
 
 
 def write_tum(traj: Trajectory, path: str | Path) -> None:
