@@ -4,7 +4,7 @@ spec_version: 1
 id: fields/sweep-v1
 id_template: fields/{density}-n{n}-v1
 title: Open fields at three obstacle densities
-title_template: field {density}, {n} robots
+title_template: "field {density}, fleet of {n}"
 description: 'Beyond the paper: 60 m x 60 m open fields with scattered boxes and pillars (1-4 m) covering
   5 %, 12 % and 20 % of the area (mrscore.setups.generators.generate_field, seeds 5, 12, 20), at least
   1.2 m (1.0 m at 20 %) apart so the free space stays connected. Open terrain favours many robots;

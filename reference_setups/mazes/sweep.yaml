@@ -4,7 +4,7 @@ spec_version: 1
 id: mazes/sweep-v1
 id_template: mazes/{terrain}-n{n}-v1
 title: Generated perfect mazes of several sizes and seeds
-title_template: maze {terrain}, {n} robots
+title_template: "maze {terrain}, fleet of {n}"
 description: 'Beyond the paper: mazes carved by a randomised depth-first search (mrscore.setups.generators.generate_maze,
   fixed seeds 1-4): 8 x 8 cells of 5 m (two seeds), 12 x 12 cells of 4 m with 10 % of the walls removed
   (loops), 16 x 10 cells of 3 m (narrow corridors, 2.85 m between faces). The three perfect mazes

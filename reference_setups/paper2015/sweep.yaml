@@ -5,7 +5,7 @@ spec_version: 1
 id: paper2015/sweep-v1
 id_template: "paper2015/{terrain}-n{n}-v1"
 title: "Yan et al. 2015: four terrains, fleets of 1 to 30 Pioneer 3-DX robots"
-title_template: "paper2015 {terrain}, {n} robots"
+title_template: "paper2015 {terrain}, fleet of {n}"
 description: >-
   The paper's benchmark (Table I and Sect. V). Terrains: the four layouts of the paper's
   Fig. 2 (loop, cross, zigzag, maze) transcribed by hand into exact geometry on the paper's
