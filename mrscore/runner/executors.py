@@ -18,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import threading
 from collections import deque
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -145,6 +146,24 @@ def _worker_count(workers: int | None) -> int:
 _MAX_BARREN_POOLS = 3
 
 
+def exit_with_parent() -> None:
+    """Pool-worker initializer: end this worker as soon as the process that started it dies.
+
+    A ``mrscore run`` killed with SIGKILL cannot shut its pool down; its workers would finish
+    the run they hold and then wait for ever to hand the result to a parent that is gone.
+    The runs already finished are on disk, and the resumed run redoes the others.
+    """
+    parent = multiprocessing.parent_process()
+    if parent is None:
+        return
+
+    def watch() -> None:
+        parent.join()  # returns when the parent's sentinel closes: the parent has exited
+        os._exit(1)
+
+    threading.Thread(target=watch, name="mrscore-parent-watch", daemon=True).start()
+
+
 class LocalExecutor:
     """Runs jobs on a pool of ``workers`` local processes (default: one per CPU).
 
@@ -165,7 +184,9 @@ class LocalExecutor:
         self._barren_pools = 0
 
     def _new_pool(self) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(max_workers=self._workers, mp_context=self._context)
+        return ProcessPoolExecutor(
+            max_workers=self._workers, mp_context=self._context, initializer=exit_with_parent
+        )
 
     def __enter__(self) -> LocalExecutor:
         self._pool = self._new_pool()
