@@ -115,6 +115,17 @@ def summary_table(rows: Sequence[SummaryRow]) -> Table:
     table.add_column("cost m", justify="right")
     table.add_column("eff. m²/m", justify="right")
     table.add_column("quality", justify="right")
+    # With few runs no order-statistic interval reaches the nominal level: say what it reaches.
+    from mrscore.stats.summary import median_interval_ranks
+
+    fewest = min((row.runs for row in rows if row.runs > 0), default=0)
+    if fewest:
+        reached = median_interval_ranks(fewest, level).level
+        if reached < level:
+            table.caption = (
+                f"with {fewest} runs the interval of the median is [min, max], which covers "
+                f"{reached:.1%}, not {level:.0%}: run more for the nominal level"
+            )
     for row in rows:
         t = row.metrics.get("exploration_time", MetricSummary(None, None, None))
         time_cell = _shown(t.median, 4)
