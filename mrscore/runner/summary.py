@@ -123,7 +123,7 @@ def summary_table(rows: Sequence[SummaryRow]) -> Table:
         reached = median_interval_ranks(fewest, level).level
         if reached < level:
             table.caption = (
-                f"with {fewest} runs the interval of the median is [min, max], which covers "
+                f"with {fewest} runs the interval of the median is \\[min, max], which covers "
                 f"{reached:.1%}, not {level:.0%}: run more for the nominal level"
             )
     for row in rows:
