@@ -211,7 +211,12 @@ def sweep_section(
             if card is not None and card.coverage_curve and card.run_id in terrain_of:
                 terrain, algorithm = terrain_of[card.run_id]
                 curves.append((terrain, algorithm, card.coverage_curve))
-    coverage = coverage_figures(curves, target_fraction=target, timeout_s=timeout)
+    coverage = coverage_figures(
+        curves,
+        target_fraction=target,
+        timeout_s=timeout,
+        terrain_order=list(dict.fromkeys(str(r["terrain"]) for r in rows)),
+    )
     sig = significance_rows(rows, alpha=alpha) if len(algos) > 1 else []
     runs_rows = _runs_rows(rows)
     return SweepView(

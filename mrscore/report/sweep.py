@@ -261,6 +261,7 @@ def coverage_figures(
     *,
     target_fraction: float | None,
     timeout_s: float | None,
+    terrain_order: Sequence[str] = (),
 ) -> list[FigureView]:
     """One coverage figure per terrain, every run's c(t), coloured by algorithm.
 
@@ -268,12 +269,17 @@ def coverage_figures(
         curves: (terrain, algorithm, c(t) pairs) per run.
         target_fraction: the protocol's target, drawn as a line.
         timeout_s: the protocol's timeout, drawn as a line.
+        terrain_order: terrains in the order to draw them (the sweep's); others follow
+            alphabetically.
     """
     by_terrain: dict[str, dict[str, list[Sequence[tuple[float, float]]]]] = defaultdict(dict)
     for terrain, algorithm, curve in curves:
         by_terrain[terrain].setdefault(algorithm, []).append(curve)
+    rank = {t: i for i, t in enumerate(terrain_order)}
     out: list[FigureView] = []
-    for terrain, per_algo in sorted(by_terrain.items()):
+    for terrain, per_algo in sorted(
+        by_terrain.items(), key=lambda item: (rank.get(item[0], len(rank)), item[0])
+    ):
         fig = coverage_figure(per_algo, target_fraction=target_fraction, timeout_s=timeout_s,
                               title=terrain)
         n = sum(len(v) for v in per_algo.values())
