@@ -244,8 +244,8 @@ def significance_rows(
                         "U": c.statistic,
                         "p_value": c.p_value,
                         "cliffs_delta": c.effect_size,
-                        "significant": c.significant,
-                        "verdict": c.verdict,
+                        # The test, p and delta have their own columns: the verdict stays short.
+                        "verdict": "significant" if c.significant else "not significant",
                     })
     return out
 
