@@ -49,6 +49,9 @@ class FrontierView:
         frontier_xy_m: (K, 2) world positions of the frontier targets (planning-block centres).
         peers: the robots it can communicate with now, by id.
         laser_range_m: its laser's maximum range (how far a goal lets it see).
+
+    ``anchors_xy_m`` (blocks, 2), when given, are the world points a path passes in every
+    planning block (see :func:`~mrscore.sim.planning.planning_grid`); else block centres.
     """
 
     def __init__(
@@ -62,6 +65,7 @@ class FrontierView:
         origin_xy_m: tuple[float, float],
         peers: Mapping[str, PeerInfo],
         laser_range_m: float,
+        anchors_xy_m: FloatArray | None = None,
     ) -> None:
         self.robot = robot
         self.time_s = time_s
@@ -72,6 +76,7 @@ class FrontierView:
         self._blocks = goal_blocks
         self._block_m = block_m
         self._origin = origin_xy_m
+        self._anchors = anchors_xy_m
         nc = traversable.shape[1]
         self.frontier_xy_m: FloatArray = (
             np.stack(
@@ -147,6 +152,10 @@ class FrontierView:
             parent = self._full[1]
         nc = self._trav.shape[1]
         blocks = extract_path(parent, goal)
+        if self._anchors is not None:
+            # Anchors keep the path on FREE cells outside the inflation even where a block
+            # centre is not (a narrow door).
+            return np.ascontiguousarray(self._anchors[blocks])
         return np.stack(
             [
                 self._origin[0] + ((blocks % nc) + 0.5) * self._block_m,

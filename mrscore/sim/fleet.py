@@ -25,7 +25,6 @@ from typing import Any, Literal, Protocol
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 from shapely.geometry import Polygon
 
 from mrscore.errors import SimulationError, problem
@@ -58,7 +57,13 @@ from mrscore.sim.mapping import (
 )
 from mrscore.sim.mergers import GreedyMerger, Merger, ProbabilisticMerger, create_merger
 from mrscore.sim.odometry import compose, noisy_increment, robot_frame_increment
-from mrscore.sim.planning import CLOSED, block_size, disc_offsets, traversable_blocks
+from mrscore.sim.planning import (
+    CLOSED,
+    block_size,
+    disc_offsets,
+    inflation_offsets,
+    planning_grid,
+)
 from mrscore.sim.raycast import EdgeIndex, polygon_edges
 from mrscore.sim.world import World
 from mrscore.spec.setup import DoorEvent, Locomotion, MovingObstacle, Setup
@@ -91,8 +96,10 @@ BLACKLIST_RADIUS_M = 1.0
 IDLE_RETRY_S = 1.0
 #: How many upcoming waypoints are checked for newly seen obstacles.
 PATH_CHECK_WAYPOINTS = 10
-#: Extra inflation beyond the footprint radius, in fine cells (covers rasterisation).
-INFLATION_MARGIN_CELLS = 1.0
+
+
+#: Gap kept between a wall and the start of the laser's rays, metres.
+CONTACT_MARGIN_M = 0.001
 
 
 class GroundTruthLike(Protocol):
@@ -234,6 +241,7 @@ class FleetSimulation:
         self.open_doors: set[str] = self._initial_open_doors()
         grid = ground_truth.grid(self.res, open_doors=frozenset(self.open_doors))
         self.origin = grid.origin
+        self._origin_xy = np.asarray(grid.origin[:2], dtype=np.float64)
         self.shape = grid.data.shape
         if explorable.shape != self.shape:
             raise SimulationError(
@@ -298,13 +306,14 @@ class FleetSimulation:
             moving_radii_m=[m.radius_m for m in self.moving],
             open_doors=self.open_doors,
         )
+        # The exact outlines: the compiled laser casts on them and the motion model keeps every
+        # robot's body (and the laser's ray starts) off them.
         self.edge_index: EdgeIndex | None = None
-        if laser_backend == "compiled":
-            try:
-                self._build_edge_index()
-            except BaseException:
-                self.world.close()
-                raise
+        try:
+            self._build_edge_index()
+        except BaseException:
+            self.world.close()
+            raise
 
     # ------------------------------------------------------------------ set-up
 
@@ -340,8 +349,6 @@ class FleetSimulation:
 
     def _set_occupancy(self, grid: OccupancyGrid) -> None:
         self.occupied = (grid.data >= OCCUPIED).astype(np.uint8)
-        # Clearance (metres) from every cell centre to the nearest OCCUPIED cell centre.
-        self.clearance_m = ndimage.distance_transform_edt(self.occupied == 0) * self.res
 
     def _build_robots(self) -> None:
         try:
@@ -372,9 +379,7 @@ class FleetSimulation:
                 )
             )
         radii = {r.locomotion.footprint_radius_m for r in self.robots}
-        self.inflation = {
-            rad: disc_offsets(rad / self.res + INFLATION_MARGIN_CELLS) for rad in radii
-        }
+        self.inflation = {rad: inflation_offsets(rad, self.res) for rad in radii}
         self.footprints = {rad: disc_offsets(rad / self.res) for rad in radii}
 
     # ------------------------------------------------------------------ helpers
@@ -385,11 +390,11 @@ class FleetSimulation:
             math.floor((x - self.origin[0]) / self.res),
         )
 
-    def _clearance(self, x: float, y: float) -> float:
-        r, c = self._cell(x, y)
-        if not (0 <= r < self.shape[0] and 0 <= c < self.shape[1]):
-            return 0.0
-        return float(self.clearance_m[r, c])
+    def _clearance(self, x: float, y: float, reach_m: float) -> float:
+        """Metres from (x, y) to the nearest edge of the exact static geometry and closed
+        doors (at most ``reach_m``)."""
+        assert self.edge_index is not None  # built with the world
+        return self.edge_index.distance(x, y, reach_m)
 
     def _event(self, kind: str, robot: str | None = None, **data: Any) -> None:
         self.events.append(RunEvent(t_s=round(self.t, 6), kind=kind, robot=robot, data=data))
@@ -492,7 +497,8 @@ class FleetSimulation:
             a, b = r.laser.rays(r.x, r.y, r.yaw)
             starts.append(a)
             ends.append(b)
-        if self.edge_index is not None:
+        if self.laser_backend == "compiled":
+            assert self.edge_index is not None
             circles = [(o.x, o.y, o.locomotion.footprint_radius_m) for o in self.robots]
             circles += [
                 (float(x), float(y), m.radius_m)
@@ -710,7 +716,7 @@ class FleetSimulation:
     def _replan(self, i: int, r: _Robot) -> None:
         r.replan = False
         offr, offc = self.inflation[r.locomotion.footprint_radius_m]
-        trav = traversable_blocks(r.logodds, self.k, offr, offc)
+        trav, anchors, clear = planning_grid(r.logodds, self.k, offr, offc)
         # Teammates are not in the maps, but their positions are shared: plan around the ones
         # it can communicate with (its own block stays open).
         nr, nc = trav.shape
@@ -720,7 +726,10 @@ class FleetSimulation:
             bc = math.floor((o.ex - self.origin[0]) / self.block_m)
             trav[max(0, br - 1) : br + 2, max(0, bc - 1) : bc + 2] = CLOSED
         counts = frontier_counts(r.logodds, self.k)
-        goal_mask = (counts >= MIN_FRONTIER_CELLS) & (trav > 0)
+        # Goals only where the block centre is clear of walls: a frontier hugging a wall is
+        # mostly the wall's unseen inside, and chasing those costs long detours; passages
+        # narrower than a block still plan through their anchors.
+        goal_mask = (counts >= MIN_FRONTIER_CELLS) & (trav > 0) & (clear > 0)
         r.blacklist = [b for b in r.blacklist if b[2] > self.t]
         if r.blacklist:
             nr, nc = goal_mask.shape
@@ -746,6 +755,7 @@ class FleetSimulation:
             (self.origin[0], self.origin[1]),
             peers,
             r.laser.max_range_m,
+            anchors_xy_m=anchors * self.res + self._origin_xy,
         )
         choice = self.explorer.choose(view) if len(view) else None
         had_goal = r.goal_xy is not None
@@ -793,6 +803,13 @@ class FleetSimulation:
             ny = r.y + (v * math.sin(mid) + vl * math.cos(mid)) * DT_S
             nyaw = math.atan2(math.sin(r.yaw + w * DT_S), math.cos(r.yaw + w * DT_S))
             hit = self._contact(i, r, nx, ny)
+            if hit == {"wall"}:
+                # Slide along the wall: keep the axis of the step that stays clear of it.
+                for sx, sy in ((nx, r.y), (r.x, ny)):
+                    if (sx, sy) != (r.x, r.y) and not self._contact(i, r, sx, sy):
+                        nx, ny = sx, sy
+                        hit = set()
+                        break
             if hit:
                 if r.blocked_since is None:
                     r.blocked_since = self.t
@@ -846,8 +863,13 @@ class FleetSimulation:
         """What the robot would touch at (nx, ny); moving away from a contact is allowed."""
         out: set[str] = set()
         rad = r.locomotion.footprint_radius_m
-        c_new = self._clearance(nx, ny)
-        if c_new < rad and c_new <= self._clearance(r.x, r.y):
+        # The body must stay off the walls, and so must the laser's ray starts (just outside
+        # the body): a ray starting inside a wall would see through it.
+        keep = max(rad, r.laser.start_m) + CONTACT_MARGIN_M
+        c_new = self._clearance(nx, ny, keep)
+        # Moving away from a wall the robot already overlaps (a start pose too close) is
+        # allowed; moving into an overlap, or deeper into one, is not.
+        if c_new < keep and c_new <= self._clearance(r.x, r.y, keep):
             out.add("wall")
         xy = self._xy
         d_new = np.hypot(xy[:, 0] - nx, xy[:, 1] - ny)

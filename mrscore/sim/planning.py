@@ -1,10 +1,14 @@
 """Path planning on an inflated, coarse copy of a robot's map.
 
 The planning grid has blocks of ``k x k`` fine map cells (about :data:`PLANNING_CELL_M` on a
-side). Known OCCUPIED fine cells are inflated by the robot's footprint radius plus half a fine
-cell; a block is traversable when one of its fine cells is known FREE and its centre cell is not
-inside the inflation. Dijkstra from the robot (8-connected, no corner cutting) gives the
-distance to every block at once, or stops at the first goal block for the nearest frontier.
+side). Known OCCUPIED fine cells are inflated by the robot's footprint radius plus
+:data:`CLEARANCE_M`, measured from the cell's square (see :func:`inflation_offsets`); a block is
+traversable when one of its fine cells is known FREE outside the inflation, and a path through it
+passes that cell nearest the block centre (its anchor), so that a gap of two footprint radii plus
+the clearance (a 1 m door for a 0.26 m robot) stays open at any alignment of the blocks.
+Frontier goals are taken only in blocks whose centre cell is outside the inflation. Dijkstra
+from the robot (8-connected, no corner cutting) gives the distance to every block at once, or
+stops at the first goal block for the nearest frontier.
 """
 
 from __future__ import annotations
@@ -31,6 +35,25 @@ def block_size(resolution_m: float) -> int:
     return max(1, math.floor(PLANNING_CELL_M / resolution_m + 1e-9))
 
 
+#: Clearance kept between the footprint and known obstacles when planning, metres.
+CLEARANCE_M = 0.03
+
+
+def inflation_offsets(
+    radius_m: float, resolution_m: float, clearance_m: float = CLEARANCE_M
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """Row and column offsets of the cells whose centre is closer than ``radius_m +
+    clearance_m`` (metres) to the square of the cell at offset (0, 0) of edge ``resolution_m``:
+    the cells where the centre of a robot of that footprint radius would overlap the obstacle."""
+    reach = (radius_m + clearance_m) / resolution_m
+    n = math.ceil(reach + 0.5)
+    rr, cc = np.mgrid[-n : n + 1, -n : n + 1]
+    gap_r = np.clip(np.abs(rr) - 0.5, 0.0, None)
+    gap_c = np.clip(np.abs(cc) - 0.5, 0.0, None)
+    inside = gap_r * gap_r + gap_c * gap_c < reach * reach
+    return rr[inside].astype(np.int64), cc[inside].astype(np.int64)
+
+
 def disc_offsets(radius_cells: float) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
     """Row and column offsets of the cells whose centres lie within ``radius_cells``."""
     n = math.ceil(radius_cells)
@@ -40,17 +63,21 @@ def disc_offsets(radius_cells: float) -> tuple[npt.NDArray[np.int64], npt.NDArra
 
 
 @numba.njit(cache=True)
-def traversable_blocks(
+def planning_grid(
     logodds: LogOdds, k: int, off_r: npt.NDArray[np.int64], off_c: npt.NDArray[np.int64]
-) -> npt.NDArray[np.uint8]:
-    """The coarse planning grid; shape ``(ceil(rows/k), ceil(cols/k))``.
+) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.float64], npt.NDArray[np.uint8]]:
+    """The coarse planning grid, the anchor of every block and which blocks are clear.
 
-    Codes: :data:`OPEN` (2) the block's centre cell is outside the inflation and at least two
-    thirds of its known-or-unknown cells are FREE (outside the inflation): paths may cross it;
-    :data:`REACHABLE` (1) the centre is outside the inflation and some cell is FREE, but
-    more are unknown: a path may end there (a frontier goal) but not cross it, so that paths do
-    not run through unexplored gaps; :data:`CLOSED` (0) otherwise. ``off_r``/``off_c`` are
-    the inflation disc (see :func:`disc_offsets`)."""
+    Returns ``(codes, anchors, clear)``: ``codes`` of shape ``(ceil(rows/k), ceil(cols/k))`` are
+    :data:`OPEN` (2) when some cell of the block is FREE outside the inflation and at least
+    two thirds of its known-or-unknown cells are (paths may cross it), :data:`REACHABLE` (1)
+    when some cell is but more are unknown (a path may end there, a frontier goal, but not
+    cross it, so that paths do not run through unexplored gaps), :data:`CLOSED` (0) otherwise;
+    ``anchors`` (blocks, 2) are the fine-grid (column, row) coordinates, in cells from the
+    grid corner, of the centre of the FREE non-inflated cell nearest the block centre (the block
+    centre for CLOSED blocks); ``clear`` (same shape as ``codes``) is 1 where the block's
+    centre cell is outside the inflation (a goal there does not hug a wall). ``off_r``/``off_c``
+    are the inflation (see :func:`inflation_offsets`)."""
     rows, cols = logodds.shape
     blocked = np.zeros((rows, cols), dtype=np.uint8)
     for r in range(rows):
@@ -64,13 +91,16 @@ def traversable_blocks(
     nr = (rows + k - 1) // k
     nc = (cols + k - 1) // k
     out = np.zeros((nr, nc), dtype=np.uint8)
+    anchors = np.empty((nr * nc, 2))
+    clear = np.zeros((nr, nc), dtype=np.uint8)
     half = k // 2
     for br in range(nr):
         for bc in range(nc):
-            cr = min(rows - 1, br * k + half)
-            cc = min(cols - 1, bc * k + half)
-            if blocked[cr, cc]:
-                continue
+            mid_r = br * k + 0.5 * k
+            mid_c = bc * k + 0.5 * k
+            best = np.inf
+            ar = mid_r
+            ac = mid_c
             free = 0
             unknown = 0
             for r in range(br * k, min(rows, br * k + k)):
@@ -79,11 +109,28 @@ def traversable_blocks(
                     if v <= L_FREE_MAX:
                         if not blocked[r, c]:
                             free += 1
+                            d = (r + 0.5 - mid_r) ** 2 + (c + 0.5 - mid_c) ** 2
+                            if d < best:
+                                best = d
+                                ar = r + 0.5
+                                ac = c + 0.5
                     elif v < L_OCC_MIN:
                         unknown += 1
+            if not blocked[min(rows - 1, br * k + half), min(cols - 1, bc * k + half)]:
+                clear[br, bc] = 1
+            b = br * nc + bc
+            anchors[b, 0] = ac
+            anchors[b, 1] = ar
             if free > 0:
                 out[br, bc] = OPEN if free >= 2 * unknown else REACHABLE
-    return out
+    return out, anchors, clear
+
+
+def traversable_blocks(
+    logodds: LogOdds, k: int, off_r: npt.NDArray[np.int64], off_c: npt.NDArray[np.int64]
+) -> npt.NDArray[np.uint8]:
+    """The codes of :func:`planning_grid` alone; shape ``(ceil(rows/k), ceil(cols/k))``."""
+    return planning_grid(logodds, k, off_r, off_c)[0]
 
 
 @numba.njit(cache=True)
@@ -207,6 +254,7 @@ def extract_path(parent: npt.NDArray[np.int64], goal: int) -> npt.NDArray[np.int
 
 
 __all__ = [
+    "CLEARANCE_M",
     "CLOSED",
     "OPEN",
     "PLANNING_CELL_M",
@@ -215,5 +263,7 @@ __all__ = [
     "dijkstra",
     "disc_offsets",
     "extract_path",
+    "inflation_offsets",
+    "planning_grid",
     "traversable_blocks",
 ]

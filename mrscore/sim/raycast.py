@@ -95,6 +95,62 @@ class EdgeIndex:
             np.ascontiguousarray(circles, dtype=np.float64).reshape(-1, 3),
         )
 
+    def distance(self, x_m: float, y_m: float, reach_m: float) -> float:
+        """Distance (metres) from the point to the nearest edge, looking only within
+        ``reach_m`` (returns ``reach_m`` when no edge is that close)."""
+        return float(
+            _distance(
+                x_m,
+                y_m,
+                reach_m,
+                self.edges,
+                self.start,
+                self.index,
+                self.origin[0],
+                self.origin[1],
+                BUCKET_M,
+                self.rows,
+                self.cols,
+            )
+        )
+
+
+@numba.njit(cache=True)
+def _distance(
+    x: float,
+    y: float,
+    reach: float,
+    edges: npt.NDArray[np.float64],
+    start: npt.NDArray[np.int64],
+    index: npt.NDArray[np.int64],
+    ox: float,
+    oy: float,
+    size: float,
+    rows: int,
+    cols: int,
+) -> float:
+    best = reach
+    c0 = min(cols - 1, max(0, math.floor((x - reach - ox) / size)))
+    c1 = min(cols - 1, max(0, math.floor((x + reach - ox) / size)))
+    r0 = min(rows - 1, max(0, math.floor((y - reach - oy) / size)))
+    r1 = min(rows - 1, max(0, math.floor((y + reach - oy) / size)))
+    for r in range(r0, r1 + 1):
+        for c in range(c0, c1 + 1):
+            b = r * cols + c
+            for j in range(start[b], start[b + 1]):
+                e = index[j]
+                ax = edges[e, 0]
+                ay = edges[e, 1]
+                dx = edges[e, 2] - ax
+                dy = edges[e, 3] - ay
+                ll = dx * dx + dy * dy
+                t = ((x - ax) * dx + (y - ay) * dy) / ll if ll > 0.0 else 0.0
+                t = min(1.0, max(0.0, t))
+                d = math.hypot(ax + t * dx - x, ay + t * dy - y)
+                if d < best:
+                    best = d
+    return best
+
 
 @numba.njit(cache=True)
 def _segment_hit(
