@@ -248,3 +248,13 @@ def import_map_server_command(
 ) -> None:
     """Import a map_server map (YAML + image) as a setup."""
     _run_importer("import_map_server", yaml_file, setup_id, out)
+
+
+@import_app.command("houseexpo")
+def import_houseexpo_command(
+    json_file: Annotated[Path, typer.Argument(help="A HouseExpo house outline (JSON).")],
+    setup_id: _NewSetupId,
+    out: _SetupOut,
+) -> None:
+    """Import a HouseExpo-style house outline as a setup with exact geometry."""
+    _run_importer("import_houseexpo", json_file, setup_id, out)

@@ -156,3 +156,17 @@ def test_import_movingai_and_map_server(tmp_path: Path) -> None:
     )
     assert again.exit_code == 0, again.output
     assert load_setup(Path(again.output.strip().removeprefix("wrote "))).id == "lab/again-v1"
+
+
+def test_import_houseexpo(tmp_path: Path) -> None:
+    house = tmp_path / "house.json"
+    house.write_text('{"id": "house", "verts": [[0, 0], [0, 3], [4, 3], [4, 6], [10, 6], [10, 0]]}')
+    result = runner.invoke(
+        app,
+        ["setups", "import", "houseexpo", str(house), "--id", "lab/house-v1", "--out",
+         str(tmp_path / "h")],
+    )
+    assert result.exit_code == 0, result.output
+    written = Path(result.output.strip().removeprefix("wrote "))
+    assert load_setup(written).id == "lab/house-v1"
+    assert validate_paths([tmp_path / "h"]).ok
