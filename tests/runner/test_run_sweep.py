@@ -21,7 +21,7 @@ from runner_helpers import dying_task, flaky_task, seed_task, write_setup, write
 
 from mrscore.errors import MrscoreError
 from mrscore.runlog.io import read_runlog
-from mrscore.runner import RunStore, run
+from mrscore.runner import RunStore, RunSummary, run
 from mrscore.runner import sweep as sweep_module
 from mrscore.runner.sweep import LASER_BACKENDS, default_out_dir, plan_sweep
 from mrscore.scoring.results import read_results
@@ -35,6 +35,12 @@ from mrscore.spec.sweep import expand
 
 N1 = "test__room-n1-v1__nearest_frontier__greedy__r0"
 N2 = "test__room-n2-v1__nearest_frontier__greedy__r0"
+
+
+def _seed_run(ref: str, **options: Any) -> RunSummary:
+    """``run`` with the quick seed-only task, in-process, quiet, without a report."""
+    defaults: dict[str, Any] = {"workers": 1, "task": seed_task, "progress": False}
+    return run(ref, **{**defaults, "report": False, **options})
 
 
 def _sorted(table: pa.Table) -> list[dict[str, Any]]:
@@ -300,40 +306,23 @@ def test_a_dead_worker_process_is_retried(tmp_path: Path) -> None:
 def test_a_folder_with_results_is_never_overwritten(tmp_path: Path) -> None:
     setup_file = write_setup(tmp_path / "in")
     out = tmp_path / "out"
-    run(str(setup_file), out_dir=out, workers=1, task=seed_task, progress=False, report=False)
+    _seed_run(str(setup_file), out_dir=out)
     before = _mtimes(out)
     with pytest.raises(
         MrscoreError,
         match=r"out: already holds the results of a sweep and is never overwritten; add "
         r"--resume to continue it, or give another --out folder$",
     ):
-        run(str(setup_file), out_dir=out, workers=1, task=seed_task, progress=False, report=False)
+        _seed_run(str(setup_file), out_dir=out)
     assert _mtimes(out) == before
 
 
 def test_resume_adds_runs_and_keeps_the_finished_ones(tmp_path: Path) -> None:
     setup_file = write_setup(tmp_path / "in")
     out = tmp_path / "out"
-    run(
-        str(setup_file),
-        out_dir=out,
-        runs=1,
-        workers=1,
-        task=seed_task,
-        progress=False,
-        report=False,
-    )
+    _seed_run(str(setup_file), out_dir=out, runs=1)
     before = _mtimes(out)
-    summary = run(
-        str(setup_file),
-        out_dir=out,
-        runs=3,
-        workers=1,
-        task=seed_task,
-        resume=True,
-        progress=False,
-        report=False,
-    )
+    summary = _seed_run(str(setup_file), out_dir=out, runs=3, resume=True)
     assert (summary.skipped, summary.executed, summary.planned) == (1, 2, 3)
     after = _mtimes(out)
     assert {k: after[k] for k in before} == before
@@ -343,7 +332,7 @@ def test_resume_adds_runs_and_keeps_the_finished_ones(tmp_path: Path) -> None:
 def test_resume_refuses_a_changed_setup(tmp_path: Path) -> None:
     setup_file = write_setup(tmp_path / "in")
     out = tmp_path / "out"
-    run(str(setup_file), out_dir=out, workers=1, task=seed_task, progress=False, report=False)
+    _seed_run(str(setup_file), out_dir=out)
     geometry = tmp_path / "in" / "room.geometry.yaml"
     doc = yaml.safe_load(geometry.read_text())
     doc["obstacles"][-1]["polygon"][2] = [4.2, 2.0]  # a shorter middle wall
@@ -355,63 +344,31 @@ def test_resume_refuses_a_changed_setup(tmp_path: Path) -> None:
         r"these runs were made \(now [0-9a-f]{12}\); results of different setups must not mix; "
         r"run it into a new --out folder$",
     ):
-        run(
-            str(setup_file),
-            out_dir=out,
-            workers=1,
-            task=seed_task,
-            resume=True,
-            progress=False,
-            report=False,
-        )
+        _seed_run(str(setup_file), out_dir=out, resume=True)
 
 
 def test_resume_refuses_another_seed(tmp_path: Path) -> None:
     setup_file = write_setup(tmp_path / "in")
     out = tmp_path / "out"
-    run(str(setup_file), out_dir=out, workers=1, task=seed_task, progress=False, report=False)
+    _seed_run(str(setup_file), out_dir=out)
     with pytest.raises(
         MrscoreError,
         match=r"seed = 1000: was planned with this seed, now 7; "
         r"resume with the same --seed",
     ):
-        run(
-            str(setup_file),
-            out_dir=out,
-            seed=7,
-            workers=1,
-            task=seed_task,
-            resume=True,
-            progress=False,
-            report=False,
-        )
+        _seed_run(str(setup_file), out_dir=out, seed=7, resume=True)
 
 
 def test_resume_refuses_another_reference(tmp_path: Path) -> None:
     out = tmp_path / "out"
-    run(
-        str(write_setup(tmp_path / "a")),
-        out_dir=out,
-        workers=1,
-        task=seed_task,
-        progress=False,
-        report=False,
-    )
+    _seed_run(str(write_setup(tmp_path / "a")), out_dir=out)
     other = write_setup(tmp_path / "b", setup_id="test/other-v1")
     with pytest.raises(
         MrscoreError,
         match=r"setups = 'test/room-v1': this folder holds runs of "
         r"a setup that the reference does not contain",
     ):
-        run(
-            str(other),
-            out_dir=out,
-            workers=1,
-            task=seed_task,
-            resume=True,
-            progress=False,
-            report=False,
-        )
+        _seed_run(str(other), out_dir=out, resume=True)
 
 
 def test_unknown_explorer_lists_the_registered_ones(tmp_path: Path) -> None:
@@ -448,30 +405,18 @@ def test_registry_ids_resolve_with_the_sweep_algorithms(
     write_sweep(root, explorers=("nearest_frontier",), mergers=("greedy", "probabilistic"))
     registry = Registry(tmp_path / "db")
     monkeypatch.setattr("mrscore.setups.registry.default_registry", lambda: registry)
-    summary = run(
-        "test/room-sweep-v1",
-        out_dir=tmp_path / "out",
-        runs=1,
-        workers=1,
-        task=seed_task,
-        progress=False,
-        report=False,
-    )
+    summary = _seed_run("test/room-sweep-v1", out_dir=tmp_path / "out", runs=1)
     assert summary.planned == 4
     assert _run_dirs(tmp_path / "out") == sorted(
         f"test__room-n{n}-v1__nearest_frontier__{m}__r0"
         for n in (1, 2)
         for m in ("greedy", "probabilistic")
     )
-    one = run(
+    one = _seed_run(
         "test/room-n2-v1",
         out_dir=tmp_path / "one",
         runs=1,
-        workers=1,
-        task=seed_task,
         mergers=["probabilistic"],
-        progress=False,
-        report=False,
     )
     assert one.planned == 1
     assert os.listdir(tmp_path / "one" / "runs") == [
@@ -489,9 +434,9 @@ def test_a_folder_in_use_by_another_run_is_refused(tmp_path: Path) -> None:
             match=rf"out: is being written by another mrscore run \(pid {os.getpid()}\); wait",
         ),
     ):
-        run(str(setup_file), out_dir=out, workers=1, task=seed_task, progress=False, report=False)
+        _seed_run(str(setup_file), out_dir=out)
     # Released with the holder: the folder is usable again.
-    run(str(setup_file), out_dir=out, workers=1, task=seed_task, progress=False, report=False)
+    _seed_run(str(setup_file), out_dir=out)
 
 
 # --------------------------------------------------------------------------- subsets
