@@ -39,10 +39,9 @@ from mrscore.runlog.model import (
     RunMeta,
     RunStatus,
 )
-from mrscore.sim import following
 from mrscore.sim.comms import link_matrix, transfer_delay_s
 from mrscore.sim.explorers import Explorer, FrontierView, PeerInfo, create_explorer
-from mrscore.sim.frontiers import MIN_FRONTIER_CELLS, block_is_frontier, frontier_counts
+from mrscore.sim.frontiers import MIN_FRONTIER_CELLS, block_is_frontier
 from mrscore.sim.lidar import LaserModel
 from mrscore.sim.mapping import (
     L_CLAMP,
@@ -51,20 +50,21 @@ from mrscore.sim.mapping import (
     adopt,
     adopt_merge,
     clear_disc,
-    integrate_scan,
-    new_map,
+    map_scans,
+    merge_group,
     to_occupancy_grid,
 )
 from mrscore.sim.mergers import GreedyMerger, Merger, ProbabilisticMerger, create_merger
-from mrscore.sim.odometry import compose, noisy_increment, robot_frame_increment
+from mrscore.sim.motion import FREE, NO_PATH, WALL, move_fleet
 from mrscore.sim.planning import (
     CLOSED,
+    PlanningState,
     block_size,
     disc_offsets,
     inflation_offsets,
-    planning_grid,
+    path_blocked,
 )
-from mrscore.sim.raycast import EdgeIndex, polygon_edges
+from mrscore.sim.raycast import BUCKET_M, EdgeIndex, polygon_edges
 from mrscore.sim.world import World
 from mrscore.spec.setup import DoorEvent, Locomotion, MovingObstacle, Setup
 from mrscore.trajectories.trajectory import PoseSource, Trajectory
@@ -149,6 +149,7 @@ class _Robot:
     scan_t: float = -1.0
     same_pose_scans: int = 0
     force_scan: bool = False
+    planning: PlanningState | None = None
 
 
 @dataclass
@@ -183,6 +184,41 @@ def _moving_position(ob: MovingObstacle, t_s: float) -> tuple[float, float]:
     f = (s - before) / seg[i] if seg[i] > 0 else 0.0
     p = pts[i] + f * (pts[i + 1] - pts[i])
     return float(p[0]), float(p[1])
+
+
+_NO_MOVING = np.zeros((0, 3))
+
+
+class _MotionArrays:
+    """The fleet's state as the arrays :func:`~mrscore.sim.motion.move_fleet` works on."""
+
+    def __init__(self, robots: Sequence[_Robot]) -> None:
+        n = len(robots)
+        self.pose = np.zeros((n, 3))
+        self.est = np.zeros((n, 3))
+        self.path_index = np.zeros(n, dtype=np.int64)
+        self.v_max = np.asarray([r.locomotion.max_linear_speed_m_s for r in robots], dtype=float)
+        self.w_max = np.asarray([r.locomotion.max_angular_speed_rad_s for r in robots], dtype=float)
+        self.holonomic = np.asarray([r.locomotion.model == "holonomic" for r in robots])
+        self.radii = np.asarray([r.locomotion.footprint_radius_m for r in robots], dtype=float)
+        # The body must stay off the walls, and so must the laser's ray starts (just outside
+        # the body): a ray starting inside a wall would see through it.
+        self.keep = np.asarray(
+            [
+                max(r.locomotion.footprint_radius_m, r.laser.start_m) + CONTACT_MARGIN_M
+                for r in robots
+            ],
+            dtype=float,
+        )
+        self.perfect = np.asarray([r.perfect for r in robots])
+        self.pos_std = np.asarray([r.pos_std_m for r in robots], dtype=float)
+        self.rot_std = np.asarray([r.rot_std_rad for r in robots], dtype=float)
+        self.paths = np.zeros((0, 2))
+        self.path_start = np.zeros(n + 1, dtype=np.int64)
+
+    def set_paths(self, paths: Sequence[npt.NDArray[np.float64]]) -> None:
+        self.path_start[1:] = np.cumsum([p.shape[0] for p in paths])
+        self.paths = np.ascontiguousarray(np.concatenate([p.reshape(-1, 2) for p in paths]))
 
 
 class FleetSimulation:
@@ -241,7 +277,6 @@ class FleetSimulation:
         self.open_doors: set[str] = self._initial_open_doors()
         grid = ground_truth.grid(self.res, open_doors=frozenset(self.open_doors))
         self.origin = grid.origin
-        self._origin_xy = np.asarray(grid.origin[:2], dtype=np.float64)
         self.shape = grid.data.shape
         if explorable.shape != self.shape:
             raise SimulationError(
@@ -285,6 +320,9 @@ class FleetSimulation:
         self.door_t = -1.0
         self.moving = [e for e in setup.environment.events if isinstance(e, MovingObstacle)]
         self._build_robots()
+        self._motion: _MotionArrays | None = None
+        self._is_robot_body: npt.NDArray[np.bool_] | None = None
+        self._paths_changed = True
         self.links = np.zeros((len(self.robots), len(self.robots)), dtype=bool)
         proto_rate = proto.sampling_rate_hz
         self.sample_period = 1.0 / proto_rate
@@ -358,8 +396,12 @@ class FleetSimulation:
                 problem(self.setup.id, "fleet.start", None, str(exc), "add start poses")
             ) from None
         self.robots: list[_Robot] = []
-        for (rid, rtype), pose in zip(self.setup.robots(), starts, strict=True):
-            logodds, first_known = new_map(self.shape)
+        # Every robot's map is a slice of one array, so that a group exchange is one pass.
+        n = len(starts)
+        self.maps = np.zeros((n, *self.shape), dtype=np.float32)
+        self.first_known = np.full((n, *self.shape), np.nan, dtype=np.float32)
+        for i, ((rid, rtype), pose) in enumerate(zip(self.setup.robots(), starts, strict=True)):
+            logodds, first_known = self.maps[i], self.first_known[i]
             self.robots.append(
                 _Robot(
                     rid=rid,
@@ -489,70 +531,84 @@ class FleetSimulation:
                 due.append(i)
         if not due:
             return
-        self.world.place(self.world.robot_bodies, np.asarray([[r.x, r.y] for r in self.robots]))
-        starts: list[npt.NDArray[np.float64]] = []
-        ends: list[npt.NDArray[np.float64]] = []
-        for i in due:
-            r = self.robots[i]
-            a, b = r.laser.rays(r.x, r.y, r.yaw)
-            starts.append(a)
-            ends.append(b)
+        robots = self.robots
+        self.world.place(self.world.robot_bodies, np.asarray([[r.x, r.y] for r in robots]))
+        lasers = [robots[i].laser for i in due]
+        counts = [las.angles_rad.shape[0] for las in lasers]
+        beam_start = np.zeros(len(due) + 1, dtype=np.int64)
+        beam_start[1:] = np.cumsum(counts)
+        angles = np.concatenate([las.angles_rad for las in lasers])
+        # Rays at the true poses.
+        a = np.repeat([robots[i].yaw for i in due], counts) + angles
+        c, s = np.cos(a), np.sin(a)
+        x = np.repeat([robots[i].x for i in due], counts)
+        y = np.repeat([robots[i].y for i in due], counts)
+        start_m = np.asarray([las.start_m for las in lasers])
+        max_m = np.asarray([las.max_range_m for las in lasers])
+        r0, r1 = np.repeat(start_m, counts), np.repeat(max_m, counts)
+        z = np.repeat([las.height_m for las in lasers], counts)
+        ray_from = np.stack([x + r0 * c, y + r0 * s, z], axis=1)
+        ray_to = np.stack([x + r1 * c, y + r1 * s, z], axis=1)
         if self.laser_backend == "compiled":
             assert self.edge_index is not None
-            circles = [(o.x, o.y, o.locomotion.footprint_radius_m) for o in self.robots]
+            circles = [(o.x, o.y, o.locomotion.footprint_radius_m) for o in robots]
             circles += [
-                (float(x), float(y), m.radius_m)
-                for m, (x, y) in zip(self.moving, getattr(self, "moving_xy", []), strict=False)
+                (float(mx), float(my), m.radius_m)
+                for m, (mx, my) in zip(self.moving, getattr(self, "moving_xy", []), strict=False)
             ]
-            frac, what = self.edge_index.cast(
-                np.concatenate(starts), np.concatenate(ends), np.asarray(circles)
-            )
-            teammate = (what >= 0) & (what < len(self.robots))
+            frac, what = self.edge_index.cast(ray_from, ray_to, np.asarray(circles))
+            teammate = (what >= 0) & (what < len(robots))
         else:
-            frac, body = self.world.cast(np.concatenate(starts), np.concatenate(ends))
-            teammate = np.isin(body, self.world.robot_bodies)
+            frac, body = self.world.cast(ray_from, ray_to)
+            if self._is_robot_body is None:
+                ids = np.asarray(self.world.robot_bodies, dtype=np.int64)
+                self._is_robot_body = np.zeros(int(ids.max(initial=0)) + 2, dtype=bool)
+                self._is_robot_body[ids] = True
+            # Body ids beyond the table (or -1, no hit) are not robots.
+            table = self._is_robot_body
+            teammate = table[np.clip(body, -1, table.shape[0] - 1)]
+        # Range noise: one draw per beam of every noisy laser, in the order of the scans.
+        noisy = [las.noise_std_m > 0 for las in lasers]
+        noise = np.zeros(frac.shape[0])
+        if any(noisy):
+            std = np.repeat([las.noise_std_m for las in lasers], counts)
+            sel = np.repeat(noisy, counts)
+            noise[sel] = std[sel] * self.rng.standard_normal(int(sel.sum()))
+        # Mapping uses the robot's own pose estimate: drift shows in the map.
+        ea = np.repeat([robots[i].eyaw for i in due], counts) + angles
         ox, oy = self.origin[0], self.origin[1]
-        at = 0
-        for i in due:
-            r = self.robots[i]
-            las = r.laser
-            nb = las.angles_rad.shape[0]
-            ranges, hit = las.ranges(frac[at : at + nb], self.rng)
-            # Teammates are filtered out of the maps (their positions are shared with the
-            # maps): a beam ending on one clears the cells before it and marks nothing.
-            hit &= ~teammate[at : at + nb]
-            ranges = np.where(teammate[at : at + nb], ranges - 0.5 * self.res, ranges)
-            at += nb
-            # Mapping uses the robot's own pose estimate: drift shows in the map.
-            ang = r.eyaw + las.angles_rad
-            x0 = (r.ex - ox) / self.res
-            y0 = (r.ey - oy) / self.res
-            end_x = x0 + ranges * np.cos(ang) / self.res
-            end_y = y0 + ranges * np.sin(ang) / self.res
-            self.scan_id += 1
-            r.known_e += integrate_scan(
-                r.logodds,
-                r.first_known,
-                self.explorable,
-                x0,
-                y0,
-                end_x,
-                end_y,
-                hit,
-                self.t,
-                self.stamp,
-                self.scan_id,
-            )
+        fp = [self.footprints[robots[i].locomotion.footprint_radius_m] for i in due]
+        fp_start = np.zeros(len(due) + 1, dtype=np.int64)
+        fp_start[1:] = np.cumsum([f[0].shape[0] for f in fp])
+        gained = map_scans(
+            self.maps,
+            self.first_known,
+            self.explorable,
+            self.stamp,
+            self.scan_id,
+            np.asarray(due, dtype=np.int64),
+            beam_start,
+            np.asarray([(robots[i].ex - ox) / self.res for i in due]),
+            np.asarray([(robots[i].ey - oy) / self.res for i in due]),
+            np.cos(ea),
+            np.sin(ea),
+            frac,
+            noise,
+            teammate,
+            start_m,
+            np.asarray([las.min_range_m for las in lasers]),
+            max_m,
+            self.res,
+            np.concatenate([f[0] for f in fp]),
+            np.concatenate([f[1] for f in fp]),
+            fp_start,
+            self.t,
+        )
+        self.scan_id += len(due)
+        for q, i in enumerate(due):
+            r = robots[i]
+            r.known_e += int(gained[q])
             r.map_changed = True
-            r.known_e += clear_disc(
-                r.logodds,
-                r.first_known,
-                self.explorable,
-                x0,
-                y0,
-                *self.footprints[r.locomotion.footprint_radius_m],
-                self.t,
-            )
             r.force_scan = False
             pose = (r.x, r.y, r.yaw)
             r.same_pose_scans = r.same_pose_scans + 1 if pose == r.scan_pose else 1
@@ -586,6 +642,22 @@ class FleetSimulation:
             sub = self.links[np.ix_(members, members)]
             maps = [self.robots[i].logodds for i in members]
             if bool(sub.sum() == len(members) * (len(members) - 1)):
+                if type(self.merger) in (GreedyMerger, ProbabilisticMerger) and (
+                    transfer_delay_s(comm, len(members) - 1, cells) <= 1e-9
+                ):
+                    # Everyone hears everyone at once: the built-in mergers in one pass.
+                    deltas, firsts = merge_group(
+                        self.maps,
+                        self.first_known,
+                        self.explorable,
+                        np.asarray(members, dtype=np.int64),
+                        self.t,
+                        type(self.merger) is ProbabilisticMerger,
+                    )
+                    for q, i in enumerate(members):
+                        src = tuple(self.robots[j].rid for j in members if j != i)
+                        self._adopted(self.robots[i], int(deltas[q]), int(firsts[q]), src, self.t)
+                    continue
                 if getattr(self.merger, "idempotent", False):
                     # One combination for the whole group; own cells come back unchanged.
                     everything = self.merger.combine(maps)
@@ -627,6 +699,12 @@ class FleetSimulation:
             delta_e, newly_all = adopt(
                 r.logodds, r.first_known, self.explorable, fused.astype(np.float32), self.t
             )
+        self._adopted(r, delta_e, newly_all, p.senders, p.sent_s)
+
+    def _adopted(
+        self, r: _Robot, delta_e: int, newly_all: int, senders: tuple[str, ...], sent_s: float
+    ) -> None:
+        """What follows the adoption of a received map: counts, the footprint, the event."""
         r.known_e += delta_e
         ox, oy = self.origin[0], self.origin[1]
         r.known_e += clear_disc(
@@ -643,9 +721,9 @@ class FleetSimulation:
             self._event(
                 "exchange",
                 r.rid,
-                senders=list(p.senders),
-                sent_s=round(p.sent_s, 6),
-                delay_s=round(self.t - p.sent_s, 6),
+                senders=list(senders),
+                sent_s=round(sent_s, 6),
+                delay_s=round(self.t - sent_s, 6),
                 new_cells=int(newly_all),
             )
 
@@ -705,18 +783,27 @@ class FleetSimulation:
         return False
 
     def _path_blocked(self, r: _Robot) -> bool:
-        seg = r.path[r.path_index : r.path_index + PATH_CHECK_WAYPOINTS]
-        if seg.shape[0] == 0:
-            return False
-        cols = np.floor((seg[:, 0] - self.origin[0]) / self.res).astype(np.int64)
-        rows = np.floor((seg[:, 1] - self.origin[1]) / self.res).astype(np.int64)
-        ok = (rows >= 0) & (rows < self.shape[0]) & (cols >= 0) & (cols < self.shape[1])
-        return bool((r.logodds[rows[ok], cols[ok]] >= L_OCC_MIN).any())
+        return bool(
+            path_blocked(
+                r.logodds,
+                r.path,
+                r.path_index,
+                PATH_CHECK_WAYPOINTS,
+                self.origin[0],
+                self.origin[1],
+                self.res,
+            )
+        )
 
     def _replan(self, i: int, r: _Robot) -> None:
         r.replan = False
-        offr, offc = self.inflation[r.locomotion.footprint_radius_m]
-        trav, anchors, clear = planning_grid(r.logodds, self.k, offr, offc)
+        if r.planning is None:
+            offr, offc = self.inflation[r.locomotion.footprint_radius_m]
+            r.planning = PlanningState(
+                self.shape, self.k, offr, offc, self.res, (self.origin[0], self.origin[1])
+            )
+        codes, _, clear, counts = r.planning.update(r.logodds)
+        trav = codes.copy()
         # Teammates are not in the maps, but their positions are shared: plan around the ones
         # it can communicate with (its own block stays open).
         nr, nc = trav.shape
@@ -725,7 +812,6 @@ class FleetSimulation:
             br = math.floor((o.ey - self.origin[1]) / self.block_m)
             bc = math.floor((o.ex - self.origin[0]) / self.block_m)
             trav[max(0, br - 1) : br + 2, max(0, bc - 1) : bc + 2] = CLOSED
-        counts = frontier_counts(r.logodds, self.k)
         # Goals only where the block centre is clear of walls: a frontier hugging a wall is
         # mostly the wall's unseen inside, and chasing those costs long detours; passages
         # narrower than a block still plan through their anchors.
@@ -755,7 +841,7 @@ class FleetSimulation:
             (self.origin[0], self.origin[1]),
             peers,
             r.laser.max_range_m,
-            anchors_xy_m=anchors * self.res + self._origin_xy,
+            anchors_xy_m=r.planning.anchors_m,
         )
         choice = self.explorer.choose(view) if len(view) else None
         had_goal = r.goal_xy is not None
@@ -765,12 +851,14 @@ class FleetSimulation:
             r.goal_xy = None
             r.goal_block = None
             r.path = np.zeros((0, 2))
+            self._paths_changed = True
             r.idle_until = self.t + IDLE_RETRY_S
             return
         r.goal_block = int(blocks[choice])
         gx, gy = view.frontier_xy_m[choice]
         r.goal_xy = (float(gx), float(gy))
         r.path = view.path_to(choice)
+        self._paths_changed = True
         r.path_index = 0
         if not had_goal:
             r.progress_xy = (r.x, r.y)
@@ -780,67 +868,60 @@ class FleetSimulation:
     # ------------------------------------------------------------------ motion
 
     def _move(self) -> None:
-        n = len(self.robots)
-        x0 = np.asarray([r.x for r in self.robots])
-        y0 = np.asarray([r.y for r in self.robots])
-        yaw0 = np.asarray([r.yaw for r in self.robots])
-        self._xy = np.stack([x0, y0], axis=1)
-        self._radii = np.asarray([r.locomotion.footprint_radius_m for r in self.robots])
-        for i, r in enumerate(self.robots):
-            if r.path.shape[0] == 0:
-                r.blocked_since = None
-                continue
-            r.path_index = following.advance(r.path, r.path_index, r.ex, r.ey)
-            if math.hypot(r.x - r.progress_xy[0], r.y - r.progress_xy[1]) > PROGRESS_DISTANCE_M:
+        robots = self.robots
+        n = len(robots)
+        if self._motion is None:
+            self._motion = _MotionArrays(robots)
+        m = self._motion
+        if self._paths_changed:
+            self._paths_changed = False
+            m.set_paths([r.path for r in robots])
+        for i, r in enumerate(robots):
+            m.pose[i] = (r.x, r.y, r.yaw)
+            m.est[i] = (r.ex, r.ey, r.eyaw)
+            m.path_index[i] = r.path_index
+            if r.path.shape[0] and (
+                math.hypot(r.x - r.progress_xy[0], r.y - r.progress_xy[1]) > PROGRESS_DISTANCE_M
+            ):
                 r.progress_xy = (r.x, r.y)
                 r.progress_t = self.t
-            tx, ty = r.path[r.path_index]
-            v, vl, w = following.command(r.locomotion, r.ex, r.ey, r.eyaw, float(tx), float(ty))
-            # The command is in the robot frame; the estimated and true headings differ only
-            # by the odometry error, so the true motion uses the true heading.
-            mid = r.yaw + 0.5 * w * DT_S
-            nx = r.x + (v * math.cos(mid) - vl * math.sin(mid)) * DT_S
-            ny = r.y + (v * math.sin(mid) + vl * math.cos(mid)) * DT_S
-            nyaw = math.atan2(math.sin(r.yaw + w * DT_S), math.cos(r.yaw + w * DT_S))
-            hit = self._contact(i, r, nx, ny)
-            if hit == {"wall"}:
-                # Slide along the wall: keep the axis of the step that stays clear of it.
-                for sx, sy in ((nx, r.y), (r.x, ny)):
-                    if (sx, sy) != (r.x, r.y) and not self._contact(i, r, sx, sy):
-                        nx, ny = sx, sy
-                        hit = set()
-                        break
-            if hit:
+        noise = self.rng.standard_normal((3, n))
+        moving = _NO_MOVING
+        if self.moving:
+            radii = [ob.radius_m for ob in self.moving]
+            moving = np.column_stack([self.moving_xy, radii]).astype(np.float64)
+        ei = self.edge_index
+        assert ei is not None  # built with the world
+        touched, bump_dir, robot_hits, moving_hits = move_fleet(
+            DT_S, m.paths, m.path_start, m.path_index, m.pose, m.est,
+            m.v_max, m.w_max, m.holonomic, m.radii, m.keep, m.perfect, m.pos_std, m.rot_std,
+            noise, moving, ei.edges, ei.start, ei.index, ei.origin[0], ei.origin[1], BUCKET_M,
+            ei.rows, ei.cols,
+        )  # fmt: skip
+        for i, r in enumerate(robots):
+            code = int(touched[i])
+            if code == NO_PATH:
+                r.blocked_since = None
+            elif code == FREE:
+                r.blocked_since = None
+                r.contacts = set()
+            else:
+                hit: set[str] = {robots[j].rid for j in np.flatnonzero(robot_hits[i])}
+                hit |= {self.moving[j].name for j in np.flatnonzero(moving_hits[i])}
+                if code & WALL:
+                    hit.add("wall")
                 if r.blocked_since is None:
                     r.blocked_since = self.t
                 for what in hit - r.contacts:
                     self._event("collision", r.rid, **{"with": what})
-                if "wall" in hit:
-                    self._bump(r, math.atan2(ny - r.y, nx - r.x) - r.yaw)
+                if code & WALL:
+                    self._bump(r, float(bump_dir[i]))
                 r.contacts = hit
-                nx, ny = r.x, r.y
-            else:
-                r.blocked_since = None
-                r.contacts = set()
-            r.x, r.y, r.yaw = nx, ny, nyaw
-            self._xy[i] = (nx, ny)
-        x1 = np.asarray([r.x for r in self.robots])
-        y1 = np.asarray([r.y for r in self.robots])
-        yaw1 = np.asarray([r.yaw for r in self.robots])
-        f, lat, dyaw = robot_frame_increment(x0, y0, yaw0, x1, y1, yaw1)
-        pos_std = np.asarray([r.pos_std_m for r in self.robots])
-        rot_std = np.asarray([r.rot_std_rad for r in self.robots])
-        nf, nl, nd = noisy_increment(f, lat, dyaw, pos_std, rot_std, self.rng)
-        ex = np.asarray([r.ex for r in self.robots])
-        ey = np.asarray([r.ey for r in self.robots])
-        eyaw = np.asarray([r.eyaw for r in self.robots])
-        ex, ey, eyaw = compose(ex, ey, eyaw, nf, nl, nd)
-        for i in range(n):
-            r = self.robots[i]
-            if r.perfect:
-                r.ex, r.ey, r.eyaw = r.x, r.y, r.yaw
-            else:
-                r.ex, r.ey, r.eyaw = float(ex[i]), float(ey[i]), float(eyaw[i])
+            x, y, yaw = m.pose[i]
+            r.x, r.y, r.yaw = float(x), float(y), float(yaw)
+            ex, ey, eyaw = m.est[i]
+            r.ex, r.ey, r.eyaw = float(ex), float(ey), float(eyaw)
+            r.path_index = int(m.path_index[i])
 
     def _bump(self, r: _Robot, rel_dir_rad: float) -> None:
         """A wall contact marks the cells in front of the bumper OCCUPIED in the robot's map
@@ -858,33 +939,6 @@ class FleetSimulation:
                         r.first_known[row, col] = self.t
                 r.logodds[row, col] = L_CLAMP
         r.map_changed = True
-
-    def _contact(self, i: int, r: _Robot, nx: float, ny: float) -> set[str]:
-        """What the robot would touch at (nx, ny); moving away from a contact is allowed."""
-        out: set[str] = set()
-        rad = r.locomotion.footprint_radius_m
-        # The body must stay off the walls, and so must the laser's ray starts (just outside
-        # the body): a ray starting inside a wall would see through it.
-        keep = max(rad, r.laser.start_m) + CONTACT_MARGIN_M
-        c_new = self._clearance(nx, ny, keep)
-        # Moving away from a wall the robot already overlaps (a start pose too close) is
-        # allowed; moving into an overlap, or deeper into one, is not.
-        if c_new < keep and c_new <= self._clearance(r.x, r.y, keep):
-            out.add("wall")
-        xy = self._xy
-        d_new = np.hypot(xy[:, 0] - nx, xy[:, 1] - ny)
-        lim = rad + self._radii
-        close = d_new < lim
-        close[i] = False
-        if close.any():
-            d_old = np.hypot(xy[:, 0] - r.x, xy[:, 1] - r.y)
-            for j in np.flatnonzero(close & (d_new <= d_old)):
-                out.add(self.robots[j].rid)
-        for m, (mx, my) in zip(self.moving, getattr(self, "moving_xy", []), strict=False):
-            d = math.hypot(nx - mx, ny - my)
-            if d < rad + m.radius_m and d <= math.hypot(r.x - mx, r.y - my):
-                out.add(m.name)
-        return out
 
     # ------------------------------------------------------------------ records
 

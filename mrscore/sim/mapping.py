@@ -198,6 +198,76 @@ def clear_disc(
 
 
 @numba.njit(cache=True)
+def map_scans(
+    maps: npt.NDArray[np.float32],
+    first_known: npt.NDArray[np.float32],
+    explorable: npt.NDArray[np.uint8],
+    stamp: npt.NDArray[np.int32],
+    scan_id: int,
+    robots: npt.NDArray[np.int64],
+    beam_start: npt.NDArray[np.int64],
+    x0: npt.NDArray[np.float64],
+    y0: npt.NDArray[np.float64],
+    cos_a: npt.NDArray[np.float64],
+    sin_a: npt.NDArray[np.float64],
+    fractions: npt.NDArray[np.float64],
+    noise_m: npt.NDArray[np.float64],
+    teammate: npt.NDArray[np.bool_],
+    start_m: npt.NDArray[np.float64],
+    min_range_m: npt.NDArray[np.float64],
+    max_range_m: npt.NDArray[np.float64],
+    resolution_m: float,
+    footprint_r: npt.NDArray[np.int64],
+    footprint_c: npt.NDArray[np.int64],
+    footprint_start: npt.NDArray[np.int64],
+    t_s: float,
+) -> npt.NDArray[np.int64]:
+    """Several robots' scans mapped at once, in place: for scan ``q`` of robot
+    ``robots[q]`` (beams ``beam_start[q]:beam_start[q + 1]``), the measured ranges from the
+    hit fractions along the rays (from ``start_m`` to ``max_range_m``) plus ``noise_m``, as
+    :meth:`~mrscore.sim.lidar.LaserModel.ranges` defines them; beams that ended on a teammate
+    return nothing and stop half a cell short of it; then :func:`integrate_scan` from the
+    grid point (``x0``, ``y0``) along the mapping directions (``cos_a``, ``sin_a``: the
+    robot's estimated heading plus the beam angles) with scan ids from ``scan_id + 1``, and
+    :func:`clear_disc` of the robot's footprint (offsets ``footprint_start[q]:...[q + 1]``).
+    Returns every scan's change in known explorable cells."""
+    k = robots.shape[0]
+    out = np.zeros(k, dtype=np.int64)
+    for q in range(k):
+        i = robots[q]
+        a = beam_start[q]
+        b = beam_start[q + 1]
+        nb = b - a
+        end_x = np.empty(nb)
+        end_y = np.empty(nb)
+        hit = np.empty(nb, dtype=np.bool_)
+        lo_m = start_m[q]
+        hi_m = max_range_m[q]
+        for j in range(nb):
+            f = fractions[a + j]
+            measured = (lo_m + f * (hi_m - lo_m)) + noise_m[a + j]
+            h = f < 1.0 and measured >= min_range_m[q] and measured < hi_m
+            rng_m = measured if h else hi_m
+            if teammate[a + j]:
+                h = False
+                rng_m = rng_m - 0.5 * resolution_m
+            hit[j] = h
+            end_x[j] = x0[q] + rng_m * cos_a[a + j] / resolution_m
+            end_y[j] = y0[q] + rng_m * sin_a[a + j] / resolution_m
+        own = maps[i]
+        fk = first_known[i]
+        out[q] += integrate_scan(
+            own, fk, explorable, x0[q], y0[q], end_x, end_y, hit, t_s, stamp, scan_id + q + 1
+        )
+        c = footprint_start[q]
+        d = footprint_start[q + 1]
+        out[q] += clear_disc(
+            own, fk, explorable, x0[q], y0[q], footprint_r[c:d], footprint_c[c:d], t_s
+        )
+    return out
+
+
+@numba.njit(cache=True)
 def adopt(
     logodds: LogOdds,
     first_known: npt.NDArray[np.float32],
@@ -269,6 +339,113 @@ def adopt_merge(
     return delta, first
 
 
+@numba.njit(cache=True)
+def merge_group(
+    maps: npt.NDArray[np.float32],
+    first_known: npt.NDArray[np.float32],
+    explorable: npt.NDArray[np.uint8],
+    members: npt.NDArray[np.int64],
+    t_s: float,
+    additive: bool,
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """A whole group of robots that all reach each other exchanges maps at once, in place:
+    the same result as every member receiving the combination of the others' maps with a
+    built-in merger and :func:`adopt_merge` (bit for bit), in one pass over the maps.
+
+    ``maps`` and ``first_known`` are (robots, rows, cols); ``members`` the robots of the group
+    in fleet order. Greedy (``additive`` False): the combination is, cell by cell, the first
+    known value in member order, and a member's unknown cells take it (its known cells come
+    back unchanged). Probabilistic: the float32 sum of the members' log-odds in member order;
+    a member receives the sum minus its own map and adds it, clamped.
+
+    Returns, per member, the change in known explorable cells and the number of cells known
+    for the first time.
+    """
+    n, rows, cols = maps.shape
+    cells = rows * cols
+    flat = maps.reshape(n, cells)
+    flat_fk = first_known.reshape(n, cells)
+    expl = explorable.ravel()
+    m = members.shape[0]
+    delta = np.zeros(m, dtype=np.int64)
+    first = np.zeros(m, dtype=np.int64)
+    free_max = np.float32(L_FREE_MAX)
+    occ_min = np.float32(L_OCC_MIN)
+    lo = np.float32(-L_CLAMP)
+    hi = np.float32(L_CLAMP)
+    t32 = np.float32(t_s)
+    # Chunks small enough for the combination to stay in cache. The combination and the
+    # check of each run of SUB cells are written without branches and with fixed trip counts,
+    # so that they compile to vector instructions; only runs where some cell changes are
+    # updated cell by cell (few, once the maps agree).
+    chunk = 4096
+    sub = 64
+    comb = np.empty(chunk, dtype=np.float32)
+    for a in range(0, cells, chunk):
+        b = min(cells, a + chunk)
+        size = b - a
+        c = comb[:size]
+        c[:] = flat[members[0], a:b]
+        for q in range(1, m):
+            src = flat[members[q], a:b]
+            if additive:
+                for p in range(size):
+                    c[p] = c[p] + src[p]
+            else:
+                for p in range(size):
+                    v = c[p]
+                    w = src[p]
+                    take = (v > free_max) & (v < occ_min) & ((w <= free_max) | (w >= occ_min))
+                    c[p] = w if take else v
+        ex = expl[a:b]
+        for q in range(m):
+            own = flat[members[q], a:b]
+            fk = flat_fk[members[q], a:b]
+            if additive:
+                # Nearly every known cell takes new evidence: update all, without branches.
+                d = np.int64(0)
+                f_count = np.int64(0)
+                for p in range(size):
+                    old = own[p]
+                    v = min(hi, max(lo, old + (c[p] - old)))
+                    own[p] = v
+                    was = (old <= free_max) | (old >= occ_min)
+                    now = (v <= free_max) | (v >= occ_min)
+                    newly = now & (not was)
+                    d += (np.int64(newly) - np.int64(was & (not now))) * np.int64(ex[p])
+                    f = fk[p]
+                    stamp_it = newly & (f != f)
+                    fk[p] = t32 if stamp_it else f
+                    f_count += np.int64(stamp_it)
+                delta[q] += d
+                first[q] += f_count
+                continue
+            for s0 in range(0, size, sub):
+                if s0 + sub <= size:
+                    o = own[s0 : s0 + sub]
+                    w_run = c[s0 : s0 + sub]
+                    need = np.int32(0)
+                    for p in range(sub):
+                        old = o[p]
+                        w = w_run[p]
+                        unknown = (old > free_max) & (old < occ_min)
+                        need += np.int32(unknown & ((w <= free_max) | (w >= occ_min)))
+                    if need == 0:
+                        continue
+                # Greedy: the unknown cells take the combination's known value.
+                for p in range(s0, min(size, s0 + sub)):
+                    old = own[p]
+                    w = c[p]
+                    if (old <= free_max or old >= occ_min) or not (w <= free_max or w >= occ_min):
+                        continue
+                    own[p] = w
+                    delta[q] += ex[p]
+                    if math.isnan(fk[p]):
+                        fk[p] = t32
+                        first[q] += 1
+    return delta, first
+
+
 def to_occupancy_grid(
     logodds: LogOdds, resolution_m: float, origin: tuple[float, float, float]
 ) -> OccupancyGrid:
@@ -298,6 +475,8 @@ __all__ = [
     "clear_disc",
     "integrate_scan",
     "known_mask",
+    "map_scans",
+    "merge_group",
     "new_map",
     "to_occupancy_grid",
 ]

@@ -26,6 +26,11 @@ CLOSED = 0
 REACHABLE = 1
 OPEN = 2
 
+# Cell classes kept by :class:`PlanningState`.
+_FREE = 0
+_UNKNOWN = 1
+_OCC = 2
+
 #: Target edge length of a planning block, metres (a 0.2 m map plans on 0.4 m blocks).
 PLANNING_CELL_M = 0.4
 
@@ -126,6 +131,264 @@ def planning_grid(
     return out, anchors, clear
 
 
+@numba.njit(cache=True)
+def _refresh_block(
+    cls: npt.NDArray[np.uint8],
+    cover: npt.NDArray[np.int32],
+    k: int,
+    br: int,
+    bc: int,
+    codes: npt.NDArray[np.uint8],
+    anchors: npt.NDArray[np.float64],
+    clear: npt.NDArray[np.uint8],
+    counts: npt.NDArray[np.int32],
+    anchors_m: npt.NDArray[np.float64],
+    resolution_m: float,
+    ox: float,
+    oy: float,
+) -> None:
+    """Recompute one block of :class:`PlanningState` from the cell classes and the inflation
+    cover: the same rules, in the same order, as :func:`planning_grid` and
+    :func:`~mrscore.sim.frontiers.frontier_counts`."""
+    rows, cols = cls.shape
+    nc = codes.shape[1]
+    half = k // 2
+    mid_r = br * k + 0.5 * k
+    mid_c = bc * k + 0.5 * k
+    best = np.inf
+    ar = mid_r
+    ac = mid_c
+    free = 0
+    unknown = 0
+    frontier = 0
+    for r in range(br * k, min(rows, br * k + k)):
+        for c in range(bc * k, min(cols, bc * k + k)):
+            v = cls[r, c]
+            if v == _FREE:
+                if cover[r, c] == 0:
+                    free += 1
+                    d = (r + 0.5 - mid_r) ** 2 + (c + 0.5 - mid_c) ** 2
+                    if d < best:
+                        best = d
+                        ar = r + 0.5
+                        ac = c + 0.5
+                if (
+                    (r > 0 and cls[r - 1, c] == _UNKNOWN)
+                    or (r + 1 < rows and cls[r + 1, c] == _UNKNOWN)
+                    or (c > 0 and cls[r, c - 1] == _UNKNOWN)
+                    or (c + 1 < cols and cls[r, c + 1] == _UNKNOWN)
+                ):
+                    frontier += 1
+            elif v == _UNKNOWN:
+                unknown += 1
+    centre = cover[min(rows - 1, br * k + half), min(cols - 1, bc * k + half)]
+    clear[br, bc] = 1 if centre == 0 else 0
+    b = br * nc + bc
+    anchors[b, 0] = ac
+    anchors[b, 1] = ar
+    anchors_m[b, 0] = ac * resolution_m + ox
+    anchors_m[b, 1] = ar * resolution_m + oy
+    if free > 0:
+        codes[br, bc] = OPEN if free >= 2 * unknown else REACHABLE
+    else:
+        codes[br, bc] = CLOSED
+    counts[br, bc] = frontier
+
+
+@numba.njit(cache=True)
+def _reclassify(
+    r: int,
+    c: int,
+    was: int,
+    now: int,
+    k: int,
+    off_r: npt.NDArray[np.int64],
+    off_c: npt.NDArray[np.int64],
+    cls: npt.NDArray[np.uint8],
+    cover: npt.NDArray[np.int32],
+    dirty: npt.NDArray[np.uint8],
+) -> None:
+    """Cell (r, c) changed class from ``was`` to ``now``: record it, adjust the inflation
+    cover, and mark the blocks whose results may change."""
+    rows, cols = cls.shape
+    cls[r, c] = now
+    # The cell's own block and, for the frontier rule, its 4-neighbours' blocks.
+    dirty[r // k, c // k] = 1
+    if r > 0:
+        dirty[(r - 1) // k, c // k] = 1
+    if r + 1 < rows:
+        dirty[(r + 1) // k, c // k] = 1
+    if c > 0:
+        dirty[r // k, (c - 1) // k] = 1
+    if c + 1 < cols:
+        dirty[r // k, (c + 1) // k] = 1
+    if was == _OCC or now == _OCC:
+        step = 1 if now == _OCC else -1
+        for j in range(off_r.shape[0]):
+            rr = r + off_r[j]
+            cc = c + off_c[j]
+            if 0 <= rr < rows and 0 <= cc < cols:
+                before = cover[rr, cc]
+                cover[rr, cc] = before + step
+                if before == 0 or before + step == 0:
+                    dirty[rr // k, cc // k] = 1
+
+
+@numba.njit(cache=True)
+def _update_planning_state(
+    logodds: LogOdds,
+    k: int,
+    off_r: npt.NDArray[np.int64],
+    off_c: npt.NDArray[np.int64],
+    cls: npt.NDArray[np.uint8],
+    cover: npt.NDArray[np.int32],
+    dirty: npt.NDArray[np.uint8],
+    codes: npt.NDArray[np.uint8],
+    anchors: npt.NDArray[np.float64],
+    clear: npt.NDArray[np.uint8],
+    counts: npt.NDArray[np.int32],
+    anchors_m: npt.NDArray[np.float64],
+    resolution_m: float,
+    ox: float,
+    oy: float,
+) -> int:
+    """Bring a :class:`PlanningState` up to date with ``logodds``; returns the number of
+    blocks recomputed."""
+    rows, cols = logodds.shape
+    free_max = np.float32(L_FREE_MAX)
+    occ_min = np.float32(L_OCC_MIN)
+    run = 64
+    for r in range(rows):
+        lo_row = logodds[r]
+        cls_row = cls[r]
+        for c0 in range(0, cols, run):
+            c1 = min(cols, c0 + run)
+            if c1 - c0 == run:
+                # Most runs are unchanged: a branch-free check (vector instructions) first.
+                lo_run = lo_row[c0:c1]
+                cls_run = cls_row[c0:c1]
+                changed = np.int32(0)
+                for j in range(run):
+                    v = lo_run[j]
+                    run_cls = np.uint8(v > free_max) + np.uint8(v >= occ_min)
+                    changed += np.int32(run_cls != cls_run[j])
+                if changed == 0:
+                    continue
+            for c in range(c0, c1):
+                v = lo_row[c]
+                now = _FREE if v <= free_max else (_OCC if v >= occ_min else _UNKNOWN)
+                was = int(cls_row[c])
+                if now == was:
+                    continue
+                _reclassify(r, c, was, now, k, off_r, off_c, cls, cover, dirty)
+    nr, nc = codes.shape
+    refreshed = 0
+    for br in range(nr):
+        for bc in range(nc):
+            if dirty[br, bc]:
+                dirty[br, bc] = 0
+                _refresh_block(
+                    cls, cover, k, br, bc, codes, anchors, clear, counts,
+                    anchors_m, resolution_m, ox, oy,
+                )  # fmt: skip
+                refreshed += 1
+    return refreshed
+
+
+class PlanningState:
+    """A robot's planning grid and frontier counts, kept up to date incrementally.
+
+    :meth:`update` compares the map with the cell classes (FREE, unknown, OCCUPIED) it saw last
+    time, adjusts the inflation cover (how many OCCUPIED cells inflate each cell) where a cell
+    became or stopped being OCCUPIED, and recomputes only the blocks whose cells, inflation or
+    frontier neighbours changed. The results are exactly those of :func:`planning_grid` and
+    :func:`~mrscore.sim.frontiers.frontier_counts` on the same map (tested), at a fraction of
+    the cost once the map changes in a few places between replans.
+
+    Args:
+        shape: the map's shape (rows, columns).
+        k: fine cells per block edge.
+        off_r, off_c: the inflation (see :func:`inflation_offsets`).
+        resolution_m, origin_xy_m: the map's cell size and the world position of its corner:
+            :attr:`anchors_m` holds the anchors in world metres,
+            ``anchors * resolution_m + origin_xy_m``.
+    """
+
+    def __init__(
+        self,
+        shape: tuple[int, int],
+        k: int,
+        off_r: npt.NDArray[np.int64],
+        off_c: npt.NDArray[np.int64],
+        resolution_m: float = 1.0,
+        origin_xy_m: tuple[float, float] = (0.0, 0.0),
+    ) -> None:
+        rows, cols = shape
+        nr, nc = (rows + k - 1) // k, (cols + k - 1) // k
+        self.k = k
+        self.off_r = np.ascontiguousarray(off_r, dtype=np.int64)
+        self.off_c = np.ascontiguousarray(off_c, dtype=np.int64)
+        # Every cell starts unknown with nothing inflating it; every block is computed once.
+        self.cls = np.full(shape, _UNKNOWN, dtype=np.uint8)
+        self.cover = np.zeros(shape, dtype=np.int32)
+        self.dirty = np.ones((nr, nc), dtype=np.uint8)
+        self.codes = np.zeros((nr, nc), dtype=np.uint8)
+        self.anchors = np.empty((nr * nc, 2))
+        self.anchors_m = np.empty((nr * nc, 2))
+        self.resolution_m = float(resolution_m)
+        self.origin_xy_m = (float(origin_xy_m[0]), float(origin_xy_m[1]))
+        self.clear = np.zeros((nr, nc), dtype=np.uint8)
+        self.counts = np.zeros((nr, nc), dtype=np.int32)
+
+    def update(
+        self, logodds: LogOdds
+    ) -> tuple[
+        npt.NDArray[np.uint8], npt.NDArray[np.float64], npt.NDArray[np.uint8], npt.NDArray[np.int32]
+    ]:
+        """``(codes, anchors, clear, counts)`` for the map as it is now: the three results of
+        :func:`planning_grid` and the frontier counts. The arrays are this state's own and
+        change at the next update: copy before modifying them."""
+        _update_planning_state(
+            logodds,
+            self.k,
+            self.off_r,
+            self.off_c,
+            self.cls,
+            self.cover,
+            self.dirty,
+            self.codes,
+            self.anchors,
+            self.clear,
+            self.counts,
+            self.anchors_m,
+            self.resolution_m,
+            self.origin_xy_m[0],
+            self.origin_xy_m[1],
+        )
+        return self.codes, self.anchors, self.clear, self.counts
+
+
+@numba.njit(cache=True)
+def path_blocked(
+    logodds: LogOdds,
+    path_xy_m: npt.NDArray[np.float64],
+    index: int,
+    count: int,
+    ox: float,
+    oy: float,
+    resolution_m: float,
+) -> bool:
+    """True when one of the ``count`` waypoints from ``index`` on lies in a cell the map now
+    holds OCCUPIED (waypoints off the map are ignored)."""
+    rows, cols = logodds.shape
+    for j in range(index, min(path_xy_m.shape[0], index + count)):
+        c = math.floor((path_xy_m[j, 0] - ox) / resolution_m)
+        r = math.floor((path_xy_m[j, 1] - oy) / resolution_m)
+        if 0 <= r < rows and 0 <= c < cols and logodds[r, c] >= L_OCC_MIN:
+            return True
+    return False
+
+
 def traversable_blocks(
     logodds: LogOdds, k: int, off_r: npt.NDArray[np.int64], off_c: npt.NDArray[np.int64]
 ) -> npt.NDArray[np.uint8]:
@@ -168,7 +431,10 @@ def _pop(hd: npt.NDArray[np.float64], hi: npt.NDArray[np.int64], n: int) -> int:
     return n
 
 
-@numba.njit(cache=True)
+#: Heap buffers of :func:`dijkstra`, by grid size: allocated once, reused by every search.
+_HEAPS: dict[int, tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]] = {}
+
+
 def dijkstra(
     traversable: npt.NDArray[np.uint8],
     start: int,
@@ -184,13 +450,31 @@ def dijkstra(
     The start block counts as traversable even when the map says otherwise (a robot next to an
     obstacle must still be able to leave).
     """
+    n = int(traversable.size)
+    heap = _HEAPS.get(n)
+    if heap is None:
+        # Every push follows a relaxation that lowered a distance: at most 8 per block.
+        heap = (np.empty(8 * n + 8), np.empty(8 * n + 8, dtype=np.int64))
+        _HEAPS.clear()
+        _HEAPS[n] = heap
+    dist, parent, found = _dijkstra(traversable, start, goals, early_exit, heap[0], heap[1])
+    return dist, parent, int(found)
+
+
+@numba.njit(cache=True)
+def _dijkstra(
+    traversable: npt.NDArray[np.uint8],
+    start: int,
+    goals: npt.NDArray[np.uint8],
+    early_exit: bool,
+    hd: npt.NDArray[np.float64],
+    hi: npt.NDArray[np.int64],
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], int]:
     nr, nc = traversable.shape
     n = nr * nc
     dist = np.full(n, np.inf)
     parent = np.full(n, -1, dtype=np.int64)
     done = np.zeros(n, dtype=np.uint8)
-    hd = np.empty(8 * n + 8)
-    hi = np.empty(8 * n + 8, dtype=np.int64)
     size = _push(hd, hi, 0, 0.0, start)
     dist[start] = 0.0
     sq2 = math.sqrt(2.0)
@@ -259,11 +543,13 @@ __all__ = [
     "OPEN",
     "PLANNING_CELL_M",
     "REACHABLE",
+    "PlanningState",
     "block_size",
     "dijkstra",
     "disc_offsets",
     "extract_path",
     "inflation_offsets",
+    "path_blocked",
     "planning_grid",
     "traversable_blocks",
 ]

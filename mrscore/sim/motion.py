@@ -1,0 +1,221 @@
+"""One motion step of the whole fleet, compiled: path following, contacts, odometry.
+
+:func:`move_fleet` does for every robot, in fleet order, what :mod:`mrscore.sim.following`
+and the contact rule of :class:`~mrscore.sim.fleet.FleetSimulation` describe: advance the
+look-ahead waypoint, compute the command, integrate it over one step at the true heading, and
+refuse a step that would bring the body (or the laser's ray starts) closer than the keep-out
+distance to a wall or into another robot or moving obstacle, sliding along a wall when one
+axis of the step stays clear. Robots move one after the other, so a robot sees the positions
+its predecessors in the fleet order already took in this step. Then every robot's odometry
+reports the step with the spec's noise (see :mod:`mrscore.sim.odometry`) and dead reckoning
+composes it into the estimated pose.
+
+The fleet loop keeps the events (collisions, bumps, blocked timers) in Python; this kernel
+reports who touched what.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from mrscore.sim.following import lookahead_index, velocity
+from mrscore.sim.odometry import compose_pose, frame_increment, reported_increment
+from mrscore.sim.raycast import _distance
+
+#: Codes of ``touched`` in :func:`move_fleet`.
+NO_PATH = -1
+FREE = 0
+WALL = 1
+OTHER = 2
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+
+
+@numba.njit(cache=True)
+def _touches(
+    i: int,
+    x: float,
+    y: float,
+    nx: float,
+    ny: float,
+    keep: float,
+    xy: FloatArray,
+    radii: FloatArray,
+    moving: FloatArray,
+    edges: FloatArray,
+    start: IntArray,
+    index: IntArray,
+    ox: float,
+    oy: float,
+    size: float,
+    rows: int,
+    cols: int,
+    robot_hits: npt.NDArray[np.bool_],
+    moving_hits: npt.NDArray[np.bool_],
+    record: bool,
+) -> int:
+    """WALL and/or OTHER bits for robot ``i`` stepping from (x, y) to (nx, ny); moving away
+    from a contact is allowed. With ``record`` the robots and moving obstacles touched are
+    marked in row ``i`` of ``robot_hits`` / ``moving_hits``."""
+    out = FREE
+    c_new = _distance(nx, ny, keep, edges, start, index, ox, oy, size, rows, cols)
+    if c_new < keep:
+        c_old = _distance(x, y, keep, edges, start, index, ox, oy, size, rows, cols)
+        if c_new <= c_old:
+            out |= WALL
+    rad = radii[i]
+    for j in range(xy.shape[0]):
+        if j == i:
+            continue
+        d_new = math.hypot(xy[j, 0] - nx, xy[j, 1] - ny)
+        if d_new < rad + radii[j] and d_new <= math.hypot(xy[j, 0] - x, xy[j, 1] - y):
+            out |= OTHER
+            if record:
+                robot_hits[i, j] = True
+    for m in range(moving.shape[0]):
+        d = math.hypot(nx - moving[m, 0], ny - moving[m, 1])
+        if d < rad + moving[m, 2] and d <= math.hypot(x - moving[m, 0], y - moving[m, 1]):
+            out |= OTHER
+            if record:
+                moving_hits[i, m] = True
+    return out
+
+
+@numba.njit(cache=True)
+def move_fleet(
+    dt: float,
+    paths: FloatArray,
+    path_start: IntArray,
+    path_index: IntArray,
+    pose: FloatArray,
+    est: FloatArray,
+    v_max: FloatArray,
+    w_max: FloatArray,
+    holonomic: npt.NDArray[np.bool_],
+    radii: FloatArray,
+    keep: FloatArray,
+    perfect: npt.NDArray[np.bool_],
+    pos_std: FloatArray,
+    rot_std: FloatArray,
+    noise: FloatArray,
+    moving: FloatArray,
+    edges: FloatArray,
+    start: IntArray,
+    index: IntArray,
+    ox: float,
+    oy: float,
+    size: float,
+    rows: int,
+    cols: int,
+) -> tuple[IntArray, FloatArray, npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+    """Move every robot one step of ``dt`` seconds, in place.
+
+    Args:
+        paths: (P, 2) every robot's waypoints, concatenated; robot ``i`` has rows
+            ``path_start[i]:path_start[i + 1]`` (none: no goal, it stands still).
+        path_index: (n,) index of the look-ahead waypoint within each path (updated).
+        pose: (n, 3) true poses x, y, yaw (updated).
+        est: (n, 3) estimated poses (updated: dead reckoning, or the true pose when
+            ``perfect``).
+        v_max, w_max, holonomic: the locomotion limits and model of every robot.
+        radii: footprint radii; ``keep``: distance every robot keeps from the walls.
+        pos_std, rot_std: odometry noise of every robot; ``noise``: (3, n) standard normal draws.
+        moving: (m, 3) moving obstacles as x, y, radius.
+        edges ... cols: the wall outlines' :class:`~mrscore.sim.raycast.EdgeIndex`.
+
+    Returns:
+        ``(touched, bump_dir, robot_hits, moving_hits)``: per robot :data:`NO_PATH`,
+        :data:`FREE`, or the :data:`WALL` / :data:`OTHER` bits of the refused step;
+        the refused step's direction relative to the heading (radians; for bumps); which
+        robots (n, n) and moving obstacles (n, m) each robot touched.
+    """
+    n = pose.shape[0]
+    touched = np.zeros(n, dtype=np.int64)
+    bump_dir = np.zeros(n)
+    robot_hits = np.zeros((n, n), dtype=np.bool_)
+    moving_hits = np.zeros((n, moving.shape[0]), dtype=np.bool_)
+    xy = np.empty((n, 2))
+    old = pose.copy()
+    for i in range(n):
+        xy[i, 0] = pose[i, 0]
+        xy[i, 1] = pose[i, 1]
+    for i in range(n):
+        a = path_start[i]
+        b = path_start[i + 1]
+        if b == a:
+            touched[i] = NO_PATH
+            continue
+        x = pose[i, 0]
+        y = pose[i, 1]
+        yaw = pose[i, 2]
+        path = paths[a:b]
+        k = lookahead_index(path, path_index[i], est[i, 0], est[i, 1])
+        path_index[i] = k
+        v, vl, w = velocity(
+            v_max[i], w_max[i], holonomic[i], est[i, 0], est[i, 1], est[i, 2],
+            path[k, 0], path[k, 1],
+        )  # fmt: skip
+        # The command is in the robot frame; the estimated and true headings differ only by
+        # the odometry error, so the true motion uses the true heading.
+        mid = yaw + 0.5 * w * dt
+        nx = x + (v * math.cos(mid) - vl * math.sin(mid)) * dt
+        ny = y + (v * math.sin(mid) + vl * math.cos(mid)) * dt
+        nyaw = math.atan2(math.sin(yaw + w * dt), math.cos(yaw + w * dt))
+        hit = _touches(
+            i, x, y, nx, ny, keep[i], xy, radii, moving, edges, start, index,
+            ox, oy, size, rows, cols, robot_hits, moving_hits, False,
+        )  # fmt: skip
+        if hit == WALL:
+            # Slide along the wall: keep the axis of the step that stays clear of it.
+            for s in range(2):
+                sx = nx if s == 0 else x
+                sy = y if s == 0 else ny
+                if sx == x and sy == y:
+                    continue
+                slide = _touches(
+                    i, x, y, sx, sy, keep[i], xy, radii, moving, edges, start, index,
+                    ox, oy, size, rows, cols, robot_hits, moving_hits, False,
+                )  # fmt: skip
+                if slide == FREE:
+                    nx = sx
+                    ny = sy
+                    hit = FREE
+                    break
+        if hit != FREE:
+            # Record what the refused step touched.
+            _touches(
+                i, x, y, nx, ny, keep[i], xy, radii, moving, edges, start, index,
+                ox, oy, size, rows, cols, robot_hits, moving_hits, True,
+            )  # fmt: skip
+            bump_dir[i] = math.atan2(ny - y, nx - x) - yaw
+            nx = x
+            ny = y
+        touched[i] = hit
+        pose[i, 0] = nx
+        pose[i, 1] = ny
+        pose[i, 2] = nyaw
+        xy[i, 0] = nx
+        xy[i, 1] = ny
+    for i in range(n):
+        if perfect[i]:
+            est[i, 0] = pose[i, 0]
+            est[i, 1] = pose[i, 1]
+            est[i, 2] = pose[i, 2]
+            continue
+        # The true increment in the frame of the start pose, reported with noise.
+        f, lat, dyaw = frame_increment(
+            old[i, 0], old[i, 1], old[i, 2], pose[i, 0], pose[i, 1], pose[i, 2]
+        )
+        nf, nl, nd = reported_increment(
+            f, lat, dyaw, pos_std[i], rot_std[i], noise[0, i], noise[1, i], noise[2, i]
+        )
+        est[i, 0], est[i, 1], est[i, 2] = compose_pose(est[i, 0], est[i, 1], est[i, 2], nf, nl, nd)
+    return touched, bump_dir, robot_hits, moving_hits
+
+
+__all__ = ["FREE", "NO_PATH", "OTHER", "WALL", "move_fleet"]

@@ -1,0 +1,278 @@
+"""The fleet-wide compiled kernels give exactly what the per-robot building blocks give."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from mrscore.sim.following import advance, command
+from mrscore.sim.frontiers import frontier_counts
+from mrscore.sim.lidar import LaserModel
+from mrscore.sim.mapping import (
+    adopt_merge,
+    clear_disc,
+    integrate_scan,
+    known_mask,
+    map_scans,
+    merge_group,
+)
+from mrscore.sim.mergers import create_merger
+from mrscore.sim.motion import FREE, NO_PATH, OTHER, WALL, move_fleet
+from mrscore.sim.odometry import compose, noisy_increment, robot_frame_increment
+from mrscore.sim.planning import (
+    PlanningState,
+    disc_offsets,
+    inflation_offsets,
+    path_blocked,
+    planning_grid,
+)
+from mrscore.sim.raycast import BUCKET_M, EdgeIndex, polygon_edges
+from mrscore.spec.setup import Laser, Locomotion
+
+VALUES = np.array([-6.0, -1.5, 0.0, 0.0, 0.0, 0.9, 2.0, 6.0], dtype=np.float32)
+
+
+@pytest.mark.parametrize("shape", [(7, 9), (37, 41), (130, 70)])
+def test_planning_state_follows_the_map_exactly(shape: tuple[int, int]) -> None:
+    rng = np.random.default_rng(sum(shape))
+    off_r, off_c = inflation_offsets(0.26, 0.2)
+    lo = np.zeros(shape, dtype=np.float32)
+    state = PlanningState(shape, 2, off_r, off_c, 0.2, (-3.0, 4.0))
+    for step in range(25):
+        # Sparse changes most steps (as between two replans), a rewrite now and then.
+        n = lo.size if step % 10 == 9 else int(rng.integers(1, max(2, lo.size // 20)))
+        idx = rng.integers(0, lo.size, n)
+        lo.ravel()[idx] = rng.choice(VALUES, n)
+        codes, anchors, clear, counts = state.update(lo)
+        want_codes, want_anchors, want_clear = planning_grid(lo, 2, off_r, off_c)
+        assert np.array_equal(codes, want_codes), step
+        assert np.array_equal(anchors, want_anchors), step
+        assert np.array_equal(clear, want_clear), step
+        assert np.array_equal(counts, frontier_counts(lo, 2)), step
+        assert np.array_equal(state.anchors_m, want_anchors * 0.2 + np.array([-3.0, 4.0]))
+
+
+@pytest.mark.parametrize("name", ["greedy", "probabilistic"])
+def test_group_merge_equals_every_member_adopting_the_others(name: str) -> None:
+    rng = np.random.default_rng(3)
+    n, shape = 5, (70, 90)  # more cells than one chunk of the kernel, not a multiple of it
+    maps = rng.choice(VALUES, size=(n, *shape)).astype(np.float32)
+    # Large agreeing areas (as after earlier exchanges) besides the random disagreements.
+    maps[:, :20] = maps[0, :20]
+    first = np.where(known_mask(maps), np.float32(1.0), np.float32(np.nan)).astype(np.float32)
+    region = rng.integers(0, 2, size=shape).astype(np.uint8)
+    members = np.array([0, 2, 3, 4], dtype=np.int64)
+    merger = create_merger(name)
+    additive = name == "probabilistic"
+    want_maps, want_first = maps.copy(), first.copy()
+    originals = [maps[i].copy() for i in members]
+    if additive:
+        payloads = merger.combine_others(originals)  # type: ignore[attr-defined]
+    else:
+        payloads = [merger.combine(originals)] * len(members)
+    want = [
+        adopt_merge(want_maps[i], want_first[i], region, payload, 7.0, additive)
+        for i, payload in zip(members, payloads, strict=True)
+    ]
+    deltas, firsts = merge_group(maps, first, region, members, 7.0, additive)
+    assert [(int(d), int(f)) for d, f in zip(deltas, firsts, strict=True)] == want
+    assert np.array_equal(maps, want_maps)
+    assert np.array_equal(first, want_first, equal_nan=True)
+    assert np.array_equal(maps[1], want_maps[1])  # not a member: untouched
+
+
+def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
+    rng = np.random.default_rng(4)
+    shape = (60, 60)
+    laser = LaserModel.from_spec(
+        Laser(beams=37, field_of_view_deg=270, max_range_m=5.0, rate_hz=10, range_noise_std_m=0.02),
+        0.2,
+    )
+    poses = [(3.0, 4.0, 0.3), (8.0, 6.5, -2.0)]
+    fracs = rng.uniform(0.05, 1.0, size=2 * 37)
+    fracs[::5] = 1.0  # beams without a return
+    teammate = np.zeros(2 * 37, dtype=bool)
+    teammate[3] = teammate[40] = True
+    noise = rng.normal(0.0, 0.02, size=2 * 37)
+    fp_r, fp_c = disc_offsets(0.2 / 0.2)
+    region = rng.integers(0, 2, size=shape).astype(np.uint8)
+    maps = np.zeros((3, *shape), dtype=np.float32)
+    first = np.full((3, *shape), np.nan, dtype=np.float32)
+    want_maps, want_first = maps.copy(), first.copy()
+    stamp, want_stamp = np.zeros(shape, np.int32), np.zeros(shape, np.int32)
+    robots = np.array([2, 0], dtype=np.int64)
+    want = []
+    for q, (i, (x, y, yaw)) in enumerate(zip(robots, poses, strict=True)):
+        part = slice(37 * q, 37 * (q + 1))
+        true_m = laser.start_m + fracs[part] * (laser.max_range_m - laser.start_m)
+        measured = true_m + noise[part]
+        hit = (fracs[part] < 1.0) & (measured >= laser.min_range_m)
+        hit &= measured < laser.max_range_m
+        ranges = np.where(hit, measured, laser.max_range_m)
+        hit &= ~teammate[part]
+        ranges = np.where(teammate[part], ranges - 0.5 * 0.2, ranges)
+        ang = yaw + laser.angles_rad
+        x0, y0 = x / 0.2, y / 0.2
+        ex, ey = x0 + ranges * np.cos(ang) / 0.2, y0 + ranges * np.sin(ang) / 0.2
+        d = integrate_scan(
+            want_maps[i], want_first[i], region, x0, y0, ex, ey, hit, 1.5, want_stamp, 11 + q
+        )
+        d += clear_disc(want_maps[i], want_first[i], region, x0, y0, fp_r, fp_c, 1.5)
+        want.append(d)
+    ang = np.concatenate([yaw + laser.angles_rad for _, _, yaw in poses])
+    got = map_scans(
+        maps,
+        first,
+        region,
+        stamp,
+        10,
+        robots,
+        np.array([0, 37, 74], dtype=np.int64),
+        np.array([p[0] / 0.2 for p in poses]),
+        np.array([p[1] / 0.2 for p in poses]),
+        np.cos(ang),
+        np.sin(ang),
+        fracs,
+        noise,
+        teammate,
+        np.full(2, laser.start_m),
+        np.full(2, laser.min_range_m),
+        np.full(2, laser.max_range_m),
+        0.2,
+        np.concatenate([fp_r, fp_r]),
+        np.concatenate([fp_c, fp_c]),
+        np.array([0, fp_r.shape[0], 2 * fp_r.shape[0]], dtype=np.int64),
+        1.5,
+    )
+    assert got.tolist() == want
+    assert np.array_equal(maps, want_maps) and np.array_equal(stamp, want_stamp)
+    assert np.array_equal(first, want_first, equal_nan=True)
+    assert maps[0].any() and maps[2].any() and not maps[1].any()
+
+
+def _fleet_step(
+    poses: list[tuple[float, float, float]],
+    paths: list[np.ndarray],
+    walls: EdgeIndex,
+    holonomic: bool = False,
+    moving: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    n = len(poses)
+    pose = np.asarray(poses, dtype=np.float64)
+    est = pose.copy()
+    start = np.zeros(n + 1, dtype=np.int64)
+    start[1:] = np.cumsum([p.shape[0] for p in paths])
+    index = np.zeros(n, dtype=np.int64)
+    out = move_fleet(
+        0.1,
+        np.concatenate([p.reshape(-1, 2) for p in paths]),
+        start,
+        index,
+        pose,
+        est,
+        np.full(n, 0.5),
+        np.full(n, 1.0),
+        np.full(n, holonomic),
+        np.full(n, 0.25),
+        np.full(n, 0.3),
+        np.ones(n, dtype=bool),
+        np.zeros(n),
+        np.zeros(n),
+        np.zeros((3, n)),
+        np.zeros((0, 3)) if moving is None else moving,
+        walls.edges,
+        walls.start,
+        walls.index,
+        walls.origin[0],
+        walls.origin[1],
+        BUCKET_M,
+        walls.rows,
+        walls.cols,
+    )
+    return pose, est, index, *out
+
+
+def _walls() -> EdgeIndex:
+    from shapely.geometry import box
+
+    return EdgeIndex(polygon_edges([box(5.0, 0.0, 5.2, 10.0)]), (0.0, 0.0, 10.0, 10.0))
+
+
+@pytest.mark.parametrize("holonomic", [False, True])
+def test_fleet_motion_follows_the_path_like_the_controller(holonomic: bool) -> None:
+    path = np.array([[1.0, 1.0], [1.3, 1.2], [2.0, 2.5], [3.0, 2.5]])
+    pose, est, index, touched, _, _, _ = _fleet_step([(1.0, 1.0, 0.2)], [path], _walls(), holonomic)
+    k = advance(path, 0, 1.0, 1.0)
+    loco = Locomotion(
+        model="holonomic" if holonomic else "differential_drive",
+        max_linear_speed_m_s=0.5,
+        max_angular_speed_rad_s=1.0,
+        footprint_radius_m=0.25,
+    )
+    v, vl, w = command(loco, 1.0, 1.0, 0.2, *path[k])
+    mid = 0.2 + 0.5 * w * 0.1
+    want = (
+        1.0 + (v * math.cos(mid) - vl * math.sin(mid)) * 0.1,
+        1.0 + (v * math.sin(mid) + vl * math.cos(mid)) * 0.1,
+        0.2 + w * 0.1,
+    )
+    assert touched.tolist() == [FREE] and index.tolist() == [k]
+    assert pose[0].tolist() == pytest.approx(want, abs=1e-12)
+    assert np.array_equal(est, pose)  # perfect localisation
+
+
+def test_fleet_motion_stops_at_walls_and_robots_and_reports_them() -> None:
+    toward_wall = np.array([[4.7, 5.0], [9.0, 5.0]])
+    toward_robot = np.array([[2.0, 8.0], [1.0, 8.0]])
+    idle = np.zeros((0, 2))
+    pose, _, _, touched, bump, robots, _ = _fleet_step(
+        [(4.69, 5.0, 0.0), (2.0, 8.0, math.pi), (1.5, 8.0, 0.0), (1.0, 1.0, 0.0)],
+        [toward_wall, toward_robot, np.array([[2.5, 8.0], [3.0, 8.0]]), idle],
+        _walls(),
+    )
+    assert touched.tolist() == [WALL, OTHER, OTHER, NO_PATH]
+    assert pose[0, :2].tolist() == [4.69, 5.0] and bump[0] == pytest.approx(0.0, abs=1e-9)
+    assert robots[1].tolist() == [False, False, True, False]
+    assert robots[2].tolist() == [False, True, False, False]
+    # A moving obstacle in the way counts as OTHER too.
+    _, _, _, touched, _, _, hit_moving = _fleet_step(
+        [(1.0, 1.0, 0.0)],
+        [np.array([[1.5, 1.0], [3.0, 1.0]])],
+        _walls(),
+        moving=np.array([[1.5, 1.0, 0.3]]),
+    )
+    assert touched.tolist() == [OTHER] and hit_moving.tolist() == [[True]]
+
+
+def test_fleet_motion_slides_along_a_wall() -> None:
+    # Heading diagonally into the wall at x = 5: the y part of the step survives.
+    path = np.array([[4.69, 5.0], [9.0, 9.3]])
+    pose, _, _, touched, _, _, _ = _fleet_step([(4.69, 5.0, math.pi / 4)], [path], _walls())
+    assert touched.tolist() == [FREE]
+    assert pose[0, 0] == 4.69 and pose[0, 1] > 5.0
+
+
+def test_odometry_array_helpers_match_the_scalar_model() -> None:
+    rng = np.random.default_rng(5)
+    x0, y0, yaw0 = rng.normal(size=(3, 4))
+    x1, y1, yaw1 = x0 + 0.1, y0 - 0.05, yaw0 + 0.02
+    f, lat, dy = robot_frame_increment(x0, y0, yaw0, x1, y1, yaw1)
+    back = compose(x0, y0, yaw0, f, lat, dy)
+    assert np.allclose(back[0], x1) and np.allclose(back[1], y1) and np.allclose(back[2], yaw1)
+    a, b = np.random.default_rng(6), np.random.default_rng(6)
+    nf, _, nd = noisy_increment(f, lat, dy, np.full(4, 0.02), np.full(4, 0.01), a)
+    z = b.standard_normal((3, 4))
+    dist = np.hypot(f, lat)
+    assert np.allclose(nf, f + 0.02 * np.sqrt(dist) * z[0])
+    assert np.allclose(nd, dy + 0.01 * np.sqrt(np.abs(dy) + dist) * z[2])
+
+
+def test_path_blocked_looks_at_the_next_waypoints_only() -> None:
+    lo = np.zeros((10, 10), dtype=np.float32)
+    lo[5, 8] = 6.0
+    path = np.array([[0.5, 5.5], [2.5, 5.5], [4.5, 5.5], [8.5, 5.5], [20.0, 5.5]])
+    assert path_blocked(lo, path, 0, 4, 0.0, 0.0, 1.0)
+    assert not path_blocked(lo, path, 0, 3, 0.0, 0.0, 1.0)
+    assert not path_blocked(lo, path, 4, 3, 0.0, 0.0, 1.0)  # off the map
