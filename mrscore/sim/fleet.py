@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from importlib.metadata import PackageNotFoundError, version
 from typing import Any, Literal, Protocol
 
+import numba
 import numpy as np
 import numpy.typing as npt
 from shapely.geometry import Polygon
@@ -322,6 +323,7 @@ class FleetSimulation:
         self._build_robots()
         self._motion: _MotionArrays | None = None
         self._is_robot_body: npt.NDArray[np.bool_] | None = None
+        self._placed_xy = np.full((len(self.robots), 2), np.nan)
         self._paths_changed = True
         self.links = np.zeros((len(self.robots), len(self.robots)), dtype=bool)
         proto_rate = proto.sampling_rate_hz
@@ -532,7 +534,12 @@ class FleetSimulation:
         if not due:
             return
         robots = self.robots
-        self.world.place(self.world.robot_bodies, np.asarray([[r.x, r.y] for r in robots]))
+        xy = np.asarray([[r.x, r.y] for r in robots])
+        # Only the robots that moved since their bodies were last placed.
+        moved = np.flatnonzero((xy != self._placed_xy).any(axis=1))
+        if moved.size:
+            self.world.place([self.world.robot_bodies[j] for j in moved], xy[moved])
+            self._placed_xy[moved] = xy[moved]
         lasers = [robots[i].laser for i in due]
         counts = [las.angles_rad.shape[0] for las in lasers]
         beam_start = np.zeros(len(due) + 1, dtype=np.int64)
@@ -1063,11 +1070,30 @@ class FleetSimulation:
         )
 
 
+@numba.njit(cache=True)
 def _components(links: npt.NDArray[np.bool_]) -> tuple[int, npt.NDArray[np.int64]]:
-    from scipy.sparse.csgraph import connected_components
-
-    n, labels = connected_components(links.astype(np.int8), directed=False)
-    return int(n), labels.astype(np.int64)
+    """Connected components of the (symmetric) link matrix: their number and every robot's
+    label, labels numbered in the order of their lowest robot index."""
+    n = links.shape[0]
+    labels = np.full(n, -1, dtype=np.int64)
+    queue = np.empty(n, dtype=np.int64)
+    count = 0
+    for s in range(n):
+        if labels[s] >= 0:
+            continue
+        labels[s] = count
+        head, tail = 0, 1
+        queue[0] = s
+        while head < tail:
+            u = queue[head]
+            head += 1
+            for v in range(n):
+                if (links[u, v] or links[v, u]) and labels[v] < 0:
+                    labels[v] = count
+                    queue[tail] = v
+                    tail += 1
+        count += 1
+    return count, labels
 
 
 def _leave_one_out(

@@ -207,21 +207,26 @@ def _reclassify(
     cls: npt.NDArray[np.uint8],
     cover: npt.NDArray[np.int32],
     dirty: npt.NDArray[np.uint8],
+    row_block: npt.NDArray[np.int64],
+    col_block: npt.NDArray[np.int64],
 ) -> None:
     """Cell (r, c) changed class from ``was`` to ``now``: record it, adjust the inflation
     cover, and mark the blocks whose results may change."""
     rows, cols = cls.shape
     cls[r, c] = now
-    # The cell's own block and, for the frontier rule, its 4-neighbours' blocks.
-    dirty[r // k, c // k] = 1
+    # The cell's own block and, for the frontier rule, its 4-neighbours' blocks (block indices
+    # from lookup tables: an integer division per neighbour costs more than the rest).
+    br = row_block[r]
+    bc = col_block[c]
+    dirty[br, bc] = 1
     if r > 0:
-        dirty[(r - 1) // k, c // k] = 1
+        dirty[row_block[r - 1], bc] = 1
     if r + 1 < rows:
-        dirty[(r + 1) // k, c // k] = 1
+        dirty[row_block[r + 1], bc] = 1
     if c > 0:
-        dirty[r // k, (c - 1) // k] = 1
+        dirty[br, col_block[c - 1]] = 1
     if c + 1 < cols:
-        dirty[r // k, (c + 1) // k] = 1
+        dirty[br, col_block[c + 1]] = 1
     if was == _OCC or now == _OCC:
         step = 1 if now == _OCC else -1
         for j in range(off_r.shape[0]):
@@ -231,7 +236,7 @@ def _reclassify(
                 before = cover[rr, cc]
                 cover[rr, cc] = before + step
                 if before == 0 or before + step == 0:
-                    dirty[rr // k, cc // k] = 1
+                    dirty[row_block[rr], col_block[cc]] = 1
 
 
 @numba.njit(cache=True)
@@ -257,6 +262,8 @@ def _update_planning_state(
     rows, cols = logodds.shape
     free_max = np.float32(L_FREE_MAX)
     occ_min = np.float32(L_OCC_MIN)
+    row_block = np.arange(rows) // k
+    col_block = np.arange(cols) // k
     run = 64
     for r in range(rows):
         lo_row = logodds[r]
@@ -280,7 +287,9 @@ def _update_planning_state(
                 was = int(cls_row[c])
                 if now == was:
                     continue
-                _reclassify(r, c, was, now, k, off_r, off_c, cls, cover, dirty)
+                _reclassify(
+                    r, c, was, now, k, off_r, off_c, cls, cover, dirty, row_block, col_block
+                )
     nr, nc = codes.shape
     refreshed = 0
     for br in range(nr):
@@ -398,24 +407,26 @@ def traversable_blocks(
 
 @numba.njit(cache=True)
 def _push(hd: npt.NDArray[np.float64], hi: npt.NDArray[np.int64], n: int, d: float, i: int) -> int:
+    """Add (d, i) to the binary heap of size ``n`` held in ``hd``/``hi``; the new size."""
     j = n
-    hd[j] = d
-    hi[j] = i
     while j > 0:
         p = (j - 1) // 2
-        if hd[p] <= hd[j]:
+        if hd[p] <= d:
             break
-        hd[p], hd[j] = hd[j], hd[p]
-        hi[p], hi[j] = hi[j], hi[p]
+        hd[j] = hd[p]
+        hi[j] = hi[p]
         j = p
+    hd[j] = d
+    hi[j] = i
     return n + 1
 
 
 @numba.njit(cache=True)
 def _pop(hd: npt.NDArray[np.float64], hi: npt.NDArray[np.int64], n: int) -> int:
+    """Remove the heap's top (read it from ``hd[0]``/``hi[0]`` first); the new size."""
     n -= 1
-    hd[0] = hd[n]
-    hi[0] = hi[n]
+    d = hd[n]
+    x = hi[n]
     j = 0
     while True:
         a = 2 * j + 1
@@ -423,11 +434,13 @@ def _pop(hd: npt.NDArray[np.float64], hi: npt.NDArray[np.int64], n: int) -> int:
             break
         b = a + 1
         m = b if (b < n and hd[b] < hd[a]) else a
-        if hd[j] <= hd[m]:
+        if d <= hd[m]:
             break
-        hd[m], hd[j] = hd[j], hd[m]
-        hi[m], hi[j] = hi[j], hi[m]
+        hd[j] = hd[m]
+        hi[j] = hi[m]
         j = m
+    hd[j] = d
+    hi[j] = x
     return n
 
 
@@ -474,25 +487,28 @@ def _dijkstra(
     n = nr * nc
     dist = np.full(n, np.inf)
     parent = np.full(n, -1, dtype=np.int64)
-    done = np.zeros(n, dtype=np.uint8)
     size = _push(hd, hi, 0, 0.0, start)
     dist[start] = 0.0
     sq2 = math.sqrt(2.0)
     flat_t = traversable.ravel()
     flat_g = goals.ravel()
+    # Row of a flat index by a multiplication: an integer division per block costs more than
+    # the rest of its expansion (exact while n is far below 2**52).
+    inv_nc = 1.0 / nc
     while size > 0:
         d = hd[0]
         u = hi[0]
         size = _pop(hd, hi, size)
-        if done[u]:
+        # Entries are pushed only when they lower a distance: a larger one is stale, and the
+        # first pop of a block (at its final distance) settles it.
+        if d > dist[u]:
             continue
-        done[u] = 1
         if early_exit and flat_g[u] and u != start:
             return dist, parent, u
         if flat_t[u] != OPEN and u != start:
             continue
-        ur = u // nc
-        uc = u % nc
+        ur = int((u + 0.5) * inv_nc)
+        uc = u - ur * nc
         for dr in range(-1, 2):
             for dc in range(-1, 2):
                 if dr == 0 and dc == 0:
@@ -502,7 +518,7 @@ def _dijkstra(
                 if vr < 0 or vr >= nr or vc < 0 or vc >= nc:
                     continue
                 v = vr * nc + vc
-                if done[v] or not (flat_t[v] == OPEN or (flat_t[v] == REACHABLE and flat_g[v])):
+                if not (flat_t[v] == OPEN or (flat_t[v] == REACHABLE and flat_g[v])):
                     continue
                 if dr != 0 and dc != 0:
                     # No corner cutting: both orthogonal neighbours must be open.
