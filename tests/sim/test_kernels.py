@@ -276,3 +276,19 @@ def test_path_blocked_looks_at_the_next_waypoints_only() -> None:
     assert path_blocked(lo, path, 0, 4, 0.0, 0.0, 1.0)
     assert not path_blocked(lo, path, 0, 3, 0.0, 0.0, 1.0)
     assert not path_blocked(lo, path, 4, 3, 0.0, 0.0, 1.0)  # off the map
+
+
+def test_link_components_are_labelled_like_scipy() -> None:
+    from scipy.sparse.csgraph import connected_components
+
+    from mrscore.sim.fleet import _components
+
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        n = int(rng.integers(1, 12))
+        links = rng.random((n, n)) < rng.random()
+        links = links | links.T
+        np.fill_diagonal(links, False)
+        want_n, want = connected_components(links.astype(np.int8), directed=False)
+        got_n, got = _components(links)
+        assert got_n == want_n and np.array_equal(got, want)
