@@ -190,6 +190,52 @@ def _moving_position(ob: MovingObstacle, t_s: float) -> tuple[float, float]:
 _NO_MOVING = np.zeros((0, 3))
 
 
+class _ScanConstants:
+    """Every robot's laser and footprint as arrays, for mapping several scans at once."""
+
+    def __init__(
+        self,
+        robots: Sequence[_Robot],
+        footprints: dict[float, tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]],
+    ) -> None:
+        lasers = [r.laser for r in robots]
+        self.beams = np.asarray([las.angles_rad.shape[0] for las in lasers], dtype=np.int64)
+        self.start_m = np.asarray([las.start_m for las in lasers], dtype=np.float64)
+        self.min_m = np.asarray([las.min_range_m for las in lasers], dtype=np.float64)
+        self.max_m = np.asarray([las.max_range_m for las in lasers], dtype=np.float64)
+        self.height_m = np.asarray([las.height_m for las in lasers], dtype=np.float64)
+        self.noise_std_m = np.asarray([las.noise_std_m for las in lasers], dtype=np.float64)
+        self._angles = [las.angles_rad for las in lasers]
+        same = all(np.array_equal(a, self._angles[0]) for a in self._angles)
+        self._uniform_angles: npt.NDArray[np.float64] | None = self._angles[0] if same else None
+        self._fp = [footprints[r.locomotion.footprint_radius_m] for r in robots]
+        radii = {r.locomotion.footprint_radius_m for r in robots}
+        self._uniform_fp = self._fp[0] if len(radii) == 1 else None
+
+    def angles(self, due: Sequence[int]) -> npt.NDArray[np.float64]:
+        """The beam angles of the scans of robots ``due``, concatenated."""
+        if self._uniform_angles is not None:
+            return np.tile(self._uniform_angles, len(due))
+        return np.concatenate([self._angles[i] for i in due])
+
+    def footprints(
+        self, due: Sequence[int]
+    ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+        """Footprint offsets of robots ``due``, concatenated, and where each one starts."""
+        if self._uniform_fp is not None:
+            fr, fc = self._uniform_fp
+            start = np.arange(len(due) + 1, dtype=np.int64) * fr.shape[0]
+            return np.tile(fr, len(due)), np.tile(fc, len(due)), start
+        parts = [self._fp[i] for i in due]
+        start = np.zeros(len(due) + 1, dtype=np.int64)
+        np.cumsum([f[0].shape[0] for f in parts], out=start[1:])
+        return (
+            np.concatenate([f[0] for f in parts]),
+            np.concatenate([f[1] for f in parts]),
+            start,
+        )
+
+
 class _MotionArrays:
     """The fleet's state as the arrays :func:`~mrscore.sim.motion.move_fleet` works on."""
 
@@ -321,6 +367,7 @@ class FleetSimulation:
         self.door_t = -1.0
         self.moving = [e for e in setup.environment.events if isinstance(e, MovingObstacle)]
         self._build_robots()
+        self._scan_consts = _ScanConstants(self.robots, self.footprints)
         self._motion: _MotionArrays | None = None
         self._is_robot_body: npt.NDArray[np.bool_] | None = None
         self._placed_xy = np.full((len(self.robots), 2), np.nan)
@@ -540,20 +587,21 @@ class FleetSimulation:
         if moved.size:
             self.world.place([self.world.robot_bodies[j] for j in moved], xy[moved])
             self._placed_xy[moved] = xy[moved]
-        lasers = [robots[i].laser for i in due]
-        counts = [las.angles_rad.shape[0] for las in lasers]
+        sc = self._scan_consts
+        d = np.asarray(due, dtype=np.int64)
+        counts = sc.beams[d]
         beam_start = np.zeros(len(due) + 1, dtype=np.int64)
-        beam_start[1:] = np.cumsum(counts)
-        angles = np.concatenate([las.angles_rad for las in lasers])
+        np.cumsum(counts, out=beam_start[1:])
+        angles = sc.angles(due)
+        pose = np.asarray([(robots[i].x, robots[i].y, robots[i].yaw) for i in due])
         # Rays at the true poses.
-        a = np.repeat([robots[i].yaw for i in due], counts) + angles
+        a = np.repeat(pose[:, 2], counts) + angles
         c, s = np.cos(a), np.sin(a)
-        x = np.repeat([robots[i].x for i in due], counts)
-        y = np.repeat([robots[i].y for i in due], counts)
-        start_m = np.asarray([las.start_m for las in lasers])
-        max_m = np.asarray([las.max_range_m for las in lasers])
+        x = np.repeat(pose[:, 0], counts)
+        y = np.repeat(pose[:, 1], counts)
+        start_m, max_m = sc.start_m[d], sc.max_m[d]
         r0, r1 = np.repeat(start_m, counts), np.repeat(max_m, counts)
-        z = np.repeat([las.height_m for las in lasers], counts)
+        z = np.repeat(sc.height_m[d], counts)
         ray_from = np.stack([x + r0 * c, y + r0 * s, z], axis=1)
         ray_to = np.stack([x + r1 * c, y + r1 * s, z], axis=1)
         if self.laser_backend == "compiled":
@@ -575,39 +623,37 @@ class FleetSimulation:
             table = self._is_robot_body
             teammate = table[np.clip(body, -1, table.shape[0] - 1)]
         # Range noise: one draw per beam of every noisy laser, in the order of the scans.
-        noisy = [las.noise_std_m > 0 for las in lasers]
         noise = np.zeros(frac.shape[0])
-        if any(noisy):
-            std = np.repeat([las.noise_std_m for las in lasers], counts)
-            sel = np.repeat(noisy, counts)
+        std = np.repeat(sc.noise_std_m[d], counts)
+        sel = std > 0
+        if sel.any():
             noise[sel] = std[sel] * self.rng.standard_normal(int(sel.sum()))
         # Mapping uses the robot's own pose estimate: drift shows in the map.
-        ea = np.repeat([robots[i].eyaw for i in due], counts) + angles
+        est = np.asarray([(robots[i].ex, robots[i].ey, robots[i].eyaw) for i in due])
+        ea = np.repeat(est[:, 2], counts) + angles
         ox, oy = self.origin[0], self.origin[1]
-        fp = [self.footprints[robots[i].locomotion.footprint_radius_m] for i in due]
-        fp_start = np.zeros(len(due) + 1, dtype=np.int64)
-        fp_start[1:] = np.cumsum([f[0].shape[0] for f in fp])
+        fp_r, fp_c, fp_start = sc.footprints(due)
         gained = map_scans(
             self.maps,
             self.first_known,
             self.explorable,
             self.stamp,
             self.scan_id,
-            np.asarray(due, dtype=np.int64),
+            d,
             beam_start,
-            np.asarray([(robots[i].ex - ox) / self.res for i in due]),
-            np.asarray([(robots[i].ey - oy) / self.res for i in due]),
+            (est[:, 0] - ox) / self.res,
+            (est[:, 1] - oy) / self.res,
             np.cos(ea),
             np.sin(ea),
             frac,
             noise,
             teammate,
             start_m,
-            np.asarray([las.min_range_m for las in lasers]),
+            sc.min_m[d],
             max_m,
             self.res,
-            np.concatenate([f[0] for f in fp]),
-            np.concatenate([f[1] for f in fp]),
+            fp_r,
+            fp_c,
             fp_start,
             self.t,
         )
@@ -617,9 +663,9 @@ class FleetSimulation:
             r.known_e += int(gained[q])
             r.map_changed = True
             r.force_scan = False
-            pose = (r.x, r.y, r.yaw)
-            r.same_pose_scans = r.same_pose_scans + 1 if pose == r.scan_pose else 1
-            r.scan_pose = pose
+            here = (r.x, r.y, r.yaw)
+            r.same_pose_scans = r.same_pose_scans + 1 if here == r.scan_pose else 1
+            r.scan_pose = here
             r.scan_t = self.t
 
     # ------------------------------------------------------------------ exchange
