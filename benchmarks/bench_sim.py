@@ -147,9 +147,11 @@ def parallel_speedup(backend: str, setup_id: str = "paper2015/maze-n10-v1") -> f
             cmd = ["taskset", "-c", str(core), *cmd]
         return subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True)
 
-    alone = wall_of([start(0)])[0]
+    # The faster of two lone runs (a conservative reference), then one run per core at once;
+    # a figure above the core count can only be noise and is capped.
+    alone = min(wall_of([start(0)])[0] for _ in range(2))
     together = wall_of([start(c) for c in range(cores)])
-    speedup = cores * alone / max(together)
+    speedup = min(float(cores), cores * alone / max(together))
     print(
         f"{setup_id}: one run alone {alone:.1f} s wall; {cores} at once "
         f"{', '.join(f'{w:.1f}' for w in together)} s -> speed-up {speedup:.2f} on {cores} cores"
