@@ -16,16 +16,19 @@ repeated stamps (the first pose of a stamp is kept).
 from __future__ import annotations
 
 import math
+import mmap
+import os
 import re
 import warnings
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
 
-from mrscore.adapters._scan import ScanResult, scan_numbers
+from mrscore.adapters import _scan
+from mrscore.adapters._scan import Buffer, ScanResult, scan_numbers
 from mrscore.errors import AdapterError
 from mrscore.trajectories.trajectory import PoseSource, Trajectory
 
@@ -36,6 +39,9 @@ TimeUnit = Literal["s", "ms", "us", "ns"]
 MAX_TILT_DEG = 20.0
 #: A trajectory whose z spans more than this triggers an :class:`AdapterWarning`.
 MAX_Z_SPAN_M = 2.0
+#: A large TUM file is parsed by two threads when it has at least this many bytes (and the
+#: process may use more than one CPU).
+TWO_THREADS_AFTER_BYTES = 32_000_000
 
 _TUM_RULE = "a TUM line has 8 numbers (timestamp tx ty tz qx qy qz qw)"
 _KITTI_RULE = "a KITTI line has 12 numbers (the 3x4 pose matrix, row by row)"
@@ -67,9 +73,11 @@ class AdapterWarning(UserWarning):
 # --------------------------------------------------------------------------- helpers
 
 
-def _read_bytes(path: Path, what: str) -> bytes:
+def _read_bytes(path: Path, what: str, limit: int = -1) -> bytes:
+    """The bytes of ``path`` (its first ``limit`` bytes when ``limit >= 0``)."""
     try:
-        return path.read_bytes()
+        with path.open("rb") as fh:
+            return fh.read(limit)
     except FileNotFoundError:
         raise AdapterError(
             f"{path}: no such file; give the path of an existing {what} file"
@@ -80,7 +88,25 @@ def _read_bytes(path: Path, what: str) -> bytes:
         raise AdapterError(f"{path}: cannot be read ({exc.strerror})") from None
 
 
-def _finish_scan(path: Path, result: ScanResult, buf: bytes, rule: str) -> None:
+def _read_table(path: Path, what: str) -> Buffer:
+    """The bytes of a table file: a read-only map of a large regular file (no copy of it is
+    made in memory, and pages already cached by the system are used as they are), else the
+    bytes read. (A mapped file must not be cut shorter while it is read: logs are read once
+    they are written.)"""
+    try:
+        with path.open("rb") as fh:
+            size = path.stat().st_size if path.is_file() else 0
+            if size >= _scan.ARROW_AFTER_BYTES:
+                try:
+                    return mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+                except (OSError, ValueError):
+                    pass  # a file that cannot be mapped is read
+    except OSError:
+        pass  # reported by _read_bytes, with the same messages as always
+    return _read_bytes(path, what)
+
+
+def _finish_scan(path: Path, result: ScanResult, buf: Buffer, rule: str) -> None:
     """Convert the fields the compiled scanner left to Python; raise on the first bad one."""
     nrows = result.values.shape[0]
     for row, col, start, end in result.slow:
@@ -165,7 +191,8 @@ def _quaternion_trajectory(
         xyz_m[:, 0],
         xyz_m[:, 1],
         quaternion_yaw(qx, qy, qz, qw),
-        line_numbers=result.line_numbers,
+        line_numbers=result.lines,
+        first_line=result.first_line,
         source=source,
         allow_unsorted=allow_unsorted,
     )
@@ -181,6 +208,7 @@ def make_trajectory(
     yaw_rad: npt.NDArray[np.float64],
     *,
     line_numbers: npt.NDArray[np.int64] | None = None,
+    first_line: int | None = None,
     source: PoseSource = "ground_truth",
     allow_unsorted: bool = False,
     what: str = "pose",
@@ -192,6 +220,8 @@ def make_trajectory(
         t_s, x_m, y_m, yaw_rad: float64 arrays (N,): seconds, metres, radians.
         line_numbers: int64 (N,), where each pose is in the file (messages say "line N",
             otherwise "pose N", 1-based).
+        first_line: without ``line_numbers``, the poses are the consecutive lines from this
+            one on.
         source: whether the poses are ground truth or the robot's estimate.
         allow_unsorted: sort by time and drop repeated stamps instead of raising.
         what: the word for one pose in messages.
@@ -199,44 +229,89 @@ def make_trajectory(
     Raises:
         AdapterError: no poses, a NaN or infinite value, or stamps that do not increase.
     """
-    where = str(path)
+    xy = np.empty((t_s.shape[0], 2), dtype=np.float64)
+    xy[:, 0] = x_m
+    xy[:, 1] = y_m
+    return _checked_trajectory(
+        str(path),
+        t_s,
+        xy,
+        yaw_rad,
+        line_numbers=line_numbers,
+        first_line=first_line,
+        source=source,
+        allow_unsorted=allow_unsorted,
+        what=what,
+    )
+
+
+def _checked_trajectory(
+    where: str,
+    t_s: npt.NDArray[np.float64],
+    xy: npt.NDArray[np.float64],
+    yaw_rad: npt.NDArray[np.float64],
+    *,
+    line_numbers: npt.NDArray[np.int64] | None,
+    first_line: int | None,
+    source: PoseSource,
+    allow_unsorted: bool,
+    what: str,
+    verified: bool = False,
+) -> Trajectory:
+    """:func:`make_trajectory` for positions already in one (N, 2) array, which is kept.
+    ``verified``: the caller made sure that every value is finite and the stamps increase
+    strictly, so neither is checked again."""
 
     def loc(i: int) -> str:
         if line_numbers is not None:
             return f"{where}:{int(line_numbers[i])}"
+        if first_line is not None:
+            return f"{where}:{first_line + i}"
         return f"{where}: {what} {i + 1}"
 
     if t_s.shape[0] == 0:
         raise AdapterError(f"{where}: holds no poses; the file must have at least one {what}")
-    finite = np.isfinite(t_s) & np.isfinite(x_m) & np.isfinite(y_m) & np.isfinite(yaw_rad)
-    if not bool(finite.all()):
-        i = int(np.argmin(finite))
-        raise AdapterError(
-            f"{loc(i)}: the {what} has a NaN or infinite value; fix or remove that {what}"
-        )
-    dt = np.diff(t_s)
-    if dt.size and not bool((dt > 0).all()):
-        if not allow_unsorted:
-            i = int(np.argmin(dt > 0)) + 1
-            raise AdapterError(
-                f"{loc(i)}: time stamp {float(t_s[i])!r} does not come after "
-                f"{float(t_s[i - 1])!r}; stamps must increase strictly: sort the file by time, "
-                "or allow unsorted input (--allow-unsorted) to sort it and drop repeated stamps"
-            )
-        order = np.argsort(t_s, kind="stable")
-        t_sorted = t_s[order]
-        keep = np.ones(t_sorted.shape[0], dtype=bool)
-        keep[1:] = np.diff(t_sorted) > 0
-        order = order[keep]
-        t_s, x_m, y_m, yaw_rad = t_s[order], x_m[order], y_m[order], yaw_rad[order]
-    xy = np.empty((t_s.shape[0], 2), dtype=np.float64)
-    xy[:, 0] = x_m
-    xy[:, 1] = y_m
+    if not verified:
+        _check_finite(t_s, xy, yaw_rad, loc, what)
+        dt = np.diff(t_s)
+        if dt.size and not bool((dt > 0).all()):
+            if not allow_unsorted:
+                i = int(np.argmin(dt > 0)) + 1
+                raise AdapterError(
+                    f"{loc(i)}: time stamp {float(t_s[i])!r} does not come after "
+                    f"{float(t_s[i - 1])!r}; stamps must increase strictly: sort the file by "
+                    "time, or allow unsorted input (--allow-unsorted) to sort it and drop "
+                    "repeated stamps"
+                )
+            order = np.argsort(t_s, kind="stable")
+            t_sorted = t_s[order]
+            keep = np.ones(t_sorted.shape[0], dtype=bool)
+            keep[1:] = np.diff(t_sorted) > 0
+            order = order[keep]
+            t_s, xy, yaw_rad = t_s[order], xy[order], yaw_rad[order]
     return Trajectory(
         t_s=np.ascontiguousarray(t_s, dtype=np.float64),
-        xy_m=xy,
+        xy_m=np.ascontiguousarray(xy, dtype=np.float64),
         yaw_rad=np.ascontiguousarray(yaw_rad, dtype=np.float64),
         source=source,
+    )
+
+
+def _check_finite(
+    t_s: npt.NDArray[np.float64],
+    xy: npt.NDArray[np.float64],
+    yaw_rad: npt.NDArray[np.float64],
+    loc: Callable[[int], str],
+    what: str,
+) -> None:
+    """Raise on the first pose with a NaN or infinite value."""
+    if all(bool(np.isfinite(a).all()) for a in (t_s, xy, yaw_rad)):
+        return
+    finite = np.isfinite(t_s) & np.isfinite(xy[:, 0]) & np.isfinite(xy[:, 1])
+    finite &= np.isfinite(yaw_rad)
+    i = int(np.argmin(finite))
+    raise AdapterError(
+        f"{loc(i)}: the {what} has a NaN or infinite value; fix or remove that {what}"
     )
 
 
@@ -254,8 +329,12 @@ def read_tum(
             NaN poses, stamps that do not increase, or a file without poses.
     """
     p = Path(path)
-    buf = _read_bytes(p, "TUM trajectory")
-    result = scan_numbers(buf, start=0, ncols=8)
+    buf = _read_table(p, "TUM trajectory")
+    if len(buf) >= _scan.ARROW_AFTER_BYTES:
+        traj = _read_tum_batches(p, buf, source, allow_unsorted)
+        if traj is not None:
+            return traj
+    result = scan_numbers(buf, start=0, ncols=8, arrow=False)
     _finish_scan(p, result, buf, _TUM_RULE)
     if result.values.shape[0] == 0:
         raise AdapterError(f"{p}: holds no poses; {_TUM_RULE}, one line per pose")
@@ -272,6 +351,154 @@ def read_tum(
         )
     quaternion = (qx, qy, qz, qw)
     return _quaternion_trajectory(p, v[0], v[1:4].T, quaternion, result, source, allow_unsorted)
+
+
+class _TumPart:
+    """What one part of a TUM file reduces to, besides the rows it writes (see
+    :func:`_reduce_tum_rows`)."""
+
+    def __init__(self) -> None:
+        self.rows = 0
+        self.zero_row = -1  # the first row whose quaternion is all zeros, or -1
+        self.z_lo: list[float] = []
+        self.z_hi: list[float] = []
+        self.cos_min: list[float] = []  # per batch, the smallest cosine of the tilt (no NaN)
+        # Every yaw finite and every stamp after the one before (within the part): the
+        # trajectory's checks are then done.
+        self.verified = True
+        self.error: BaseException | None = None
+
+
+def _reduce_tum_rows(
+    buf: Buffer,
+    lo: int,
+    hi: int,
+    row0: int,
+    t: npt.NDArray[np.float64],
+    xy: npt.NDArray[np.float64],
+    yaw: npt.NDArray[np.float64],
+    part: _TumPart,
+) -> None:
+    """Parse the lines of ``buf[lo:hi]`` and write their stamps, positions and yaws from row
+    ``row0`` on; the rest goes into ``part`` (an exception too: this runs in a thread)."""
+    rows = row0
+    try:
+        for ts, x, y, z, qx, qy, qz, qw in _scan.arrow_batches(buf, lo, 8, False, hi):
+            end = rows + ts.shape[0]
+            t[rows:end] = ts
+            xy[rows:end, 0] = x
+            xy[rows:end, 1] = y
+            sx, sy, sz, sw = qx * qx, qy * qy, qz * qz, qw * qw
+            n2 = sx + sy + sz + sw
+            if part.zero_row < 0 and not bool(n2.all()):  # n2 is also 0 for tiny quaternions
+                zero = (qx == 0) & (qy == 0) & (qz == 0) & (qw == 0)
+                if bool(zero.any()):
+                    part.zero_row = rows + int(np.argmax(zero))
+            np.arctan2(2.0 * (qw * qz + qx * qy), sw + sx - sy - sz, out=yaw[rows:end])
+            if part.verified:
+                part.verified = (
+                    (rows == row0 or t[rows - 1] < ts[0])
+                    and bool((ts[1:] > ts[:-1]).all())
+                    and bool(np.isfinite(yaw[rows:end]).all())
+                )
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = 2.0 * (sx + sy) / n2
+            # min(1 - r) is 1 - max(r): rounding keeps the order of the values.
+            part.cos_min.append(1.0 - float(np.fmax.reduce(ratio)))
+            part.z_lo.append(float(z.min()))
+            part.z_hi.append(float(z.max()))
+            rows = end
+    except BaseException as exc:  # handed to the caller's thread, which raises it
+        part.error = exc
+    part.rows = rows - row0
+
+
+def _read_tum_batches(
+    p: Path, buf: Buffer, source: PoseSource, allow_unsorted: bool
+) -> Trajectory | None:
+    """:func:`read_tum` of a large regular file through pyarrow's reader
+    (:func:`mrscore.adapters._scan.arrow_batches`), each batch of rows reduced to the
+    trajectory's arrays while it is in the cache, so that no table of all the numbers is
+    made; None when the file is not regular (it is then read as any other). The same
+    checks, messages, warnings and numbers as the other path: the expressions are those of
+    :func:`quaternion_yaw` and :func:`_quaternion_tilt_cos`, term by term.
+
+    With more than one CPU to run on, a file of :data:`TWO_THREADS_AFTER_BYTES` or more is
+    read in two halves at once (cut at a line): a second thread reads the first half while
+    this one counts its lines, then reads the second half, whose rows go after them.
+    """
+    pos = _scan.data_start(buf, 0)
+    n = len(buf)
+    cap = _scan.row_capacity(buf, pos, 8)
+    t = np.empty(cap, dtype=np.float64)
+    xy = np.empty((cap, 2), dtype=np.float64)
+    yaw = np.empty(cap, dtype=np.float64)
+    cut = -1
+    if n - pos >= TWO_THREADS_AFTER_BYTES and _cpus() > 1:
+        cut = buf.find(b"\n", pos + (n - pos) // 2) + 1
+    if 0 < cut < n:
+        import threading
+
+        parts = [_TumPart(), _TumPart()]
+        first = threading.Thread(
+            target=_reduce_tum_rows, args=(buf, pos, cut, 0, t, xy, yaw, parts[0])
+        )
+        first.start()
+        try:
+            first_rows = _scan.count_lines(buf, pos, cut)
+            _reduce_tum_rows(buf, cut, n, first_rows, t, xy, yaw, parts[1])
+        finally:
+            first.join()
+        if parts[0].error is None and parts[0].rows != first_rows:
+            return None  # cannot happen for a regular file: every line is a row
+    else:
+        parts = [_TumPart()]
+        _reduce_tum_rows(buf, pos, n, 0, t, xy, yaw, parts[0])
+    for part in parts:
+        if isinstance(part.error, _scan.NotRegularError):
+            return None
+        if part.error is not None:
+            raise part.error
+    rows = sum(part.rows for part in parts)
+    if rows == 0:
+        return None
+    first_line = _scan.first_line_of(buf, pos)
+    zero_rows = [part.zero_row for part in parts if part.zero_row >= 0]
+    if zero_rows:
+        raise AdapterError(
+            f"{p}:{first_line + min(zero_rows)}: the quaternion qx qy qz qw is all zeros; "
+            "write a unit quaternion (0 0 0 1 for no rotation)"
+        )
+    # The arrow path gives finite stamps and positions only; the yaws and the order of the
+    # stamps were checked batch by batch, and here where the halves meet.
+    starts = np.cumsum([0] + [part.rows for part in parts[:-1]])[1:]
+    verified = all(part.verified for part in parts) and all(
+        bool(t[i - 1] < t[i]) for i in starts.tolist()
+    )
+    traj = _checked_trajectory(
+        str(p),
+        t[:rows],
+        xy[:rows],
+        yaw[:rows],
+        line_numbers=None,
+        first_line=first_line,
+        source=source,
+        allow_unsorted=allow_unsorted,
+        what="pose",
+        verified=verified,
+    )
+    z_range = np.array([min(min(q.z_lo) for q in parts), max(max(q.z_hi) for q in parts)])
+    cos_min = np.array([c for part in parts for c in part.cos_min])
+    _planarity_warning(p, z_range, cos_min, stacklevel=4)
+    return traj
+
+
+def _cpus() -> int:
+    """The CPUs this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
 
 
 def write_tum(traj: Trajectory, path: str | Path) -> None:
@@ -325,7 +552,7 @@ def read_kitti(
         )
     if rate_hz is not None and not (rate_hz > 0 and math.isfinite(rate_hz)):
         raise AdapterError(f"{p}: rate_hz = {rate_hz!r}: must be a positive number of hertz")
-    buf = _read_bytes(p, "KITTI pose")
+    buf = _read_table(p, "KITTI pose")
     result = scan_numbers(buf, start=0, ncols=12)
     _finish_scan(p, result, buf, _KITTI_RULE)
     v = result.values
@@ -336,7 +563,7 @@ def read_kitti(
         t = np.arange(n, dtype=np.float64) / rate_hz
     elif isinstance(timestamps, str | Path):
         tp = Path(timestamps)
-        tbuf = _read_bytes(tp, "KITTI times")
+        tbuf = _read_table(tp, "KITTI times")
         tres = scan_numbers(tbuf, start=0, ncols=1)
         _finish_scan(tp, tres, tbuf, "a times file has one number (seconds) a line")
         t = tres.values[:, 0]
@@ -349,7 +576,14 @@ def read_kitti(
     # R = v[:, [0,1,2],[4,5,6],[8,9,10]], t = v[:, 3], v[:, 7], v[:, 11]
     yaw = np.arctan2(v[:, 4], v[:, 0])
     traj = make_trajectory(
-        p, t, v[:, 3], v[:, 7], yaw, line_numbers=result.line_numbers, source=source
+        p,
+        t,
+        v[:, 3],
+        v[:, 7],
+        yaw,
+        line_numbers=result.lines,
+        first_line=result.first_line,
+        source=source,
     )
     _planarity_warning(p, v[:, 11], v[:, 10])
     return traj
@@ -369,7 +603,7 @@ def read_euroc(
         AdapterError: a line without the leading 8 numbers, or invalid poses.
     """
     p = Path(path)
-    buf = _read_bytes(p, "EuRoC ground-truth")
+    buf = _read_table(p, "EuRoC ground-truth")
     first = _first_data_line(buf, skip_comments=True)
     if first is None:
         raise AdapterError(f"{p}: holds no poses; {_EUROC_RULE}")
@@ -388,13 +622,21 @@ def read_euroc(
 # --------------------------------------------------------------------------- CSV
 
 
-def _first_data_line(buf: bytes, *, skip_comments: bool = False) -> tuple[int, bytes] | None:
+def _first_data_line(buf: Buffer, *, skip_comments: bool = False) -> tuple[int, bytes] | None:
     """(1-based line number, content) of the first non-blank line (and not a comment, when
     ``skip_comments``) among the first 64 lines."""
-    for number, line in enumerate(buf.split(b"\n", 64)[:64], start=1):
+    pos = 0
+    n = len(buf)
+    for number in range(1, 65):
+        if pos > n:
+            break
+        end = buf.find(b"\n", pos)
+        end = n if end < 0 else end
+        line = buf[pos:end]
         stripped = line.strip()
         if stripped and not (skip_comments and stripped.startswith(b"#")):
             return number, line
+        pos = end + 1
     return None
 
 
@@ -487,6 +729,7 @@ def _roles_to_trajectory(
     source: PoseSource,
     allow_unsorted: bool,
     what: str,
+    first_line: int | None = None,
 ) -> Trajectory:
     if time_unit not in _TIME_SCALE:
         raise AdapterError(f"{path}: time_unit = {time_unit!r}: use one of s, ms, us, ns")
@@ -499,6 +742,7 @@ def _roles_to_trajectory(
         get["y"],
         yaw,
         line_numbers=line_numbers,
+        first_line=first_line,
         source=source,
         allow_unsorted=allow_unsorted,
         what=what,
@@ -527,7 +771,7 @@ def read_csv(
             numbers, or invalid poses.
     """
     p = Path(path)
-    buf = _read_bytes(p, "CSV trajectory")
+    buf = _read_table(p, "CSV trajectory")
     first = _first_data_line(buf)
     if first is None:
         raise AdapterError(f"{p}: holds no poses; a CSV trajectory has one pose a line")
@@ -557,7 +801,8 @@ def read_csv(
         p,
         get,
         time_unit=time_unit,
-        line_numbers=result.line_numbers,
+        line_numbers=result.lines,
+        first_line=result.first_line,
         source=source,
         allow_unsorted=allow_unsorted,
         what="line",
@@ -655,7 +900,7 @@ def detect_format(path: str | Path) -> TrajectoryFormat:
         return "tum"
     if suffix == ".kitti":
         return "kitti"
-    buf = _read_bytes(p, "trajectory")[:65536]
+    buf = _read_bytes(p, "trajectory", 65536)
     if suffix == ".csv":
         return "euroc" if buf.lstrip().lower().startswith(b"#timestamp") else "csv"
     for line in buf.split(b"\n")[:-1] or buf.split(b"\n"):

@@ -12,6 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from mrscore.adapters import _scan, trajectory_files
 from mrscore.adapters.trajectory_files import (
     AdapterWarning,
     detect_format,
@@ -48,7 +49,7 @@ def _same(a: Trajectory, b: Trajectory, exact: bool = True) -> None:
     assert np.abs(dyaw).max() < 1e-12
 
 
-def test_tum_round_trip(tmp_path: Path) -> None:
+def test_tum_round_trip(tmp_path: Path, reader: str) -> None:
     tr = _traj()
     path = tmp_path / "poses.tum"
     write_tum(tr, path)
@@ -57,7 +58,7 @@ def test_tum_round_trip(tmp_path: Path) -> None:
     assert back.source == "estimate"
 
 
-def test_tum_reads_comments_blanks_tabs_and_yaw(tmp_path: Path) -> None:
+def test_tum_reads_comments_blanks_tabs_and_yaw(tmp_path: Path, reader: str) -> None:
     path = tmp_path / "p.txt"
     q = (0.0, 0.0, math.sin(0.3), math.cos(0.3))  # yaw 0.6 rad
     path.write_text(
@@ -72,7 +73,7 @@ def test_tum_reads_comments_blanks_tabs_and_yaw(tmp_path: Path) -> None:
     np.testing.assert_allclose(tr.yaw_rad, [0.6, 0.6], atol=1e-12)
 
 
-def test_tum_many_digits_and_exponents(tmp_path: Path) -> None:
+def test_tum_many_digits_and_exponents(tmp_path: Path, reader: str) -> None:
     path = tmp_path / "p.tum"
     path.write_text(
         "1403636579.758555392 1.5e-3 -2E2 0 0 0 0 1\n"
@@ -85,31 +86,43 @@ def test_tum_many_digits_and_exponents(tmp_path: Path) -> None:
     assert tr.xy_m[1, 1] == 1.2345678901234567e19
 
 
-@pytest.mark.parametrize(
-    ("text", "message"),
-    [
-        (
-            "1 2 3 4 5 6 7 8\n" * 16 + "17 2 3 4 5 6 7\n",
-            r"poses\.tum:17: a TUM line has 8 numbers \(timestamp tx ty tz qx qy qz qw\), found 7$",
-        ),
-        ("1 2 3 4 5 6 7 8 9\n", r"poses\.tum:1: a TUM line has 8 numbers .*, found 9$"),
-        ("1 2 3 4 5 6 7 8\n2 2 3 4 x 6 7 8\n", r"poses\.tum:2: 'x' is not a number; a TUM line"),
-        ("1 2 3 4 5 6 7 8\n2 nan 3 4 0 0 0 1\n", r"poses\.tum:2: the pose has a NaN or infinite"),
-        ("1 inf 3 4 0 0 0 1\n", r"poses\.tum:1: the pose has a NaN or infinite"),
-        (
-            "2 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n",
-            r"poses\.tum:2: time stamp 1\.0 does not come after 2\.0",
-        ),
-        (
-            "1 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n",
-            r"poses\.tum:2: time stamp 1\.0 does not come after",
-        ),
-        ("", r"poses\.tum: holds no poses; a TUM line has 8 numbers"),
-        ("# only a comment\n\n", r"poses\.tum: holds no poses"),
-        ("1 0 0 0 0 0 0 0\n", r"poses\.tum:1: the quaternion qx qy qz qw is all zeros"),
-    ],
-)
-def test_tum_errors_are_one_line(tmp_path: Path, text: str, message: str) -> None:
+TUM_ERRORS = [
+    (
+        "1 2 3 4 5 6 7 8\n" * 16 + "17 2 3 4 5 6 7\n",
+        r"poses\.tum:17: a TUM line has 8 numbers \(timestamp tx ty tz qx qy qz qw\), found 7$",
+    ),
+    ("1 2 3 4 5 6 7 8 9\n", r"poses\.tum:1: a TUM line has 8 numbers .*, found 9$"),
+    ("1 2 3 4 5 6 7 8\n2 2 3 4 x 6 7 8\n", r"poses\.tum:2: 'x' is not a number; a TUM line"),
+    ("1 2 3 4 5 6 7 8\n2 nan 3 4 0 0 0 1\n", r"poses\.tum:2: the pose has a NaN or infinite"),
+    ("1 inf 3 4 0 0 0 1\n", r"poses\.tum:1: the pose has a NaN or infinite"),
+    (
+        "2 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n",
+        r"poses\.tum:2: time stamp 1\.0 does not come after 2\.0",
+    ),
+    (
+        "1 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n",
+        r"poses\.tum:2: time stamp 1\.0 does not come after",
+    ),
+    ("", r"poses\.tum: holds no poses; a TUM line has 8 numbers"),
+    ("# only a comment\n\n", r"poses\.tum: holds no poses"),
+    ("1 0 0 0 0 0 0 0\n", r"poses\.tum:1: the quaternion qx qy qz qw is all zeros"),
+]
+
+
+@pytest.fixture(params=["small", "pyarrow", "pyarrow, two threads"])
+def reader(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
+    """Each way a TUM file is read: as a small file; as a large one through pyarrow (the file
+    mapped, rows reduced batch by batch); and in two halves by two threads."""
+    if request.param != "small":
+        monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
+    if request.param.endswith("two threads"):
+        monkeypatch.setattr(trajectory_files, "TWO_THREADS_AFTER_BYTES", 0)
+        monkeypatch.setattr(trajectory_files, "_cpus", lambda: 2)
+    return str(request.param)
+
+
+@pytest.mark.parametrize(("text", "message"), TUM_ERRORS)
+def test_tum_errors_are_one_line(tmp_path: Path, text: str, message: str, reader: str) -> None:
     path = tmp_path / "poses.tum"
     path.write_text(text)
     with pytest.raises(AdapterError) as info:
@@ -119,7 +132,7 @@ def test_tum_errors_are_one_line(tmp_path: Path, text: str, message: str) -> Non
     assert re.search(message, text_of), text_of
 
 
-def test_tum_allow_unsorted_sorts_and_drops_repeats(tmp_path: Path) -> None:
+def test_tum_allow_unsorted_sorts_and_drops_repeats(tmp_path: Path, reader: str) -> None:
     path = tmp_path / "p.tum"
     path.write_text("2 2 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n2 9 0 0 0 0 0 1\n3 3 0 0 0 0 0 1\n")
     tr = read_tum(path, allow_unsorted=True)
@@ -132,7 +145,7 @@ def test_missing_file(tmp_path: Path) -> None:
         read_tum(tmp_path / "nope.tum")
 
 
-def test_far_from_planar_warns(tmp_path: Path) -> None:
+def test_far_from_planar_warns(tmp_path: Path, reader: str) -> None:
     path = tmp_path / "p.tum"
     tilt = math.radians(40)  # rotation about x
     path.write_text(f"1 0 0 0 {math.sin(tilt / 2)} 0 0 {math.cos(tilt / 2)}\n2 1 0 5 0 0 0 1\n")
@@ -142,7 +155,7 @@ def test_far_from_planar_warns(tmp_path: Path) -> None:
     assert "z spans 5.00 m" in text and "tilt up to 40.0 deg" in text
 
 
-def test_planar_does_not_warn(tmp_path: Path) -> None:
+def test_planar_does_not_warn(tmp_path: Path, reader: str) -> None:
     path = tmp_path / "p.tum"
     write_tum(_traj(), path)
     with warnings.catch_warnings():
@@ -329,3 +342,146 @@ def test_tum_parser_reads_back_what_is_written(
         warnings.simplefilter("ignore", AdapterWarning)
         tr = read_tum(path)
     np.testing.assert_array_equal(tr.xy_m, arr[:, :2])
+
+
+# ---------------------------------------------------------------- large files, every reader
+
+
+def _awkward_tum(path: Path, n: int, seed: int) -> None:
+    """A TUM file with a header, tilted, non-unit and tiny quaternions, z spanning metres."""
+    rng = np.random.default_rng(seed)
+    table = np.zeros((n, 8))
+    table[:, 0] = 1_305_031_102.175304 + np.cumsum(rng.uniform(0.001, 0.1, n))
+    table[:, 1:4] = np.cumsum(rng.normal(size=(n, 3)), axis=0)
+    table[:, 4:8] = rng.normal(size=(n, 4)) * rng.choice([1e-170, 1e-3, 1.0, 1e5], size=(n, 1))
+    table[::7, 4:6] = 0.0  # planar ones
+    with path.open("w") as fh:
+        fh.write("# timestamp tx ty tz qx qy qz qw\n# a second comment\n")
+        for row in table.tolist():
+            fh.write(" ".join(map(repr, row)) + "\n")
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_large_file_readers_give_the_same_trajectory_and_warnings(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, seed: int
+) -> None:
+    path = tmp_path / "big.tum"
+    _awkward_tum(path, 3001, seed)
+
+    def read() -> tuple[Trajectory, list[str]]:
+        with warnings.catch_warnings(record=True) as record:
+            warnings.simplefilter("always")
+            tr = read_tum(path)
+        return tr, [f"{w.category.__name__}: {w.message} @{w.filename}" for w in record]
+
+    want, want_warnings = read()
+    assert any("tilt up to" in w for w in want_warnings)
+    monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
+    batches = []
+    real = _scan.arrow_batches
+    monkeypatch.setattr(_scan, "arrow_batches", lambda *a: batches.append(a) or real(*a))
+    monkeypatch.setattr(_scan, "ARROW_BLOCK_BYTES", 4096)  # many batches
+    monkeypatch.setattr(trajectory_files, "TWO_THREADS_AFTER_BYTES", 0)
+    for threads in (1, 2):
+        monkeypatch.setattr(trajectory_files, "_cpus", lambda threads=threads: threads)
+        batches.clear()
+        got, got_warnings = read()
+        assert len(batches) == threads  # one reader a half
+        for field in ("t_s", "xy_m", "yaw_rad"):
+            assert np.array_equal(getattr(got, field), getattr(want, field)), field
+        assert got_warnings == want_warnings
+
+
+@pytest.mark.parametrize(
+    ("line", "text", "message"),
+    [
+        (100, "{t} 0 0 0 0 0 0 0", r"big\.tum:100: the quaternion qx qy qz qw is all zeros"),
+        (101, "0.5 0 0 0 0 0 0 1", r"big\.tum:101: time stamp 0\.5 does not come after"),
+        (102, "{t} 0 0 0 0 0 1 1 1", r"big\.tum:102: a TUM line has 8 numbers .*, found 9$"),
+        (2900, "{t} 0 0 0 0 0 0 0", r"big\.tum:2900: the quaternion qx qy qz qw is all zeros"),
+        (2901, "0.5 0 0 0 0 0 0 1", r"big\.tum:2901: time stamp 0\.5 does not come after"),
+        (2902, "{t} 0 0 0 0 0 1", r"big\.tum:2902: a TUM line has 8 numbers .*, found 7$"),
+        (2903, "{t} 0 0 nan 0 0 0 1", None),  # z is not checked; the file is read
+        (2904, "{t} nan 0 0 0 0 0 1", r"big\.tum:2904: the pose has a NaN or infinite value"),
+        (2905, "{t} 0 0 0 0 0 0 1 # note", None),
+        (2906, "", r"big\.tum:2907: time stamp"),  # a blank line, then a step back
+    ],
+)
+def test_errors_in_either_half_name_their_line(
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    line: int,
+    text: str,
+    message: str | None,
+) -> None:
+    lines = ["# timestamp tx ty tz qx qy qz qw"]
+    lines += [f"{i} {i * 0.1} 0 0 0 0 0 1" for i in range(1, 3001)]
+    lines[line - 1] = text.format(t=line - 1)
+    if not text:
+        lines[line] = "0.25 0 0 0 0 0 0 1"
+    path = tmp_path / "big.tum"
+    path.write_text("\n".join(lines) + "\n")
+    monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
+    monkeypatch.setattr(trajectory_files, "TWO_THREADS_AFTER_BYTES", 0)
+    monkeypatch.setattr(trajectory_files, "_cpus", lambda: 2)
+    if message is None:
+        assert len(read_tum(path)) == 3000
+        return
+    with pytest.raises(AdapterError, match=message):
+        read_tum(path)
+
+
+def test_large_csv_euroc_and_kitti_files_read_alike(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    tr = _traj(n=400)
+    write_csv(tr, tmp_path / "p.csv")
+    euroc = tmp_path / "data.csv"
+    rows = [
+        "#timestamp [ns],p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],"
+        "q_RS_w [],q_RS_x [],q_RS_y [],q_RS_z []"
+    ]
+    for t, (x, y), yaw in zip(tr.t_s.tolist(), tr.xy_m.tolist(), tr.yaw_rad.tolist(), strict=True):
+        rows.append(
+            f"{int(t * 1e9)},{x!r},{y!r},0.0,{math.cos(yaw / 2)!r},0,0,{math.sin(yaw / 2)!r}"
+        )
+    euroc.write_text("\n".join(rows) + "\n")
+    kitti = tmp_path / "00.txt"
+    kitti.write_text(
+        "".join(
+            f"{math.cos(a)!r} {-math.sin(a)!r} 0 {x!r} "
+            f"{math.sin(a)!r} {math.cos(a)!r} 0 {y!r} 0 0 1 0\n"
+            for a, (x, y) in zip(tr.yaw_rad.tolist(), tr.xy_m.tolist(), strict=True)
+        )
+    )
+    readers = [
+        lambda: read_csv(tmp_path / "p.csv"),
+        lambda: read_euroc(euroc),
+        lambda: read_kitti(kitti, rate_hz=10.0),
+    ]
+    want = [r() for r in readers]
+    monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
+    used = []
+    real = _scan._scan_arrow
+    monkeypatch.setattr(_scan, "_scan_arrow", lambda *a: used.append(1) or real(*a))
+    for r, w in zip(readers, want, strict=True):
+        _same(r(), w)
+    assert len(used) == 3
+
+
+def test_a_step_back_where_the_halves_meet_is_found(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
+    monkeypatch.setattr(trajectory_files, "TWO_THREADS_AFTER_BYTES", 0)
+    monkeypatch.setattr(trajectory_files, "_cpus", lambda: 2)
+    lines = [f"{i} 0 0 0 0 0 0 1" for i in range(1, 2001)]
+    text = "\n".join(lines) + "\n"
+    middle = text.count("\n", 0, len(text) // 2) + 1  # the line holding the middle byte
+    path = tmp_path / "big.tum"
+    for line in range(middle - 1, middle + 3):
+        back = lines.copy()
+        back[line - 1] = f"{line - 1.5} 0 0 0 0 0 0 1"  # not after the line before
+        path.write_text("\n".join(back) + "\n")
+        with pytest.raises(AdapterError, match=rf"big\.tum:{line}: time stamp"):
+            read_tum(path)
