@@ -40,7 +40,7 @@ from mrscore.adapters.profile import (
 from mrscore.adapters.trajectory_files import make_trajectory
 from mrscore.errors import AdapterError
 from mrscore.maps.grid import OccupancyGrid
-from mrscore.runlog.model import MERGED, MapSnapshot
+from mrscore.runlog.model import MERGED, MapSnapshot, natural_key
 from mrscore.trajectories.trajectory import PoseSource, Trajectory
 
 Clock = Literal["header", "record"]
@@ -81,13 +81,6 @@ class BagContents:
         """Robot names found (maps or poses), without :data:`MERGED`, sorted naturally."""
         names = {s.robot for s in self.maps if s.robot != MERGED} | set(self.trajectories)
         return tuple(sorted(names, key=natural_key))
-
-
-def natural_key(name: str) -> tuple[Any, ...]:
-    """Sort key that puts ``robot_2`` before ``robot_10``."""
-    import re
-
-    return tuple(int(p) if p.isdigit() else p for p in re.split(r"(\d+)", name))
 
 
 def _typestore(ros: int) -> Any:

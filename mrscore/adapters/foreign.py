@@ -8,16 +8,18 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from mrscore.adapters.ingest import AlignMode, MapInput, TrajectoryInput, ingest
-from mrscore.adapters.profile import AdapterProfile, load_profile
 from mrscore.adapters.trajectory_files import TrajectoryFormat
 from mrscore.errors import AdapterError, RegistryError
 from mrscore.runlog.model import RunLog
 from mrscore.scoring.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
 from mrscore.trajectories.trajectory import PoseSource
+
+if TYPE_CHECKING:
+    from mrscore.adapters.profile import AdapterProfile
 
 _ROBOT_PREFIX = re.compile(r"^(?P<robot>[A-Za-z][A-Za-z0-9_\-]*)=(?P<path>.+)$")
 
@@ -109,9 +111,13 @@ def score_foreign(
     from mrscore.scoring.score import score_run, write_scorecard
 
     the_setup = resolve_setup(setup) if isinstance(setup, str) else setup
-    prof = (
-        profile if isinstance(profile, AdapterProfile) or profile is None else load_profile(profile)
-    )
+    prof: AdapterProfile | None
+    if isinstance(profile, str | Path):
+        from mrscore.adapters.profile import load_profile
+
+        prof = load_profile(profile)
+    else:
+        prof = profile  # None, or already a profile
     if runlog_dir is not None:
         if maps or trajectories or bags or files_dir is not None:
             raise AdapterError(

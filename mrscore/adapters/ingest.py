@@ -21,16 +21,13 @@ import math
 import re
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from mrscore import __version__
-from mrscore.adapters.bags import BagContents, natural_key, read_bag
-from mrscore.adapters.profile import AdapterProfile
 from mrscore.adapters.trajectory_files import TrajectoryFormat, read_trajectory
 from mrscore.errors import AdapterError
-from mrscore.maps.alignment import Alignment, apply_alignment, estimate_alignment
 from mrscore.runlog.model import (
     MERGED,
     AlgorithmInfo,
@@ -39,9 +36,17 @@ from mrscore.runlog.model import (
     MapSnapshot,
     RunLog,
     RunMeta,
+    natural_key,
 )
 from mrscore.spec.setup import Setup
 from mrscore.trajectories.trajectory import PoseSource, Trajectory
+
+if TYPE_CHECKING:
+    # Imported where used: the bag reader, profiles and map alignment are not needed to
+    # score files.
+    from mrscore.adapters.bags import BagContents
+    from mrscore.adapters.profile import AdapterProfile
+    from mrscore.maps.alignment import Alignment
 
 AlignMode = Literal["none", "auto"] | tuple[float, float, float]
 MapInput = Path | str | tuple[str | None, Path | str]
@@ -247,6 +252,8 @@ def ingest(
     # ---- bags: their own time origin; the first bag's origin is the run's
     origin: float | None = None
     contents: list[BagContents] = []
+    if bags:
+        from mrscore.adapters.bags import read_bag
     for bag in bags:
         assert profile is not None
         c = read_bag(
@@ -318,6 +325,8 @@ def ingest(
         mode = (ft.x_m, ft.y_m, ft.yaw_rad)
         notes["frame_transform"] = "profile"
     if isinstance(mode, tuple):
+        from mrscore.maps.alignment import Alignment, apply_alignment
+
         a = Alignment(*mode)
         snapshots = [
             MapSnapshot(s.t_s, s.robot, apply_alignment(s.grid, a), s.first_known_s)
@@ -382,6 +391,7 @@ def _auto_align(
 ) -> tuple[list[MapSnapshot], dict[str, dict[PoseSource, Trajectory]], dict[str, Any]]:
     """Estimate each map's transform to the ground truth; a robot's trajectories follow its
     own map's transform, or the merged map's when it has none."""
+    from mrscore.maps.alignment import apply_alignment, estimate_alignment
     from mrscore.maps.ground_truth import load_ground_truth
 
     gt = load_ground_truth(setup)

@@ -10,6 +10,8 @@ inside the command function.
 
 from __future__ import annotations
 
+import atexit
+import gc
 import importlib
 import sys
 
@@ -53,8 +55,17 @@ def _load_verbs(argv: list[str] | None = None) -> None:
         _load_module(name)
 
 
+def _skip_last_collection() -> None:
+    """At exit, leave the objects that exist to the end of the process instead of letting
+    the interpreter's last garbage collection walk them all (the libraries a command
+    imports make that about 0.04 s); every file a command writes is closed before."""
+    gc.freeze()
+
+
 def main() -> None:
     """Entry point of the ``mrscore`` console script."""
+    atexit.unregister(_skip_last_collection)  # once, however often main() is called
+    atexit.register(_skip_last_collection)
     _load_verbs(sys.argv[1:])
     try:
         app()

@@ -9,9 +9,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
+
+if TYPE_CHECKING:
+    from mrscore.spec.setup import Extent
 
 UNKNOWN = -1
 FREE = 0
@@ -20,6 +24,14 @@ OCCUPIED = 100
 #: map_server's defaults: p <= 0.196 is free, p >= 0.65 occupied, in between unknown.
 FREE_THRESHOLD = 0.196
 OCCUPIED_THRESHOLD = 0.65
+
+
+def grid_shape(extent: Extent, resolution_m: float) -> tuple[int, int]:
+    """(rows, cols) of a grid covering ``extent`` at ``resolution_m``; partial cells count."""
+    # The small tolerance keeps an 80 m extent at 0.2 m at 400 cells despite float rounding.
+    cols = max(1, math.ceil(extent.width_m / resolution_m - 1e-9))
+    rows = max(1, math.ceil(extent.height_m / resolution_m - 1e-9))
+    return rows, cols
 
 
 def check_resolution_m(resolution_m: float) -> None:

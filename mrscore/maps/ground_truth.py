@@ -13,20 +13,22 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 import yaml
 from pydantic import ValidationError
-from shapely.geometry import Polygon
-from shapely.geometry.base import BaseGeometry
-from shapely.ops import unary_union
 
 from mrscore.errors import AdapterError, GroundTruthError, problem
-from mrscore.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid, check_resolution_m
-from mrscore.maps.rasterize import grid_shape, rasterize
-from mrscore.spec.geometry import Geometry
+from mrscore.maps.grid import (
+    FREE,
+    OCCUPIED,
+    UNKNOWN,
+    OccupancyGrid,
+    check_resolution_m,
+    grid_shape,
+)
 from mrscore.spec.setup import (
     DoorEvent,
     Extent,
@@ -34,6 +36,14 @@ from mrscore.spec.setup import (
     OccupancyMapGroundTruth,
     Setup,
 )
+
+if TYPE_CHECKING:
+    # shapely, the rasteriser and the geometry model are imported where they are used: a
+    # raster ground truth needs none of them.
+    from shapely.geometry import Polygon
+    from shapely.geometry.base import BaseGeometry
+
+    from mrscore.spec.geometry import Geometry
 
 #: Two extents closer than this (metres) are the same.
 _EXTENT_TOLERANCE_M = 1e-6
@@ -72,6 +82,8 @@ class GroundTruth:
         ground truth."""
         if self.raster is not None:
             return None
+        from shapely.ops import unary_union
+
         return unary_union([*self.static, *self.doors.values()])
 
     @property
@@ -123,6 +135,8 @@ class GroundTruth:
                 self._check_doors(open_doors)
             grid = resample_classes(self.raster, self.extent, resolution_m)
         else:
+            from mrscore.maps.rasterize import rasterize
+
             grid = rasterize(self.obstacle_polygons(key[1]), self.extent, resolution_m)
         grid.data.setflags(write=False)
         self._cache[key] = grid
@@ -217,6 +231,8 @@ def _read_geometry(path: Path, mtime_ns: int) -> Geometry:
         raise GroundTruthError(
             problem(path, "kind", doc.get("kind"), "is not 'geometry'", "set kind: geometry")
         )
+    from mrscore.spec.geometry import Geometry
+
     try:
         return Geometry.model_validate(doc)
     except ValidationError as exc:

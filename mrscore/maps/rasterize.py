@@ -38,7 +38,7 @@ from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 from skimage import draw as _draw
 
-from mrscore.maps.grid import FREE, OCCUPIED, OccupancyGrid, check_resolution_m
+from mrscore.maps.grid import FREE, OCCUPIED, OccupancyGrid, check_resolution_m, grid_shape
 from mrscore.spec.setup import Extent
 
 #: skimage's scan-line polygon fill (rows, cols, shape) -> (row indices, col indices).
@@ -50,14 +50,6 @@ _TIE_SHIFT = 1e-7
 #: Parts of an opening's remainder thinner than this fraction of a cell are numerical slivers
 #: of the buffer approximation, not real thin features.
 _SLIVER_FRACTION = 0.05
-
-
-def grid_shape(extent: Extent, resolution_m: float) -> tuple[int, int]:
-    """(rows, cols) of a grid covering ``extent`` at ``resolution_m``; partial cells count."""
-    # The small tolerance keeps an 80 m extent at 0.2 m at 400 cells despite float rounding.
-    cols = max(1, math.ceil(extent.width_m / resolution_m - 1e-9))
-    rows = max(1, math.ceil(extent.height_m / resolution_m - 1e-9))
-    return rows, cols
 
 
 def _polygons(geometry: BaseGeometry | Iterable[Polygon]) -> list[Polygon]:

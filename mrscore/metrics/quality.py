@@ -11,7 +11,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from mrscore.maps.grid import FREE, OCCUPIED, UNKNOWN
 
@@ -53,7 +52,10 @@ def tolerant_error_cells(
     if rows.size * (2 * k + 1) ** 2 < err.size // 4:
         return _sparse_tolerant(classes, truth, rows, cols, k) + int(outside_cells)
     # Dense errors: on the bounding box of the error cells, padded by k, a square maximum
-    # filter of size 2k+1 is the Chebyshev distance transform thresholded at k.
+    # filter of size 2k+1 is the Chebyshev distance transform thresholded at k. (scipy is
+    # imported here, not with the module: a run whose map has few errors never needs it.)
+    from scipy import ndimage
+
     r0, r1 = max(int(rows.min()) - k, 0), min(int(rows.max()) + k + 1, err.shape[0])
     c0, c1 = max(int(cols.min()) - k, 0), min(int(cols.max()) + k + 1, err.shape[1])
     t = truth[r0:r1, c0:c1]

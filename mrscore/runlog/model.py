@@ -4,6 +4,7 @@ produces and the scorer reads. The on-disk layout lives in :mod:`mrscore.runlog.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
@@ -18,6 +19,12 @@ from mrscore.trajectories.trajectory import PoseSource, Trajectory
 
 #: The robot name used for a fleet-wide merged map.
 MERGED = "merged"
+
+
+def natural_key(name: str) -> tuple[Any, ...]:
+    """Sort key for robot names that puts ``robot_2`` before ``robot_10``."""
+    return tuple(int(p) if p.isdigit() else p for p in re.split(r"(\d+)", name))
+
 
 RunStatus = Literal["completed", "timeout", "failed", "foreign"]
 ClockSource = Literal["simulation", "header", "record", "wall", "file"]

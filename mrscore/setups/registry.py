@@ -16,12 +16,16 @@ import re
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from mrscore.errors import MrscoreError, RegistryError, problem
 from mrscore.resources import data_dir
 from mrscore.spec.loader import load_setup_or_sweep, read_mapping
 from mrscore.spec.setup import GeometryGroundTruth, Setup
-from mrscore.spec.sweep import Sweep, expand
+
+if TYPE_CHECKING:
+    # Imported where needed: resolving a setup file does not need the sweep models.
+    from mrscore.spec.sweep import Sweep
 
 _VERSIONED = re.compile(r"^(?P<name>.+)-v(?P<version>[0-9]+)$")
 
@@ -99,6 +103,8 @@ class Registry:
     def _load(self) -> dict[str, Setup]:
         if self._setups is not None:
             return self._setups
+        from mrscore.spec.sweep import Sweep, expand
+
         setups: dict[str, Setup] = {}
         for path in self._files_to_scan():
             try:
@@ -226,9 +232,15 @@ class Registry:
                 msg = problem(ref, None, None, "no such file", "check the path, or give a setup id")
                 raise RegistryError(msg)
             model = load_setup_or_sweep(path)
-            return model if isinstance(model, Setup) else expand(model)
+            if isinstance(model, Setup):
+                return model
+            from mrscore.spec.sweep import expand
+
+            return expand(model)
         self._load()
         if ref in self._sweeps:
+            from mrscore.spec.sweep import expand
+
             return expand(self._sweeps[ref])
         return self.get(ref)
 

@@ -430,10 +430,12 @@ def load_setup_or_sweep(ref: str | Path) -> Setup | Sweep:
     Raises:
         SpecError: the file holds neither, or is invalid.
     """
+    model = load_document(ref)
+    if isinstance(model, Setup):
+        return model  # without importing the sweep models
     from mrscore.spec.sweep import Sweep
 
-    model = load_document(ref)
-    if not isinstance(model, Setup | Sweep):
+    if not isinstance(model, Sweep):
         raise _wrong_kind(ref, model, "setup or sweep")
     return model
 

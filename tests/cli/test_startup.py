@@ -6,7 +6,9 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
+import numpy as np
 import pytest
 
 #: Modules that each take a noticeable time to import; none is needed to register a verb.
@@ -94,3 +96,77 @@ def test_help_lists_every_verb_and_a_verb_still_runs_by_name() -> None:
         text=True,
     )
     assert one.returncode == 0 and "--trajectory" in one.stdout
+
+
+@pytest.mark.parametrize("large", [False, True])
+def test_scoring_files_imports_only_what_the_inputs_need(tmp_path: Path, large: bool) -> None:
+    """A raster ground truth, a map and a TUM file: no geometry (shapely, scikit-image), no
+    bags, no compiled scanner, no scipy (the explorable region of a small grid is filled with
+    numpy), no pandas; pyarrow only for a large file (here: the threshold set to 0)."""
+    from map_setup import write_map_setup
+
+    from mrscore.adapters.map_server import write_map
+    from mrscore.maps.grid import OccupancyGrid
+
+    room = np.zeros((20, 20), np.int8)
+    room[0, :] = room[-1, :] = room[:, 0] = room[:, -1] = 100
+    write_map_setup(
+        tmp_path, "test/room-v1", OccupancyGrid(room, 0.5, (0.0, 0.0, 0.0)), [(5.0, 5.0)], {}
+    )
+    write_map(OccupancyGrid(room, 0.5, (0.0, 0.0, 0.0)), tmp_path / "map.yaml")
+    (tmp_path / "r.tum").write_text("".join(f"{t} {1 + t / 10} 5 0 0 0 0 1\n" for t in range(80)))
+    argv = ["mrscore", "score", "--setup", str(tmp_path / "setup.yaml"), "--json"]
+    argv += ["--map", str(tmp_path / "map.yaml"), "--trajectory", f"robot_0={tmp_path / 'r.tum'}"]
+    code = (
+        "import contextlib, io, sys\n"
+        "import mrscore.adapters._scan as scan\n"
+        f"scan.ARROW_AFTER_BYTES = {0 if large else 10**15}\n"
+        "from mrscore.cli import main\n"
+        f"sys.argv = {argv!r}\n"
+        "with contextlib.redirect_stdout(io.StringIO()) as out:\n"
+        "    try:\n"
+        "        main()\n"
+        "    except SystemExit as done:\n"
+        "        assert done.code in (0, None), done.code\n"
+        "assert '\"exploration_cost\": 7.9' in out.getvalue(), out.getvalue()\n"
+    )
+    loaded = imported_after(code)
+    assert loaded.isdisjoint({"scipy", "shapely", "skimage", "rosbags", "numba", "pandas"})
+    assert ("pyarrow" in loaded) == large
+
+
+def test_a_command_in_a_fresh_process_prints_all_its_output(tmp_path: Path) -> None:
+    """The last garbage collection is skipped at exit; what the command printed is whole."""
+    from map_setup import write_map_setup
+
+    from mrscore.adapters.map_server import write_map
+    from mrscore.maps.grid import OccupancyGrid
+
+    room = np.zeros((8, 8), np.int8)
+    room[0, :] = room[-1, :] = room[:, 0] = room[:, -1] = 100
+    grid = OccupancyGrid(room, 1.0, (0.0, 0.0, 0.0))
+    write_map_setup(tmp_path, "test/room-v1", grid, [(3.5, 3.5)], {})
+    write_map(grid, tmp_path / "map.yaml")
+    args = ["score", "--setup", str(tmp_path / "setup.yaml"), "--map", str(tmp_path / "map.yaml")]
+    out = subprocess.run(
+        [sys.executable, "-c", "from mrscore.cli import main; main()", *args, "--json"],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["metrics"]["map_completeness"] == 1.0
+
+
+def test_main_registers_its_exit_hook_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    import atexit
+
+    import mrscore.cli as cli
+
+    hooks: list[object] = []
+    monkeypatch.setattr(atexit, "register", hooks.append)
+    monkeypatch.setattr(atexit, "unregister", lambda f: hooks.remove(f) if f in hooks else None)
+    monkeypatch.setattr(cli, "_load_verbs", lambda argv=None: None)
+    monkeypatch.setattr(cli, "app", lambda: None)
+    cli.main()
+    cli.main()
+    assert hooks == [cli._skip_last_collection]
