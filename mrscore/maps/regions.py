@@ -1,6 +1,12 @@
 """The explorable region of a ground-truth grid (metric definition v1, DESIGN §5).
 
 This is the one implementation used by the scorer, the simulator and the terrain descriptors.
+
+The FREE cells 8-connected to the starts are found by filling with numpy on small grids (a
+scoring grid of a room or a building): whole runs of FREE cells along rows and columns are
+taken at once, then one 8-neighbour step, until nothing is added. When that would take many
+steps (a large or maze-like grid), scipy's connected-component labelling is used instead; its
+import alone takes longer than filling a small grid. Both give the same cells.
 """
 
 from __future__ import annotations
@@ -10,7 +16,6 @@ from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from mrscore.maps.grid import FREE, OCCUPIED
 
@@ -19,6 +24,68 @@ AreaBasis = Literal["explorable", "free"]
 #: 8-connectivity, as the metric definition states; the rasteriser guarantees that walls are
 #: 4-connected chains of OCCUPIED cells, so no diagonal step leaks through a wall.
 _EIGHT = np.ones((3, 3), dtype=bool)
+
+#: Grids of more cells than this are labelled by scipy without trying the numpy fill.
+FILL_MAX_CELLS = 1_000_000
+#: The numpy fill gives up (and scipy labels the grid) after this many cells × steps.
+FILL_BUDGET = 10_000_000
+
+
+def dilate8(mask: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
+    """``mask`` grown by one cell in the 8-neighbourhood (cells beyond the edge are False):
+    scipy's ``binary_dilation`` with a 3 x 3 structure, as two 3-cell passes."""
+    out = mask.copy()
+    out[1:, :] |= mask[:-1, :]
+    out[:-1, :] |= mask[1:, :]
+    rows = out.copy()
+    out[:, 1:] |= rows[:, :-1]
+    out[:, :-1] |= rows[:, 1:]
+    return out
+
+
+def _run_ids(free: npt.NDArray[np.bool_]) -> npt.NDArray[np.int32]:
+    """For every FREE cell the number (1, 2, ...) of the run of FREE cells along its row that
+    holds it; 0 on other cells."""
+    flat = np.ascontiguousarray(free).ravel()
+    starts = flat.copy()
+    starts[1:] &= ~flat[:-1]
+    starts[:: free.shape[1]] = flat[:: free.shape[1]]  # a run does not go on to the next row
+    ids = np.cumsum(starts, dtype=np.int32)
+    ids[~flat] = 0
+    return ids.reshape(free.shape)
+
+
+def _fill_runs(
+    reached: npt.NDArray[np.bool_], ids: npt.NDArray[np.int32], n_ids: int
+) -> npt.NDArray[np.bool_]:
+    """Every cell of a run (numbered by ``ids``) that holds a reached cell."""
+    hit = np.zeros(n_ids + 1, dtype=bool)
+    hit[ids[reached]] = True
+    hit[0] = False
+    out: npt.NDArray[np.bool_] = hit[ids]
+    return out
+
+
+def _fill(
+    free: npt.NDArray[np.bool_], seeds: npt.NDArray[np.bool_]
+) -> npt.NDArray[np.bool_] | None:
+    """The FREE cells 8-connected to ``seeds`` (FREE cells), or None when it would take more
+    than :data:`FILL_BUDGET` cells × steps."""
+    row_ids = _run_ids(free)
+    col_ids = _run_ids(free.T).T
+    n_row, n_col = int(row_ids.max()), int(col_ids.max())
+    reached = seeds
+    count = int(np.count_nonzero(reached))
+    for _ in range(max(1, FILL_BUDGET // free.size)):
+        reached = _fill_runs(reached, row_ids, n_row)
+        reached = _fill_runs(reached, col_ids, n_col)
+        reached = dilate8(reached)
+        reached &= free
+        grown = int(np.count_nonzero(reached))
+        if grown == count:
+            return reached
+        count = grown
+    return None
 
 
 def reachable_free(
@@ -36,11 +103,21 @@ def reachable_free(
         bool array of the shape of ``classes``.
     """
     free = classes == FREE
-    labels, _count = ndimage.label(free, structure=_EIGHT)
     rows, cols = classes.shape
-    wanted = {int(labels[r, c]) for r, c in start_cells if 0 <= r < rows and 0 <= c < cols} - {0}
-    if not wanted:
+    inside = [(r, c) for r, c in start_cells if 0 <= r < rows and 0 <= c < cols and free[r, c]]
+    if not inside:
         return np.zeros(classes.shape, dtype=bool)
+    if free.size <= FILL_MAX_CELLS:
+        seeds = np.zeros(classes.shape, dtype=bool)
+        for r, c in inside:
+            seeds[r, c] = True
+        filled = _fill(free, seeds)
+        if filled is not None:
+            return filled
+    from scipy import ndimage
+
+    labels, _count = ndimage.label(free, structure=_EIGHT)
+    wanted = {int(labels[r, c]) for r, c in inside}
     return np.asarray(np.isin(labels, np.fromiter(wanted, dtype=labels.dtype)), dtype=bool)
 
 
@@ -73,8 +150,7 @@ def explorable_region(
     region = reachable_free(classes, start_cells)
     if basis == "free" or not region.any():
         return region
-    grown = np.asarray(ndimage.binary_dilation(region, structure=_EIGHT), dtype=bool)
-    out: npt.NDArray[np.bool_] = region | (grown & (classes == OCCUPIED))
+    out: npt.NDArray[np.bool_] = region | (dilate8(region) & (classes == OCCUPIED))
     return out
 
 
