@@ -72,3 +72,52 @@ def test_fleet_t0_is_the_first_robot_to_move() -> None:
     early = traj([1, 3, 4], [[2, 2], [2, 2], [2, 3]])
     assert fleet_motion_start_s({"a": still, "b": late, "c": early}) == 3.0
     assert fleet_motion_start_s({"a": still}) is None
+
+
+def _length_at_once(tr: Trajectory, start_s: float, stop_s: float) -> float:
+    """The path length as one expression over the whole trajectory (the reference)."""
+    t = tr.t_s
+    if t.shape[0] < 2 or stop_s <= start_s:
+        return 0.0
+    lo, hi = max(start_s, float(t[0])), min(stop_s, float(t[-1]))
+    if hi <= lo:
+        return 0.0
+    i0, i1 = int(np.searchsorted(t, lo, side="right")), int(np.searchsorted(t, hi, side="left"))
+    x, y = tr.xy_m[:, 0], tr.xy_m[:, 1]
+    xs = np.concatenate(([np.interp(lo, t, x)], x[i0:i1], [np.interp(hi, t, x)]))
+    ys = np.concatenate(([np.interp(lo, t, y)], y[i0:i1], [np.interp(hi, t, y)]))
+    return float(np.hypot(np.diff(xs), np.diff(ys)).sum())
+
+
+def _motion_start_at_once(tr: Trajectory) -> float | None:
+    if len(tr) < 2:
+        return None
+    d = tr.xy_m - tr.xy_m[0]
+    dyaw = np.abs(np.remainder(tr.yaw_rad - tr.yaw_rad[0] + math.pi, 2 * math.pi))
+    moved = (np.hypot(d[:, 0], d[:, 1]) > 0.01) | (np.abs(dyaw - math.pi) > 0.01)
+    hits = np.flatnonzero(moved)
+    return None if hits.size == 0 else float(tr.t_s[max(int(hits[0]) - 1, 0)])
+
+
+@pytest.mark.parametrize("block", [1, 2, 5, 64])
+def test_lengths_and_motion_starts_by_blocks_are_those_at_once(
+    monkeypatch: pytest.MonkeyPatch, block: int
+) -> None:
+    from mrscore.metrics import paths
+
+    monkeypatch.setattr(paths, "_BLOCK", block)
+    monkeypatch.setattr(paths, "_FIRST_BLOCK", block)
+    rng = np.random.default_rng(block)
+    for n in (1, 2, 3, 7, 64, 65, 300):
+        t = np.cumsum(rng.uniform(0.01, 1.0, n))
+        xy = np.cumsum(rng.normal(size=(n, 2)), axis=0)
+        yaw = np.zeros(n)
+        still = int(rng.integers(0, n + 1))  # at rest until this pose
+        xy[:still] = xy[0]
+        tr = traj(t, xy, yaw)
+        span = float(t[-1] - t[0])
+        bounds = [(-math.inf, math.inf), (t[0] - 1.0, t[0] - 0.5), (float(t[n // 2]), math.inf)]
+        bounds += [tuple(sorted(t[0] + span * rng.random(2))) for _ in range(5)]
+        for lo, hi in bounds:
+            assert path_length_m(tr, lo, hi) == _length_at_once(tr, lo, hi), (n, lo, hi)
+        assert motion_start_s(tr) == _motion_start_at_once(tr), (n, still)
