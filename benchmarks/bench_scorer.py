@@ -1,15 +1,21 @@
 """Scorer benchmark: prints figures, asserts nothing.
 
 1. A 1,000,000-pose TUM trajectory, against ``evo_traj tum FILE`` on the same file in the same
-   run (when evo is installed), each in a fresh process, several repetitions (median wall
-   time and median CPU time, user + system, since the machine may be shared):
+   run (when evo is installed), each in a fresh process, several repetitions interleaved
+   (median wall time and median CPU time, user + system, since the machine may be shared):
 
    - ``mrscore score --setup S --map M --trajectory FILE --json`` (a small setup file and its
      map, so the whole scoring run is included: start-up, setup, ground truth, reading, all
      metrics);
    - ``python -c`` reading the file and computing its path length (the exploration cost);
-   - warm library calls in this process, with each of the two readers of
-     :mod:`mrscore.adapters._scan` (numpy's ``loadtxt``; the compiled scanner).
+   - with ``--pinned-too`` (and ``taskset`` on the machine), ``mrscore score`` and evo again,
+     each pinned to one CPU: mrscore parses a large file with two threads when it may use
+     two CPUs, evo uses one;
+   - warm library calls in this process, with each reader of :mod:`mrscore.adapters._scan`:
+     pyarrow's (large regular files), numpy's ``loadtxt`` and the compiled scanner.
+
+   Nothing is cached between the runs but what the operating system caches (the file's
+   pages): every run parses the whole file and computes every metric.
 
 2. Ground truth from a 4000 x 4000 map_server map resampled onto the scoring grid
    (``resample_classes``): same lattice, a coarser one, and a rotated map.
@@ -17,12 +23,14 @@
    the reader may use: read in a fresh process whose peak resident memory is reported with
    the bag's size.
 
-Usage: ``python benchmarks/bench_scorer.py [--poses N] [--repeat K] [--bag-mb MB] [--keep DIR]``
+Usage: ``python benchmarks/bench_scorer.py [--poses N] [--repeat K] [--pinned-too]
+[--gt-side N] [--bag-mb MB] [--keep DIR]`` (``--gt-side 0 --bag-mb 0``: the TUM part only)
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import shutil
 import statistics
@@ -110,7 +118,7 @@ def warm(call: Callable[[], Any], repeat: int) -> float:
     return statistics.median(runs)
 
 
-def bench_tum(folder: Path, n: int, repeat: int) -> None:
+def bench_tum(folder: Path, n: int, repeat: int, pinned_too: bool) -> None:
     from mrscore.adapters import _scan
     from mrscore.adapters.trajectory_files import read_tum
     from mrscore.metrics.paths import path_length_m
@@ -120,6 +128,8 @@ def bench_tum(folder: Path, n: int, repeat: int) -> None:
     write_tum_file(path, n)
     size_mb = path.stat().st_size / 1e6
     print(f"TUM file: {n:,} poses, {size_mb:.1f} MB (written in {time.perf_counter() - t0:.1f} s)")
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    print(f"CPUs this process may use: {cpus}")
     setup, gt = write_small_setup(folder)
 
     reader = (
@@ -131,55 +141,72 @@ def bench_tum(folder: Path, n: int, repeat: int) -> None:
     cli += ["score", "--setup", str(setup), "--map", str(gt)]
     cli += ["--trajectory", f"robot_0={path}", "--json"]
     evo = shutil.which("evo_traj")
-    runs: dict[str, list[tuple[float, float, str]]] = {"cli": [], "reader": [], "evo": []}
-    for _ in range(repeat):  # interleaved, so that both see the same load on the machine
+    pin = ["taskset", "-c", "0"] if pinned_too and shutil.which("taskset") else None
+    if pinned_too and pin is None:
+        print("  taskset not found: no pinned runs")
+    runs: dict[str, list[tuple[float, float, str]]] = {
+        k: [] for k in ("cli", "reader", "evo", "cli pinned", "evo pinned")
+    }
+    for _ in range(repeat):  # interleaved, so that all see the same load on the machine
         runs["cli"].append(fresh(cli))
         runs["reader"].append(fresh([sys.executable, "-c", reader]))
         if evo is not None:
             runs["evo"].append(fresh([evo, "tum", str(path)]))
+        if pin is not None:
+            runs["cli pinned"].append(fresh(pin + cli))
+            if evo is not None:
+                runs["evo pinned"].append(fresh([*pin, evo, "tum", str(path)]))
     cost_fresh = float(runs["reader"][0][2])
 
     def read_and_cost() -> float:
         return path_length_m(read_tum(path))
 
-    def with_reader(compiled: bool) -> float:
-        """Warm median with one of the two readers forced."""
-        saved = _scan.NUMBA_AFTER_BYTES, _scan._bytes_read
-        _scan.NUMBA_AFTER_BYTES = 0 if compiled else 10**15
+    def with_reader(name: str) -> float:
+        """Warm median with one of the readers forced."""
+        saved = _scan.ARROW_AFTER_BYTES, _scan.NUMBA_AFTER_BYTES, _scan._bytes_read
+        _scan.ARROW_AFTER_BYTES = 0 if name == "pyarrow" else 10**15
+        _scan.NUMBA_AFTER_BYTES = 0 if name == "compiled" else 10**15
         _scan._bytes_read = 0
-        if not compiled:
+        if name == "loadtxt":
             _scan._numba_scan = None  # a cache; the compiled scanner is not lost
         try:
             return warm(read_and_cost, repeat)
         finally:
-            _scan.NUMBA_AFTER_BYTES, _scan._bytes_read = saved
+            _scan.ARROW_AFTER_BYTES, _scan.NUMBA_AFTER_BYTES, _scan._bytes_read = saved
 
-    warm_loadtxt = with_reader(compiled=False)
-    warm_numba = with_reader(compiled=True)
+    warm_times = {name: with_reader(name) for name in ("pyarrow", "loadtxt", "compiled")}
     cost = read_and_cost()
 
     def row(label: str, wall_cpu: tuple[float, float]) -> None:
-        print(f"  {label:<58} {wall_cpu[0]:6.3f} / {wall_cpu[1]:.3f}")
+        print(f"  {label:<66} {wall_cpu[0]:6.3f} / {wall_cpu[1]:.3f}")
 
-    cli_med, reader_med = median_of(runs["cli"]), median_of(runs["reader"])
+    med = {k: median_of(v) for k, v in runs.items() if v}
     print(f"medians of {repeat} fresh processes (wall s / CPU s):")
-    row("mrscore score --setup S --map M --trajectory FILE --json", cli_med)
-    row("python -c 'read_tum + path_length_m'", reader_med)
-    evo_med = median_of(runs["evo"]) if evo is not None else None
-    if evo_med is not None:
-        row("evo_traj tum FILE", evo_med)
+    row("mrscore score --setup S --map M --trajectory FILE --json", med["cli"])
+    row("python -c 'read_tum + path_length_m'", med["reader"])
+    if "evo" in med:
+        row("evo_traj tum FILE", med["evo"])
     else:
         print("  evo_traj not installed (pip install evo): no comparison")
+    if "cli pinned" in med:
+        row("taskset -c 0 mrscore score ... --json", med["cli pinned"])
+    if "evo pinned" in med:
+        row("taskset -c 0 evo_traj tum FILE", med["evo pinned"])
     print(f"warm library call, read + cost (median of {repeat}):")
-    print(f"  loadtxt reader:   {warm_loadtxt:.3f} s")
-    print(f"  compiled scanner: {warm_numba:.3f} s")
+    for name, label in (("pyarrow", "pyarrow reader"), ("loadtxt", "loadtxt reader")):
+        print(f"  {label + ':':<18}{warm_times[name]:.3f} s")
+    print(f"  compiled scanner: {warm_times['compiled']:.3f} s")
     print(f"  cost = {cost:.3f} m (fresh process: {cost_fresh:.3f} m)")
-    if evo_med is None:
+    if "evo" not in med:
         return
+    evo_med = med["evo"]
     print("ratio evo / mrscore (wall, CPU):")
-    for label, med in (("fresh mrscore score", cli_med), ("fresh read + cost", reader_med)):
-        print(f"  {label:<20} {evo_med[0] / med[0]:5.1f}x {evo_med[1] / med[1]:5.1f}x")
-    print(f"  {'warm, best reader':<20} {evo_med[0] / min(warm_loadtxt, warm_numba):5.1f}x")
+    pairs = [("fresh mrscore score", "evo", "cli"), ("fresh read + cost", "evo", "reader")]
+    pairs += [("pinned mrscore score", "evo pinned", "cli pinned")]
+    for label, e, m in pairs:
+        if e in med and m in med:
+            print(f"  {label:<21} {med[e][0] / med[m][0]:5.1f}x {med[e][1] / med[m][1]:5.1f}x")
+    print(f"  {'warm, best reader':<21} {evo_med[0] / min(warm_times.values()):5.1f}x")
 
 
 def bench_ground_truth(side: int, repeat: int) -> None:
@@ -319,6 +346,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--poses", type=int, default=1_000_000)
     parser.add_argument("--repeat", type=int, default=5, help="fresh processes per command")
+    parser.add_argument(
+        "--pinned-too",
+        action="store_true",
+        help="also run mrscore score and evo pinned to one CPU (taskset -c 0)",
+    )
     parser.add_argument("--gt-side", type=int, default=4000)
     parser.add_argument("--bag-mb", type=float, default=600.0)
     parser.add_argument("--map-side", type=int, default=1000)
@@ -327,7 +359,7 @@ def main() -> None:
     folder = args.keep or Path(tempfile.mkdtemp(prefix="mrscore-bench-"))
     folder.mkdir(parents=True, exist_ok=True)
     try:
-        bench_tum(folder, args.poses, args.repeat)
+        bench_tum(folder, args.poses, args.repeat, args.pinned_too)
         if args.gt_side > 0:
             bench_ground_truth(args.gt_side, max(1, args.repeat // 2))
         if args.bag_mb > 0:
