@@ -43,7 +43,7 @@ from mrscore.runlog.model import (
 from mrscore.sim.comms import link_matrix, transfer_delay_s
 from mrscore.sim.explorers import Explorer, FrontierView, PeerInfo, create_explorer
 from mrscore.sim.frontiers import MIN_FRONTIER_CELLS, block_is_frontier
-from mrscore.sim.lidar import LaserModel
+from mrscore.sim.lidar import LaserModel, rays
 from mrscore.sim.mapping import (
     L_CLAMP,
     L_FREE_MAX,
@@ -595,15 +595,15 @@ class FleetSimulation:
         angles = sc.angles(due)
         pose = np.asarray([(robots[i].x, robots[i].y, robots[i].yaw) for i in due])
         # Rays at the true poses.
-        a = np.repeat(pose[:, 2], counts) + angles
-        c, s = np.cos(a), np.sin(a)
-        x = np.repeat(pose[:, 0], counts)
-        y = np.repeat(pose[:, 1], counts)
         start_m, max_m = sc.start_m[d], sc.max_m[d]
-        r0, r1 = np.repeat(start_m, counts), np.repeat(max_m, counts)
-        z = np.repeat(sc.height_m[d], counts)
-        ray_from = np.stack([x + r0 * c, y + r0 * s, z], axis=1)
-        ray_to = np.stack([x + r1 * c, y + r1 * s, z], axis=1)
+        ray_from, ray_to = rays(
+            np.repeat(pose[:, 0], counts),
+            np.repeat(pose[:, 1], counts),
+            np.repeat(pose[:, 2], counts) + angles,
+            np.repeat(start_m, counts),
+            np.repeat(max_m, counts),
+            np.repeat(sc.height_m[d], counts),
+        )
         if self.laser_backend == "compiled":
             assert self.edge_index is not None
             circles = [(o.x, o.y, o.locomotion.footprint_radius_m) for o in robots]

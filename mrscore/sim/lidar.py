@@ -25,6 +25,24 @@ def beam_angles(beams: int, field_of_view_deg: float) -> npt.NDArray[np.float64]
     return np.linspace(-fov / 2.0, fov / 2.0, beams)
 
 
+def rays(
+    x_m: float | npt.NDArray[np.float64],
+    y_m: float | npt.NDArray[np.float64],
+    direction_rad: npt.NDArray[np.float64],
+    start_m: float | npt.NDArray[np.float64],
+    end_m: float | npt.NDArray[np.float64],
+    height_m: float | npt.NDArray[np.float64],
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Start and end points, each (B, 3), of horizontal rays from (x_m, y_m) in the world
+    directions ``direction_rad``, from ``start_m`` to ``end_m`` along them, at ``height_m``;
+    every argument is a scalar or one value per ray (several scans at once)."""
+    c, s = np.cos(direction_rad), np.sin(direction_rad)
+    z = np.broadcast_to(height_m, direction_rad.shape)
+    start = np.stack([x_m + start_m * c, y_m + start_m * s, z], axis=1)
+    end = np.stack([x_m + end_m * c, y_m + end_m * s, z], axis=1)
+    return start, end
+
+
 @dataclass(frozen=True)
 class LaserModel:
     """A robot's laser with the numbers ray casting needs.
@@ -64,11 +82,7 @@ class LaserModel:
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Ray start and end points, each (B, 3), for a robot at the given true pose."""
         a = yaw_rad + self.angles_rad
-        c, s = np.cos(a), np.sin(a)
-        z = np.full(a.shape, self.height_m)
-        start = np.stack([x_m + self.start_m * c, y_m + self.start_m * s, z], axis=1)
-        end = np.stack([x_m + self.max_range_m * c, y_m + self.max_range_m * s, z], axis=1)
-        return start, end
+        return rays(x_m, y_m, a, self.start_m, self.max_range_m, self.height_m)
 
     def ranges(
         self, fractions: npt.NDArray[np.float64], rng: np.random.Generator
@@ -87,4 +101,4 @@ class LaserModel:
         return np.where(hit, measured, self.max_range_m), hit
 
 
-__all__ = ["BODY_CLEARANCE_M", "LaserModel", "beam_angles"]
+__all__ = ["BODY_CLEARANCE_M", "LaserModel", "beam_angles", "rays"]

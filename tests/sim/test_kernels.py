@@ -95,7 +95,8 @@ def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
     fracs[::5] = 1.0  # beams without a return
     teammate = np.zeros(2 * 37, dtype=bool)
     teammate[3] = teammate[40] = True
-    noise = rng.normal(0.0, 0.02, size=2 * 37)
+    # The range noise of scan q is what LaserModel.ranges draws from a generator seeded q.
+    noise = np.concatenate([np.random.default_rng(q).normal(0.0, 0.02, 37) for q in range(2)])
     fp_r, fp_c = disc_offsets(0.2 / 0.2)
     region = rng.integers(0, 2, size=shape).astype(np.uint8)
     maps = np.zeros((3, *shape), dtype=np.float32)
@@ -106,11 +107,7 @@ def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
     want = []
     for q, (i, (x, y, yaw)) in enumerate(zip(robots, poses, strict=True)):
         part = slice(37 * q, 37 * (q + 1))
-        true_m = laser.start_m + fracs[part] * (laser.max_range_m - laser.start_m)
-        measured = true_m + noise[part]
-        hit = (fracs[part] < 1.0) & (measured >= laser.min_range_m)
-        hit &= measured < laser.max_range_m
-        ranges = np.where(hit, measured, laser.max_range_m)
+        ranges, hit = laser.ranges(fracs[part], np.random.default_rng(q))
         hit &= ~teammate[part]
         ranges = np.where(teammate[part], ranges - 0.5 * 0.2, ranges)
         ang = yaw + laser.angles_rad
