@@ -855,7 +855,7 @@ class FleetSimulation:
             r.planning = PlanningState(
                 self.shape, self.k, offr, offc, self.res, (self.origin[0], self.origin[1])
             )
-        codes, _, clear, counts = r.planning.update(r.logodds)
+        codes, anchors_m, clear, counts = r.planning.update(r.logodds)
         trav = codes.copy()
         # Teammates are not in the maps, but their positions are shared: plan around the ones
         # it can communicate with (its own block stays open).
@@ -894,7 +894,7 @@ class FleetSimulation:
             (self.origin[0], self.origin[1]),
             peers,
             r.laser.max_range_m,
-            anchors_xy_m=r.planning.anchors_m,
+            anchors_xy_m=anchors_m,
         )
         choice = self.explorer.choose(view) if len(view) else None
         had_goal = r.goal_xy is not None

@@ -166,9 +166,11 @@ def move_fleet(
         nx = x + (v * math.cos(mid) - vl * math.sin(mid)) * dt
         ny = y + (v * math.sin(mid) + vl * math.cos(mid)) * dt
         nyaw = math.atan2(math.sin(yaw + w * dt), math.cos(yaw + w * dt))
+        # What the step touches is recorded now; a wall-only contact records no robot or
+        # obstacle, so a successful slide below leaves nothing to undo.
         hit = _touches(
             i, x, y, nx, ny, keep[i], xy, radii, moving, edges, start, index,
-            ox, oy, size, rows, cols, robot_hits, moving_hits, False,
+            ox, oy, size, rows, cols, robot_hits, moving_hits, True,
         )  # fmt: skip
         if hit == WALL:
             # Slide along the wall: keep the axis of the step that stays clear of it.
@@ -187,11 +189,6 @@ def move_fleet(
                     hit = FREE
                     break
         if hit != FREE:
-            # Record what the refused step touched.
-            _touches(
-                i, x, y, nx, ny, keep[i], xy, radii, moving, edges, start, index,
-                ox, oy, size, rows, cols, robot_hits, moving_hits, True,
-            )  # fmt: skip
             bump_dir[i] = math.atan2(ny - y, nx - x) - yaw
             nx = x
             ny = y

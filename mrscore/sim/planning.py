@@ -139,7 +139,6 @@ def _refresh_block(
     br: int,
     bc: int,
     codes: npt.NDArray[np.uint8],
-    anchors: npt.NDArray[np.float64],
     clear: npt.NDArray[np.uint8],
     counts: npt.NDArray[np.int32],
     anchors_m: npt.NDArray[np.float64],
@@ -184,8 +183,6 @@ def _refresh_block(
     centre = cover[min(rows - 1, br * k + half), min(cols - 1, bc * k + half)]
     clear[br, bc] = 1 if centre == 0 else 0
     b = br * nc + bc
-    anchors[b, 0] = ac
-    anchors[b, 1] = ar
     anchors_m[b, 0] = ac * resolution_m + ox
     anchors_m[b, 1] = ar * resolution_m + oy
     if free > 0:
@@ -201,7 +198,6 @@ def _reclassify(
     c: int,
     was: int,
     now: int,
-    k: int,
     off_r: npt.NDArray[np.int64],
     off_c: npt.NDArray[np.int64],
     cls: npt.NDArray[np.uint8],
@@ -249,7 +245,6 @@ def _update_planning_state(
     cover: npt.NDArray[np.int32],
     dirty: npt.NDArray[np.uint8],
     codes: npt.NDArray[np.uint8],
-    anchors: npt.NDArray[np.float64],
     clear: npt.NDArray[np.uint8],
     counts: npt.NDArray[np.int32],
     anchors_m: npt.NDArray[np.float64],
@@ -287,9 +282,7 @@ def _update_planning_state(
                 was = int(cls_row[c])
                 if now == was:
                     continue
-                _reclassify(
-                    r, c, was, now, k, off_r, off_c, cls, cover, dirty, row_block, col_block
-                )
+                _reclassify(r, c, was, now, off_r, off_c, cls, cover, dirty, row_block, col_block)
     nr, nc = codes.shape
     refreshed = 0
     for br in range(nr):
@@ -297,7 +290,7 @@ def _update_planning_state(
             if dirty[br, bc]:
                 dirty[br, bc] = 0
                 _refresh_block(
-                    cls, cover, k, br, bc, codes, anchors, clear, counts,
+                    cls, cover, k, br, bc, codes, clear, counts,
                     anchors_m, resolution_m, ox, oy,
                 )  # fmt: skip
                 refreshed += 1
@@ -318,9 +311,9 @@ class PlanningState:
         shape: the map's shape (rows, columns).
         k: fine cells per block edge.
         off_r, off_c: the inflation (see :func:`inflation_offsets`).
-        resolution_m, origin_xy_m: the map's cell size and the world position of its corner:
-            :attr:`anchors_m` holds the anchors in world metres,
-            ``anchors * resolution_m + origin_xy_m``.
+        resolution_m, origin_xy_m: the map's cell size and the world position of its corner;
+            the anchors are kept in world metres, ``anchors * resolution_m + origin_xy_m`` for
+            the cell anchors of :func:`planning_grid`.
     """
 
     def __init__(
@@ -342,7 +335,6 @@ class PlanningState:
         self.cover = np.zeros(shape, dtype=np.int32)
         self.dirty = np.ones((nr, nc), dtype=np.uint8)
         self.codes = np.zeros((nr, nc), dtype=np.uint8)
-        self.anchors = np.empty((nr * nc, 2))
         self.anchors_m = np.empty((nr * nc, 2))
         self.resolution_m = float(resolution_m)
         self.origin_xy_m = (float(origin_xy_m[0]), float(origin_xy_m[1]))
@@ -354,9 +346,10 @@ class PlanningState:
     ) -> tuple[
         npt.NDArray[np.uint8], npt.NDArray[np.float64], npt.NDArray[np.uint8], npt.NDArray[np.int32]
     ]:
-        """``(codes, anchors, clear, counts)`` for the map as it is now: the three results of
-        :func:`planning_grid` and the frontier counts. The arrays are this state's own and
-        change at the next update: copy before modifying them."""
+        """``(codes, anchors_m, clear, counts)`` for the map as it is now: the three results of
+        :func:`planning_grid` (the anchors in world metres) and the frontier counts. The
+        arrays are this state's own and change at the next update: copy before modifying
+        them."""
         _update_planning_state(
             logodds,
             self.k,
@@ -366,7 +359,6 @@ class PlanningState:
             self.cover,
             self.dirty,
             self.codes,
-            self.anchors,
             self.clear,
             self.counts,
             self.anchors_m,
@@ -374,7 +366,7 @@ class PlanningState:
             self.origin_xy_m[0],
             self.origin_xy_m[1],
         )
-        return self.codes, self.anchors, self.clear, self.counts
+        return self.codes, self.anchors_m, self.clear, self.counts
 
 
 @numba.njit(cache=True)

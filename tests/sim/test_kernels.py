@@ -45,13 +45,12 @@ def test_planning_state_follows_the_map_exactly(shape: tuple[int, int]) -> None:
         n = lo.size if step % 10 == 9 else int(rng.integers(1, max(2, lo.size // 20)))
         idx = rng.integers(0, lo.size, n)
         lo.ravel()[idx] = rng.choice(VALUES, n)
-        codes, anchors, clear, counts = state.update(lo)
+        codes, anchors_m, clear, counts = state.update(lo)
         want_codes, want_anchors, want_clear = planning_grid(lo, 2, off_r, off_c)
         assert np.array_equal(codes, want_codes), step
-        assert np.array_equal(anchors, want_anchors), step
+        assert np.array_equal(anchors_m, want_anchors * 0.2 + np.array([-3.0, 4.0])), step
         assert np.array_equal(clear, want_clear), step
         assert np.array_equal(counts, frontier_counts(lo, 2)), step
-        assert np.array_equal(state.anchors_m, want_anchors * 0.2 + np.array([-3.0, 4.0]))
 
 
 @pytest.mark.parametrize("name", ["greedy", "probabilistic"])
