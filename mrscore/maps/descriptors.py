@@ -33,7 +33,7 @@ from scipy import ndimage
 from skimage import morphology as _morphology
 
 from mrscore.maps.grid import OCCUPIED
-from mrscore.maps.ground_truth import load_ground_truth, start_cells
+from mrscore.maps.ground_truth import load_ground_truth, scoring_doors, start_cells
 from mrscore.maps.regions import explorable_region, reachable_free
 from mrscore.spec.setup import Setup
 
@@ -249,7 +249,7 @@ def describe(setup: Setup, resolution_m: float | None = None) -> TerrainDescript
     """
     res = setup.protocol.scoring_resolution_m if resolution_m is None else resolution_m
     gt = load_ground_truth(setup)
-    grid = gt.grid(res, gt.initially_open)
+    grid = gt.grid(res, scoring_doors(setup, gt))
     starts = start_cells(setup, grid)
     return describe_grid(grid.data, starts, res)
 

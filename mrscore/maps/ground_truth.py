@@ -115,11 +115,10 @@ class GroundTruth:
         Geometry is rasterised with :func:`mrscore.maps.rasterize.rasterize` with the doors in
         ``open_doors`` open and every other door closed. A raster ground truth is resampled
         onto the extent's grid: for a target cell ``k = ceil(target / source resolution)``
-        sub-samples per axis are looked up (nearest source cell); the cell is OCCUPIED when at
-        least ``1/k`` of them are (so a one-pixel wall crossing the cell survives
-        down-sampling), else FREE when FREE sub-samples are at least as many as UNKNOWN ones,
-        else UNKNOWN (-1, also outside the source map). With ``k = 1`` this is plain nearest
-        neighbour.
+        sub-samples per axis are looked up (nearest source cell); the cell is OCCUPIED when
+        any of them is (so a one-pixel wall, diagonal or not, stays a closed wall), else FREE
+        when FREE sub-samples are at least as many as UNKNOWN ones, else UNKNOWN (-1, also
+        outside the source map). With ``k = 1`` this is plain nearest neighbour.
 
         Raises:
             GroundTruthError: ``open_doors`` names a door that does not exist.
@@ -144,53 +143,22 @@ class GroundTruth:
 
 
 def resample_classes(source: OccupancyGrid, extent: Extent, resolution_m: float) -> OccupancyGrid:
-    """Resample ``source``'s trinary classes onto the grid of ``extent`` (rule in
-    :meth:`GroundTruth.grid`).
-
-    Each target cell of ``resolution_m`` takes k x k sub-samples, k = ceil(resolution_m /
-    source resolution): occupied when at least k of them are, else free when free ones are
-    at least as many as unknown ones, else unknown. Sub-samples off the source are unknown.
+    """Resample ``source``'s trinary classes onto the grid of ``extent`` (the thin-wall rule
+    of :class:`mrscore.metrics.resample.MapResampler`, the same as for explored maps).
 
     Returns:
         A grid of ``grid_shape(extent, resolution_m)`` cells with its corner at the extent's
         lower-left corner and yaw 0.
     """
-    # The metrics' nearest-cell sampler (per-axis index vectors when the yaws agree, row
-    # blocks when they do not) is the one implementation of "the source cell under a point":
-    # each sub-sample offset is the cell centres of a shifted copy of the target lattice.
-    from mrscore.metrics.resample import GridSampler, map_classes
+    from mrscore.metrics.resample import MapResampler, map_classes
 
     rows, cols = grid_shape(extent, resolution_m)
-    classes = map_classes(source)
-    k = max(1, math.ceil(resolution_m / source.resolution_m - 1e-9))
-    offsets = (np.arange(k) + 0.5) / k * resolution_m
-    # The sampler reads only the target's shape, resolution and origin.
-    shape_only = np.broadcast_to(np.int8(UNKNOWN), (rows, cols))
     origin = (extent.x_min_m, extent.y_min_m, 0.0)
-
-    def sample(ox: float, oy: float) -> npt.NDArray[np.int8]:
-        corner = (extent.x_min_m + ox - resolution_m / 2, extent.y_min_m + oy - resolution_m / 2)
-        lattice = OccupancyGrid(data=shape_only, resolution_m=resolution_m, origin=(*corner, 0.0))
-        return GridSampler(source, lattice).sample(classes, UNKNOWN).astype(np.int8, copy=False)
-
-    if k == 1:
-        # One sub-sample: the rule keeps its class as it is.
-        data = sample(float(offsets[0]), float(offsets[0]))
-        return OccupancyGrid(data=data, resolution_m=resolution_m, origin=origin)
-    n_occ = np.zeros((rows, cols), dtype=np.int32)
-    n_free = np.zeros((rows, cols), dtype=np.int32)
-    n_unknown = np.zeros((rows, cols), dtype=np.int32)
-    for oy in offsets:
-        for ox in offsets:
-            sub = sample(float(ox), float(oy))
-            n_occ += sub == OCCUPIED
-            n_free += sub == FREE
-            n_unknown += sub == UNKNOWN
-    data = np.full((rows, cols), UNKNOWN, dtype=np.int8)
-    data[n_free >= n_unknown] = FREE
-    # At least 1/k of the k*k sub-samples: a source wall one pixel thick crossing the cell.
-    data[n_occ >= k] = OCCUPIED
-    return OccupancyGrid(data=data, resolution_m=resolution_m, origin=origin)
+    # The resampler reads only the target's shape, resolution and origin.
+    shape_only = np.broadcast_to(np.int8(UNKNOWN), (rows, cols))
+    lattice = OccupancyGrid(data=shape_only, resolution_m=resolution_m, origin=origin)
+    data = MapResampler(source, lattice).classes(map_classes(source))
+    return OccupancyGrid(data=np.array(data, dtype=np.int8), resolution_m=resolution_m, origin=origin)
 
 
 # --------------------------------------------------------------------------- loading
@@ -358,6 +326,21 @@ def load_ground_truth(setup: Setup) -> GroundTruth:
     return gt
 
 
+def scoring_doors(setup: Setup, gt: GroundTruth) -> frozenset[str]:
+    """The doors that are open in the ground truth the metrics use (definition v2,
+    ``docs/metrics.md``): those open at t = 0 and those the setup's schedule opens at some
+    instant within the protocol's time (an ``open`` event at ``t_s <= timeout_s``). The
+    explorable region is thus everything the fleet can reach while the schedule runs, not only
+    what lies behind the doors open at the start."""
+    timeout = setup.protocol.timeout_s
+    opened = {
+        e.door
+        for e in setup.environment.events
+        if isinstance(e, DoorEvent) and e.action == "open" and e.t_s <= timeout
+    }
+    return frozenset(gt.initially_open | (opened & set(gt.doors)))
+
+
 def start_cells(setup: Setup, grid: OccupancyGrid) -> list[tuple[int, int]]:
     """``(row, col)`` of every robot's start pose in ``grid``, in fleet order.
 
@@ -408,6 +391,7 @@ __all__ = [
     "load_geometry",
     "load_ground_truth",
     "resample_classes",
+    "scoring_doors",
     "start_cells",
     "start_classes",
 ]

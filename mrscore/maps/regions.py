@@ -1,10 +1,15 @@
-"""The explorable region of a ground-truth grid (metric definition v1, DESIGN §5).
+"""The explorable region of a ground-truth grid (metric definition v2, ``docs/metrics.md``).
 
 This is the one implementation used by the scorer, the simulator and the terrain descriptors.
 
-The FREE cells 8-connected to the starts are found by filling with numpy on small grids (a
+Reachability is 4-connected: a robot cannot pass between two diagonally touching OCCUPIED
+cells, so a wall one cell thick closes whether it runs along an axis or diagonally, on raster
+and geometry ground truths alike (v1 used 8-connectivity and leaked through diagonal raster
+walls). The walls seen from the reachable cells are the OCCUPIED cells 8-adjacent to them.
+
+The FREE cells 4-connected to the starts are found by filling with numpy on small grids (a
 scoring grid of a room or a building): whole runs of FREE cells along rows and columns are
-taken at once, then one 8-neighbour step, until nothing is added. When that would take many
+taken at once, then one 4-neighbour step, until nothing is added. When that would take many
 steps (a large or maze-like grid), scipy's connected-component labelling is used instead; its
 import alone takes longer than filling a small grid. Both give the same cells.
 """
@@ -21,9 +26,8 @@ from mrscore.maps.grid import FREE, OCCUPIED
 
 AreaBasis = Literal["explorable", "free"]
 
-#: 8-connectivity, as the metric definition states; the rasteriser guarantees that walls are
-#: 4-connected chains of OCCUPIED cells, so no diagonal step leaks through a wall.
-_EIGHT = np.ones((3, 3), dtype=bool)
+#: 4-connectivity of the FREE cells a robot can reach (metric definition v2).
+_FOUR = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], dtype=bool)
 
 #: Grids of more cells than this are labelled by scipy without trying the numpy fill.
 FILL_MAX_CELLS = 1_000_000
@@ -40,6 +44,16 @@ def dilate8(mask: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
     rows = out.copy()
     out[:, 1:] |= rows[:, :-1]
     out[:, :-1] |= rows[:, 1:]
+    return out
+
+
+def dilate4(mask: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
+    """``mask`` grown by one cell in the 4-neighbourhood (cells beyond the edge are False)."""
+    out = mask.copy()
+    out[1:, :] |= mask[:-1, :]
+    out[:-1, :] |= mask[1:, :]
+    out[:, 1:] |= mask[:, :-1]
+    out[:, :-1] |= mask[:, 1:]
     return out
 
 
@@ -69,7 +83,7 @@ def _fill_runs(
 def _fill(
     free: npt.NDArray[np.bool_], seeds: npt.NDArray[np.bool_]
 ) -> npt.NDArray[np.bool_] | None:
-    """The FREE cells 8-connected to ``seeds`` (FREE cells), or None when it would take more
+    """The FREE cells 4-connected to ``seeds`` (FREE cells), or None when it would take more
     than :data:`FILL_BUDGET` cells × steps."""
     row_ids = _run_ids(free)
     col_ids = _run_ids(free.T).T
@@ -79,7 +93,7 @@ def _fill(
     for _ in range(max(1, FILL_BUDGET // free.size)):
         reached = _fill_runs(reached, row_ids, n_row)
         reached = _fill_runs(reached, col_ids, n_col)
-        reached = dilate8(reached)
+        reached = dilate4(reached)
         reached &= free
         grown = int(np.count_nonzero(reached))
         if grown == count:
@@ -91,7 +105,7 @@ def _fill(
 def reachable_free(
     classes: npt.NDArray[np.int8], start_cells: Sequence[tuple[int, int]]
 ) -> npt.NDArray[np.bool_]:
-    """FREE cells 8-connected to at least one start cell.
+    """FREE cells 4-connected to at least one start cell.
 
     Args:
         classes: int8 array (rows, cols) of FREE (0) / OCCUPIED (100) / UNKNOWN (-1) classes;
@@ -116,7 +130,7 @@ def reachable_free(
             return filled
     from scipy import ndimage
 
-    labels, _count = ndimage.label(free, structure=_EIGHT)
+    labels, _count = ndimage.label(free, structure=_FOUR)
     wanted = {int(labels[r, c]) for r, c in inside}
     return np.asarray(np.isin(labels, np.fromiter(wanted, dtype=labels.dtype)), dtype=bool)
 
@@ -132,7 +146,7 @@ def explorable_region(
         classes: int8 array (rows, cols): FREE (0), OCCUPIED (100); UNKNOWN (-1) is allowed
             and is treated as not free (and never counted).
         start_cells: ``(row, col)`` of every robot's start cell.
-        basis: ``"explorable"``: FREE cells 8-connected to a start cell plus the OCCUPIED cells
+        basis: ``"explorable"``: FREE cells 4-connected to a start cell plus the OCCUPIED cells
             8-adjacent to them (the walls a sensor can see); ``"free"``: the FREE cells only.
 
     Returns:
@@ -154,4 +168,4 @@ def explorable_region(
     return out
 
 
-__all__ = ["AreaBasis", "explorable_region", "reachable_free"]
+__all__ = ["AreaBasis", "dilate4", "dilate8", "explorable_region", "reachable_free"]

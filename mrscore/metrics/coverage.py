@@ -1,4 +1,5 @@
-"""Explored area and coverage over time (DESIGN §5): M(t) = |K(t) ∩ E|·a, c(t) = M(t)/P.
+"""Explored area and coverage over time (``docs/metrics.md``): M(t) = |K(t) ∩ E|·a,
+c(t) = M(t)/P.
 
 A map's history is a :class:`CoverageSeries`: for each of its snapshots the count |K ∩ E| and,
 when the snapshot carries first-known times, the sorted first-known times of those cells. The
@@ -38,6 +39,21 @@ def coverage(classes: npt.NDArray[np.int8], explorable: npt.NDArray[np.bool_]) -
     if n == 0:
         return 0.0
     return int(np.count_nonzero(known_mask(classes) & explorable)) / n
+
+
+def exact_time(t: np.float32 | float) -> float:
+    """A first-known time (stored as float32) as the clock value it stands for: the shortest
+    decimal that float32 rounds to the same number, so 242.7 s stays 242.7 and does not come
+    back as 242.6999969482422. Clocks of up to seven significant digits (0.1 s steps up to
+    about 10^5 s) are recovered exactly."""
+    return float(np.format_float_positional(np.float32(t), unique=True, trim="-"))
+
+
+def clock_s(t: float) -> float:
+    """A time or duration in seconds rounded to the nanosecond, the finest clock a log has (ROS
+    stamps): differences of clock values such as 242.7 − 0.2 are stored as 242.5, not
+    242.50000000000003."""
+    return round(float(t), 9)
 
 
 def cells_needed(target_fraction: float, explorable_cells: int) -> int:
@@ -143,7 +159,7 @@ class CoverageSeries:
                     return t_k
                 # Exact: the n-th cell became known at fk[n-1]; instants up to the previous
                 # snapshot are that snapshot's to decide, and it had not reached n.
-                return max(float(fk[n_cells - 1]), prev)
+                return max(exact_time(fk[n_cells - 1]), prev)
             prev = t_k
         return None
 

@@ -1,5 +1,9 @@
-"""The metric definitions, version 1: the paper's five (Yan et al. 2015, §III) and the extras
-of DESIGN §5. Each is registered once and computed from prepared :class:`MetricInputs`.
+"""The metric definitions (``docs/metrics.md``): the paper's five (Yan et al. 2015, §III) and
+the extras. Each is registered once and computed from prepared :class:`MetricInputs`.
+
+Definition set v2: every metric of a run is evaluated at one instant t_end; the explorable
+region is 4-connected; resampling keeps thin walls. Every metric whose value those changes can
+move is at version 2; ``docs/metrics.md`` lists what changed and why.
 
 Shared parameters recorded with the values: the area basis, the scoring resolution, the
 target fraction and the timeout; provenance records the choices made for this run (t0, the
@@ -11,7 +15,7 @@ from __future__ import annotations
 from typing import Any
 
 from mrscore.maps.grid import FREE, OCCUPIED
-from mrscore.metrics.coverage import normalised_area
+from mrscore.metrics.coverage import clock_s, normalised_area
 from mrscore.metrics.inputs import MetricInputs
 from mrscore.metrics.paths import MOTION_THRESHOLD_M, MOTION_THRESHOLD_RAD
 from mrscore.metrics.registry import Outcome, metric
@@ -57,7 +61,7 @@ def _time_to(inp: MetricInputs, fraction: float, params: dict[str, Any]) -> Outc
     prov = {**_t0_provenance(inp), "coverage_source": inp.coverage_source}
     hit = inp.reaching(fraction)
     if hit is not None:
-        elapsed = max(hit[0], inp.t0_s) - inp.t0_s
+        elapsed = clock_s(max(hit[0], inp.t0_s) - inp.t0_s)
         if elapsed <= inp.timeout_s:
             return Outcome(
                 elapsed,
@@ -72,7 +76,7 @@ def _time_to(inp: MetricInputs, fraction: float, params: dict[str, Any]) -> Outc
     return Outcome(inp.timeout_s, params, provenance={**prov, "censored": True})
 
 
-@metric(name="exploration_time", version=1, unit="s")
+@metric(name="exploration_time", version=2, unit="s")
 def exploration_time(inp: MetricInputs) -> Outcome:
     """Time from the first robot starting to move (t0) until at least one robot's map covers
     the target fraction of the explorable area; censored at the timeout when not reached."""
@@ -90,14 +94,14 @@ def _pose_provenance(inp: MetricInputs) -> dict[str, Any]:
         "pose_source": sources.pop() if len(sources) == 1 else "mixed",
         "pose_sources": dict(inp.pose_sources),
         "from_s": inp.t0_s,
-        "to_s": inp.stop_s,
+        "to_s": inp.t_end_s,
     }
 
 
-@metric(name="exploration_cost", version=1, unit="m")
+@metric(name="exploration_cost", version=2, unit="m")
 def exploration_cost(inp: MetricInputs) -> Outcome:
-    """Sum over robots of the planar distance travelled between t0 and the end of the
-    exploration (the instant the target was reached, else the end of the run)."""
+    """Sum over robots of the planar distance travelled between t0 and t_end (the instant the
+    target was reached, else t0 + timeout, or the log's end if earlier)."""
     params = {"target_fraction": inp.target_fraction, "timeout_s": inp.timeout_s}
     if not inp.trajectories:
         return Outcome(None, params, NO_TRAJECTORIES)
@@ -105,9 +109,9 @@ def exploration_cost(inp: MetricInputs) -> Outcome:
     return Outcome(total, params, provenance=_pose_provenance(inp))
 
 
-@metric(name="exploration_efficiency", version=1, unit="m2/m")
+@metric(name="exploration_efficiency", version=2, unit="m2/m")
 def exploration_efficiency(inp: MetricInputs) -> Outcome:
-    """Explored area at the end, M, divided by the exploration cost: m² discovered per metre
+    """Explored area at t_end, M, divided by the exploration cost: m² discovered per metre
     travelled by the fleet."""
     params = {**_area_params(inp), "target_fraction": inp.target_fraction}
     if inp.end_map is None:
@@ -131,9 +135,9 @@ def _fraction_of_region(inp: MetricInputs, cells: float, params: dict[str, Any])
     return Outcome(cells / inp.explorable_cells, params, provenance=_end_provenance(inp))
 
 
-@metric(name="map_completeness", version=1, unit="fraction")
+@metric(name="map_completeness", version=2, unit="fraction")
 def map_completeness(inp: MetricInputs) -> Outcome:
-    """Explored area M at the end over the area P of the explorable region of the ground
+    """Explored area M at t_end over the area P of the explorable region of the ground
     truth."""
     return _fraction_of_region(inp, inp.end_known_cells, _area_params(inp))
 
@@ -142,7 +146,7 @@ def _error_cells(inp: MetricInputs, tolerant: bool = False) -> int:
     return inp.end_error_cells_tolerant if tolerant else inp.end_error_cells
 
 
-@metric(name="map_quality", version=1, unit="fraction")
+@metric(name="map_quality", version=2, unit="fraction")
 def map_quality(inp: MetricInputs) -> Outcome:
     """(M − A(mapError)) / P: the explored area minus the area of the cells whose class
     differs from the ground truth (known cells beyond its extent included), over P."""
@@ -155,9 +159,9 @@ def map_quality(inp: MetricInputs) -> Outcome:
 # ---------------------------------------------------------------------------------- extras
 
 
-@metric(name="explored_area", version=1, unit="m2")
+@metric(name="explored_area", version=2, unit="m2")
 def explored_area(inp: MetricInputs) -> Outcome:
-    """M: the area of the explorable region known in the end map."""
+    """M: the area of the explorable region known in the map at t_end."""
     if inp.end_map is None:
         return Outcome(None, _area_params(inp), NO_MAP)
     return Outcome(
@@ -165,15 +169,15 @@ def explored_area(inp: MetricInputs) -> Outcome:
     )
 
 
-@metric(name="explorable_area", version=1, unit="m2")
+@metric(name="explorable_area", version=2, unit="m2")
 def explorable_area(inp: MetricInputs) -> Outcome:
     """P: the area of the explorable region of the ground truth."""
     return Outcome(inp.explorable_area_m2, _area_params(inp))
 
 
-@metric(name="map_error", version=1, unit="cells")
+@metric(name="map_error", version=2, unit="cells")
 def map_error(inp: MetricInputs) -> Outcome:
-    """The number of known cells of the end map whose class differs from the ground truth
+    """The number of known cells of the map at t_end whose class differs from the ground truth
     (cells known beyond the ground truth's extent included)."""
     if inp.end_map is None:
         return Outcome(None, _area_params(inp), NO_MAP)
@@ -184,7 +188,7 @@ def map_error(inp: MetricInputs) -> Outcome:
     )
 
 
-@metric(name="map_quality_tolerant", version=1, unit="fraction")
+@metric(name="map_quality_tolerant", version=2, unit="fraction")
 def map_quality_tolerant(inp: MetricInputs) -> Outcome:
     """Map quality where an error cell with a ground-truth cell of the same class within k
     cells (Chebyshev distance) is not counted as an error."""
@@ -211,25 +215,25 @@ def _class_metric(inp: MetricInputs, cls: int, which: str) -> Outcome:
     return Outcome(value, params, provenance=_end_provenance(inp))
 
 
-@metric(name="free_precision", version=1, unit="fraction")
+@metric(name="free_precision", version=2, unit="fraction")
 def free_precision(inp: MetricInputs) -> Outcome:
     """Of the cells the end map marks free, the fraction free in the ground truth."""
     return _class_metric(inp, FREE, "precision")
 
 
-@metric(name="free_recall", version=1, unit="fraction")
+@metric(name="free_recall", version=2, unit="fraction")
 def free_recall(inp: MetricInputs) -> Outcome:
     """Of the free cells of the explorable region, the fraction the end map marks free."""
     return _class_metric(inp, FREE, "recall")
 
 
-@metric(name="occupied_precision", version=1, unit="fraction")
+@metric(name="occupied_precision", version=2, unit="fraction")
 def occupied_precision(inp: MetricInputs) -> Outcome:
     """Of the cells the end map marks occupied, the fraction occupied in the ground truth."""
     return _class_metric(inp, OCCUPIED, "precision")
 
 
-@metric(name="occupied_recall", version=1, unit="fraction")
+@metric(name="occupied_recall", version=2, unit="fraction")
 def occupied_recall(inp: MetricInputs) -> Outcome:
     """Of the occupied cells of the explorable region, the fraction the end map marks
     occupied."""
@@ -252,20 +256,20 @@ def _free_basis(inp: MetricInputs, with_errors: bool) -> Outcome:
     return Outcome(known / n, params, provenance=_end_provenance(inp))
 
 
-@metric(name="map_completeness_free", version=1, unit="fraction")
+@metric(name="map_completeness_free", version=2, unit="fraction")
 def map_completeness_free(inp: MetricInputs) -> Outcome:
     """Map completeness on the free-only area basis: known cells of the free-only region
     (the FREE cells connected to the start) over its cells."""
     return _free_basis(inp, with_errors=False)
 
 
-@metric(name="map_quality_free", version=1, unit="fraction")
+@metric(name="map_quality_free", version=2, unit="fraction")
 def map_quality_free(inp: MetricInputs) -> Outcome:
     """Map quality on the free-only area basis."""
     return _free_basis(inp, with_errors=True)
 
 
-@metric(name="normalised_coverage_area", version=1, unit="fraction")
+@metric(name="normalised_coverage_area", version=2, unit="fraction")
 def normalised_coverage_area(inp: MetricInputs) -> Outcome:
     """Area under the coverage curve c(t) over [t0, t_end] divided by (t_end − t0)
     (Couceiro et al.); 1 would mean everything was known from the start."""
@@ -289,14 +293,14 @@ def _register_time_to(percent: int) -> None:
         f"Time from t0 until c(t) first reaches {percent} %; censored at the timeout when it "
         "does not."
     )
-    metric(name=f"time_to_{percent}", version=1, unit="s")(time_to)
+    metric(name=f"time_to_{percent}", version=2, unit="s")(time_to)
 
 
 for _percent in (50, 90, 99):
     _register_time_to(_percent)
 
 
-@metric(name="robot_distance", version=1, unit="m", per_robot=True)
+@metric(name="robot_distance", version=2, unit="m", per_robot=True)
 def robot_distance(inp: MetricInputs) -> dict[str, Outcome]:
     """Planar distance each robot travelled between t0 and the end of the exploration."""
     _, per_robot = _fleet_distance(inp)
@@ -307,30 +311,32 @@ def robot_distance(inp: MetricInputs) -> dict[str, Outcome]:
     }
 
 
-def _overlap(inp: MetricInputs, as_fraction: bool) -> Outcome:
+def _shared(inp: MetricInputs, as_fraction: bool) -> Outcome:
     params = _area_params(inp)
-    if inp.overlap_cells is None:
+    if inp.shared_cells is None:
         return Outcome(None, params, "the run has no per-robot maps")
     if as_fraction:
         if inp.explorable_cells == 0:
             return Outcome(None, params, EMPTY_REGION)
-        return Outcome(inp.overlap_cells / inp.explorable_cells, params)
-    return Outcome(inp.overlap_cells * inp.cell_area_m2, params)
+        return Outcome(inp.shared_cells / inp.explorable_cells, params)
+    return Outcome(inp.shared_cells * inp.cell_area_m2, params)
 
 
-@metric(name="overlap_area", version=1, unit="m2")
-def overlap_area(inp: MetricInputs) -> Outcome:
-    """Area of the explorable region known in the final maps of two or more robots."""
-    return _overlap(inp, as_fraction=False)
+@metric(name="shared_map_area", version=1, unit="m2")
+def shared_map_area(inp: MetricInputs) -> Outcome:
+    """Area of the explorable region known in the maps of two or more robots at t_end,
+    whether each sensed it or received it by map exchange (it was called overlap_area in
+    definition set v1)."""
+    return _shared(inp, as_fraction=False)
 
 
-@metric(name="overlap_fraction", version=1, unit="fraction")
-def overlap_fraction(inp: MetricInputs) -> Outcome:
-    """The overlap area over P."""
-    return _overlap(inp, as_fraction=True)
+@metric(name="shared_map_fraction", version=1, unit="fraction")
+def shared_map_fraction(inp: MetricInputs) -> Outcome:
+    """The shared map area over P."""
+    return _shared(inp, as_fraction=True)
 
 
-@metric(name="collisions", version=1, unit="count")
+@metric(name="collisions", version=2, unit="count")
 def collisions(inp: MetricInputs) -> Outcome:
-    """Number of collision events of the run."""
+    """Number of collision events of the run up to t_end."""
     return Outcome(inp.collisions)

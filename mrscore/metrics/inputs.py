@@ -1,6 +1,12 @@
 """What the metrics of one run are computed from, prepared once: the ground truth G and its
-explorable region E, the coverage history of every map, the end map on G, the trajectories,
-t0 and the run's end. Everything here is arrays and numbers; files and setups stay outside.
+explorable region E, the coverage history of every map, t0, the end of the run t_end, the maps
+at t_end on G and the trajectories. Everything here is arrays and numbers; files and setups
+stay outside.
+
+Every metric of a run is evaluated at one instant, t_end (metric definition v2,
+``docs/metrics.md``): the instant the target was reached within the timeout, else t0 + timeout,
+or the log's last instant if that is earlier. What a log holds after t_end is ignored and
+counted (:class:`AfterEnd`).
 """
 
 from __future__ import annotations
@@ -27,7 +33,7 @@ from mrscore.metrics.quality import (
     map_error_cells,
     tolerant_error_cells,
 )
-from mrscore.metrics.resample import GridSampler, map_classes
+from mrscore.metrics.resample import MapResampler, map_classes
 from mrscore.runlog.model import MERGED, MapSnapshot, MapSource, RunEvent
 from mrscore.trajectories.trajectory import Trajectory
 
@@ -42,6 +48,8 @@ class EndMap:
         outside_free: FREE cells the map holds beyond G's extent (G-lattice cells).
         outside_occupied: OCCUPIED cells the map holds beyond G's extent.
         choice: why this map: ``merged map`` or ``robot map with the highest coverage``.
+        t_s: the time of the snapshot it comes from (later than t_end when the cells known
+            after t_end were removed from it by their first-known times).
     """
 
     name: str
@@ -49,11 +57,27 @@ class EndMap:
     outside_free: int
     outside_occupied: int
     choice: str
+    t_s: float = math.nan
 
     @property
     def outside_cells(self) -> int:
         """Known cells beyond G's extent (each an error)."""
         return self.outside_free + self.outside_occupied
+
+
+@dataclass(frozen=True)
+class AfterEnd:
+    """What a log holds after t_end, ignored by every metric.
+
+    Attributes:
+        seconds: log's last instant minus t_end (0 when the log ends at t_end).
+        snapshots: map snapshots after t_end (all maps).
+        poses: poses after t_end (all robots).
+    """
+
+    seconds: float = 0.0
+    snapshots: int = 0
+    poses: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -68,14 +92,17 @@ class MetricInputs:
         resolution_m: G's cell edge r in metres; a = r².
         series: the maps c(t) is taken over (each robot's, else the merged one).
         coverage_source: ``robots``, ``merged`` or ``none``.
-        end_map: the explored map at the end, or None when the run has no map.
+        end_map: the explored map at t_end, or None when the run has no map then.
         robot_maps: how many robots have maps.
-        overlap_cells: cells of E known in two or more robots' final maps.
+        shared_cells: cells of E known in the maps of two or more robots at t_end.
         trajectories: one trajectory per robot (ground truth preferred).
         pose_sources: the source used per robot.
         t0_s: the instant the first robot starts moving (or the fallback named by t0_source).
         t0_source: ``motion``, ``first pose`` (nobody moved) or ``run start``.
-        t_end_s: the end of the run.
+        t_end_s: the end of the run, the one instant every metric is evaluated at.
+        end_rule: why t_end is where it is: ``target reached``, ``timeout`` or ``log end``.
+        log_end_s: the log's last instant (its ``end_time_s``, else its last pose or snapshot).
+        after_end: what the log holds after t_end (ignored).
         target_fraction: the protocol's target coverage.
         timeout_s: the protocol's timeout.
         sampling_rate_hz: instants per second at which c(t) is sampled.
@@ -93,12 +120,15 @@ class MetricInputs:
     coverage_source: str
     end_map: EndMap | None
     robot_maps: int
-    overlap_cells: int | None
+    shared_cells: int | None
     trajectories: Mapping[str, Trajectory]
     pose_sources: Mapping[str, str]
     t0_s: float
     t0_source: str
     t_end_s: float
+    end_rule: str
+    log_end_s: float
+    after_end: AfterEnd
     target_fraction: float
     timeout_s: float
     sampling_rate_hz: float
@@ -122,42 +152,27 @@ class MetricInputs:
         return self.explorable_cells * self.cell_area_m2
 
     def reaching(self, fraction: float) -> tuple[float, str] | None:
-        """(first instant in s with c(t) >= fraction, the map that got there first), or None.
+        """(first instant in s with c(t) >= fraction, the map that got there first), or None;
+        only instants up to t_end count (what the log holds later is ignored).
 
         c(t) is the maximum over :attr:`series`, so it reaches a level as soon as one map does.
         """
-        if self.explorable_cells == 0:
+        hit = _first_reaching(self.series, self.explorable_cells, fraction)
+        if hit is None or hit[0] > self.t_end_s:
             return None
-        n = cells_needed(fraction, self.explorable_cells)
-        best: tuple[float, str] | None = None
-        for s in self.series:
-            t = s.first_reaching(n)
-            if t is not None and (best is None or t < best[0]):
-                best = (t, s.name)
-        return best
+        return hit
 
     @cached_property
     def reached(self) -> tuple[float, str] | None:
         """Where the target was reached, within the timeout: (instant s, map name) or None."""
-        hit = self.reaching(self.target_fraction)
-        if hit is None or max(hit[0], self.t0_s) - self.t0_s > self.timeout_s:
-            return None
-        return hit
-
-    @property
-    def stop_s(self) -> float:
-        """The end of the exploration: the instant the target was reached, else the run's end."""
-        if self.map_time_known and self.reached is not None:
-            return max(self.reached[0], self.t0_s)
-        return self.t_end_s
+        return _reached_within(self.reaching(self.target_fraction), self.t0_s, self.timeout_s)
 
     @cached_property
     def distances_m(self) -> dict[str, float]:
-        """Planar path length (m) of every robot between t0 and :attr:`stop_s`, by robot name
-        (sorted); computed once, as the cost, the efficiency and the per-robot distances all
-        read it."""
+        """Planar path length (m) of every robot between t0 and t_end, by robot name (sorted);
+        computed once, as the cost, the efficiency and the per-robot distances all read it."""
         return {
-            r: path_length_m(tr, self.t0_s, self.stop_s)
+            r: path_length_m(tr, self.t0_s, self.t_end_s)
             for r, tr in sorted(self.trajectories.items())
         }
 
@@ -205,28 +220,124 @@ class MetricInputs:
         return int(np.count_nonzero((self.end_map.classes != UNKNOWN) & self.explorable))
 
 
-def _snapshot_on_grid(
-    snap: MapSnapshot, truth_grid: OccupancyGrid, explorable: npt.NDArray[np.bool_]
-) -> tuple[
-    GridSampler, npt.NDArray[np.int8], npt.NDArray[np.int8], int, npt.NDArray[np.float32] | None
-]:
-    """(sampler, map classes, classes on G, |K ∩ E|, first-known times of K ∩ E cells)."""
-    sampler = GridSampler(snap.grid, truth_grid)
-    own = map_classes(snap.grid)
-    classes = sampler.sample(own, UNKNOWN).astype(np.int8, copy=False)
+def _first_reaching(
+    series: Iterable[CoverageSeries], explorable_cells: int, fraction: float
+) -> tuple[float, str] | None:
+    """(first instant with max-over-maps coverage >= fraction, the map that got there)."""
+    if explorable_cells == 0:
+        return None
+    n = cells_needed(fraction, explorable_cells)
+    best: tuple[float, str] | None = None
+    for s in series:
+        t = s.first_reaching(n)
+        if t is not None and (best is None or t < best[0]):
+            best = (t, s.name)
+    return best
+
+
+def _reached_within(
+    hit: tuple[float, str] | None, t0_s: float, timeout_s: float
+) -> tuple[float, str] | None:
+    if hit is None or max(hit[0], t0_s) - t0_s > timeout_s:
+        return None
+    return hit
+
+
+def _on_grid(
+    resampler: MapResampler,
+    own: npt.NDArray[np.int8],
+    explorable: npt.NDArray[np.bool_],
+    first_known_s: npt.NDArray[np.float32] | None,
+    t_snap: float,
+) -> tuple[npt.NDArray[np.int8], int, npt.NDArray[np.float32] | None]:
+    """(classes on G, |K ∩ E|, first-known times of the K ∩ E cells or None)."""
+    classes = resampler.classes(own).astype(np.int8, copy=False)
     ke = (classes != UNKNOWN) & explorable
     count = int(np.count_nonzero(ke))
     times: npt.NDArray[np.float32] | None = None
-    if snap.first_known_s is not None:
-        fk = sampler.sample(snap.first_known_s.astype(np.float32, copy=False), np.nan)
+    if first_known_s is not None:
+        fk = resampler.first_known(first_known_s.astype(np.float32, copy=False), own, classes)
         # float32 like the raster: sorting 16 M float32 values is six times faster.
-        times = fk[ke]  # a copy even when the sampler returned the raster itself
+        times = fk[ke]  # a copy even when the resampler returned the raster itself
         # A known cell without a first-known time became known at the latest at the snapshot;
         # none can have become known after it.
-        t_snap = np.float32(snap.t_s)
-        times[np.isnan(times)] = t_snap
-        np.minimum(times, t_snap, out=times)
-    return sampler, own, classes, count, times
+        t32 = np.float32(t_snap)
+        times[np.isnan(times)] = t32
+        np.minimum(times, t32, out=times)
+    return classes, count, times
+
+
+@dataclass
+class _MapAtEnd:
+    """One map (robot or merged) at t_end, on G."""
+
+    name: str
+    t_s: float
+    resampler: MapResampler
+    own: npt.NDArray[np.int8]  # the map's classes in its own lattice, as known at t_end
+    classes: npt.NDArray[np.int8]  # on G
+    count: int  # |K(t_end) ∩ E|
+
+
+def _known_by(
+    snap: MapSnapshot, own: npt.NDArray[np.int8], t_end_s: float
+) -> npt.NDArray[np.int8]:
+    """``own`` (the snapshot's classes) with the cells not yet known at ``t_end_s`` (by the
+    snapshot's first-known times) made UNKNOWN; cells without a time count as known only from
+    the snapshot's own instant."""
+    assert snap.first_known_s is not None
+    fk = snap.first_known_s.astype(np.float32, copy=False)
+    t32 = np.float32(t_end_s)
+    known_then = (fk <= t32) | (np.isnan(fk) & (np.float32(snap.t_s) <= t32))
+    out = own.copy()
+    out[~known_then] = UNKNOWN
+    return out
+
+
+def _map_at(
+    maps: MapSource,
+    name: str,
+    times: list[float],
+    has_fk: list[bool],
+    t_end_s: float,
+    truth_grid: OccupancyGrid,
+    explorable: npt.NDArray[np.bool_],
+    last: _MapAtEnd | None,
+) -> _MapAtEnd | None:
+    """The map ``name`` at t_end: the first snapshot at or after t_end when it carries
+    first-known times (its cells known by t_end), else the last snapshot at or before t_end;
+    None when the map knows nothing yet. ``last`` (the final snapshot, already on G) is
+    reused when it is the one."""
+    t = np.asarray(times, dtype=np.float64)
+    later = int(np.searchsorted(t, t_end_s, side="left"))
+    held = int(np.searchsorted(t, t_end_s, side="right")) - 1
+    final = len(times) - 1
+    if later <= final and has_fk[later]:
+        k, masked = later, times[later] > t_end_s
+    elif held >= 0:
+        k, masked = held, False
+    else:
+        return None
+    if k == final and not masked and last is not None:
+        return last
+    snap = maps.snapshot(name, k)
+    resampler = MapResampler(snap.grid, truth_grid)
+    own = map_classes(snap.grid)
+    if masked:
+        own = _known_by(snap, own, t_end_s)
+    classes, count, _ = _on_grid(resampler, own, explorable, None, snap.t_s)
+    return _MapAtEnd(name, float(snap.t_s), resampler, own, classes, count)
+
+
+def _after_end(
+    t_end_s: float,
+    log_end_s: float,
+    snapshot_times: Iterable[list[float]],
+    trajectories: Mapping[str, Trajectory],
+) -> AfterEnd:
+    snaps = sum(int(np.count_nonzero(np.asarray(ts) > t_end_s)) for ts in snapshot_times)
+    poses = sum(int(np.count_nonzero(tr.t_s > t_end_s)) for tr in trajectories.values())
+    return AfterEnd(seconds=max(0.0, log_end_s - t_end_s), snapshots=snaps, poses=poses)
 
 
 def prepare_inputs(
@@ -246,19 +357,24 @@ def prepare_inputs(
     map_time_known: bool = True,
     events: Iterable[RunEvent] = (),
     tolerance_cells: int = 1,
+    end_at_s: float | None = None,
 ) -> MetricInputs:
-    """Resample every map snapshot onto G once and collect what the metrics need.
+    """Resample every map snapshot onto G once, find t0 and t_end, and collect what the
+    metrics need at t_end.
 
     Args:
         truth_grid: G at the scoring resolution (values 0 / 100, -1 where G has no class).
         explorable: bool mask of E on G, shape (rows, cols).
-        maps: the run's map snapshots (per robot and/or :data:`MERGED`).
+        maps: the run's map snapshots (per robot and/or :data:`MERGED`); may hold none.
         trajectories: one trajectory per robot (choose the source before calling).
         target_fraction, timeout_s, sampling_rate_hz: from the protocol.
         free_region: E under the free-only basis, for the extras that use it.
         start_time_s, end_time_s: the run's start and end when known (s); the end defaults to
             the last snapshot or pose.
-        map_time_known: False for a single final map without a time.
+        map_time_known: False for a single final map without a time: its one snapshot is the
+            map at t_end whatever its time stamp.
+        end_at_s: evaluate at this t_end instead of finding it (the same run's end, for the
+            same map scored at another resolution).
 
     Raises:
         ValueError: when ``explorable`` does not have G's shape (a bug in the caller).
@@ -269,56 +385,34 @@ def prepare_inputs(
         raise ValueError(msg)
     names = list(maps.robots())
     robot_names = [n for n in names if n != MERGED]
-    series: list[CoverageSeries] = []
-    merged_series: CoverageSeries | None = None
-    overlap = np.zeros(truth.shape, dtype=np.uint8) if robot_names else None
-    end: tuple[str, int, GridSampler, npt.NDArray[np.int8], npt.NDArray[np.int8]] | None = None
-    merged_end: tuple[GridSampler, npt.NDArray[np.int8], npt.NDArray[np.int8]] | None = None
+    all_series: dict[str, CoverageSeries] = {}
+    last_maps: dict[str, _MapAtEnd] = {}
+    times_of: dict[str, list[float]] = {}
+    has_fk: dict[str, list[bool]] = {}
     last_time = -math.inf
     for name in names:
-        times = list(maps.times(name))
+        times = [float(t) for t in maps.times(name)]
         counts: list[int] = []
         fks: list[npt.NDArray[np.float32] | None] = []
-        final: tuple[GridSampler, npt.NDArray[np.int8], npt.NDArray[np.int8]] | None = None
+        flags: list[bool] = []
         for k in range(len(times)):
-            sampler, own, classes, count, fk = _snapshot_on_grid(
-                maps.snapshot(name, k), truth_grid, explorable
-            )
+            snap = maps.snapshot(name, k)
+            resampler = MapResampler(snap.grid, truth_grid)
+            own = map_classes(snap.grid)
+            classes, count, fk = _on_grid(resampler, own, explorable, snap.first_known_s, snap.t_s)
             counts.append(count)
             fks.append(fk)
-            final = (sampler, own, classes)
-        if final is None:
+            flags.append(snap.first_known_s is not None)
+            if k == len(times) - 1:
+                last_maps[name] = _MapAtEnd(name, float(snap.t_s), resampler, own, classes, count)
+        if not times:
             continue
         last_time = max(last_time, times[-1])
-        s = CoverageSeries.from_snapshots(name, times, counts, fks)
-        if name == MERGED:
-            merged_series, merged_end = s, final
-            continue
-        series.append(s)
-        if overlap is not None:
-            ke = (final[2] != UNKNOWN) & explorable
-            overlap += ke & (overlap < 2)
-        if end is None or s.final_count > end[1]:
-            end = (name, s.final_count, *final)
-    if not series and merged_series is not None:
-        series = [merged_series]
+        all_series[name] = CoverageSeries.from_snapshots(name, times, counts, fks)
+        times_of[name], has_fk[name] = times, flags
+    robot_series = [all_series[n] for n in robot_names if n in all_series]
+    series = robot_series or ([all_series[MERGED]] if MERGED in all_series else [])
     coverage_source = "none" if not series else ("merged" if series[0].name == MERGED else "robots")
-
-    end_map: EndMap | None = None
-    pick: tuple[str, GridSampler, npt.NDArray[np.int8], npt.NDArray[np.int8], str] | None = None
-    if merged_end is not None:
-        pick = (MERGED, *merged_end, "merged map")
-    elif end is not None:
-        pick = (end[0], end[2], end[3], end[4], "robot map with the highest coverage")
-    if pick is not None:
-        name, sampler, own, classes, choice = pick
-        end_map = EndMap(
-            name=name,
-            classes=classes,
-            outside_free=sampler.count_outside(own == FREE),
-            outside_occupied=sampler.count_outside(own == OCCUPIED),
-            choice=choice,
-        )
 
     t0 = fleet_motion_start_s(trajectories)
     t0_source = "motion"
@@ -333,6 +427,60 @@ def prepare_inputs(
         lasts = [float(tr.t_s[-1]) for tr in trajectories.values() if len(tr)]
         candidates = [*lasts, last_time] if last_time > -math.inf else lasts
         end_time_s = max(candidates) if candidates else t0
+    log_end = float(max(end_time_s, t0))
+
+    # t_end: the reach instant within the timeout, else the timeout, else the log's end.
+    n_cells = int(np.count_nonzero(explorable))
+    hit = _reached_within(_first_reaching(series, n_cells, target_fraction), t0, timeout_s)
+    if end_at_s is not None:
+        t_end, end_rule = float(end_at_s), "given"
+    elif map_time_known and hit is not None:
+        t_end, end_rule = max(hit[0], t0), "target reached"
+    elif t0 + timeout_s < log_end:
+        t_end, end_rule = t0 + timeout_s, "timeout"
+    else:
+        t_end, end_rule = log_end, "log end"
+
+    at_end: dict[str, _MapAtEnd] = {}
+    for name in all_series:
+        if not map_time_known:
+            at_end[name] = last_maps[name]
+            continue
+        m = _map_at(
+            maps, name, times_of[name], has_fk[name], t_end, truth_grid, explorable,
+            last_maps.get(name),
+        )
+        if m is not None:
+            at_end[name] = m
+
+    pick: _MapAtEnd | None = None
+    choice = ""
+    if MERGED in at_end:
+        pick, choice = at_end[MERGED], "merged map"
+    else:
+        for name in robot_names:
+            m = at_end.get(name)
+            if m is not None and (pick is None or m.count > pick.count):
+                pick, choice = m, "robot map with the highest coverage"
+    end_map: EndMap | None = None
+    if pick is not None:
+        outside_free, outside_occupied = pick.resampler.count_outside(pick.own)
+        end_map = EndMap(
+            name=pick.name,
+            classes=pick.classes,
+            outside_free=outside_free,
+            outside_occupied=outside_occupied,
+            choice=choice,
+            t_s=pick.t_s,
+        )
+    shared: int | None = None
+    if robot_names:
+        several = np.zeros(truth.shape, dtype=np.uint8)
+        for name in robot_names:
+            m = at_end.get(name)
+            if m is not None:
+                several += ((m.classes != UNKNOWN) & explorable) & (several < 2)
+        shared = int(np.count_nonzero(several >= 2))
     return MetricInputs(
         truth=truth,
         explorable=explorable,
@@ -343,16 +491,19 @@ def prepare_inputs(
         coverage_source=coverage_source,
         end_map=end_map,
         robot_maps=len(robot_names),
-        overlap_cells=None if overlap is None else int(np.count_nonzero(overlap >= 2)),
+        shared_cells=shared,
         trajectories=dict(trajectories),
         pose_sources=dict(pose_sources or {}),
         t0_s=float(t0),
         t0_source=t0_source,
-        t_end_s=float(max(end_time_s, t0)),
+        t_end_s=float(t_end),
+        end_rule=end_rule,
+        log_end_s=log_end,
+        after_end=_after_end(t_end, log_end, times_of.values(), trajectories),
         target_fraction=target_fraction,
         timeout_s=timeout_s,
         sampling_rate_hz=sampling_rate_hz,
         map_time_known=map_time_known,
-        collisions=sum(1 for e in events if e.kind == "collision"),
+        collisions=sum(1 for e in events if e.kind == "collision" and e.t_s <= t_end),
         tolerance_cells=tolerance_cells,
     )

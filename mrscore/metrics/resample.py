@@ -1,8 +1,10 @@
-"""Bringing an explored map onto the ground-truth grid G (DESIGN §5).
+"""Bringing an explored map onto the ground-truth grid G, and a ground-truth raster onto the
+scoring resolution (``docs/metrics.md``, "Bringing a map onto G").
 
-Every G cell takes the value of the map cell under its centre (nearest cell); G cells whose
-centre falls outside the map are unknown. Maps may differ from G in resolution, origin and
-yaw. Three paths, chosen automatically, give the same answer:
+:class:`GridSampler` is nearest-cell sampling: every G cell takes the value of the map cell
+under its centre; G cells whose centre falls outside the map are unknown. Maps may differ
+from G in resolution, origin and yaw. Three paths, chosen automatically, give the same
+answer:
 
 * ``slice``: same resolution and yaw, origin offset a whole number of cells — pure slicing;
 * ``separable``: same yaw, any resolution or offset — a row index per G row and a column
@@ -13,6 +15,14 @@ yaw. Three paths, chosen automatically, give the same answer:
 A known map cell outside G's extent is a map error. Those are counted on G's lattice extended
 beyond its extent (the same nearest-cell sampling), so they are measured in G cells of area
 r² like every other error.
+
+:class:`MapResampler` brings *classes* onto a lattice and keeps thin walls (metric definition
+v2): when the source is finer than the target, every target cell looks at k x k sub-samples
+(k = ceil(target resolution / source resolution)), spaced no wider than a source cell so that
+every source cell is seen; the cell is OCCUPIED when any sub-sample is, else FREE when FREE
+sub-samples are at least as many as UNKNOWN ones, else UNKNOWN. A wall one source cell thick,
+along an axis or diagonal, is thus still a closed wall on the coarser lattice. With k = 1 it
+is plain nearest-cell sampling.
 """
 
 from __future__ import annotations
@@ -24,7 +34,7 @@ from typing import Literal
 import numpy as np
 import numpy.typing as npt
 
-from mrscore.maps.grid import UNKNOWN, OccupancyGrid
+from mrscore.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
 SamplingMode = Literal["slice", "separable", "rotated"]
 
@@ -227,8 +237,123 @@ class GridSampler:
         return total
 
 
+def subsample_factor(source_resolution_m: float, target_resolution_m: float) -> int:
+    """k, the sub-samples per axis of a target cell: ceil(target / source resolution), 1 when
+    the source is as coarse as the target or coarser."""
+    return max(1, math.ceil(target_resolution_m / source_resolution_m - 1e-9))
+
+
+def pool_classes(subsamples: list[npt.NDArray[np.int8]]) -> npt.NDArray[np.int8]:
+    """The class of each cell from its sub-samples' classes (the rule of
+    :class:`MapResampler`): OCCUPIED when any is, else FREE when FREE ones are at least as many
+    as UNKNOWN ones, else UNKNOWN."""
+    if len(subsamples) == 1:
+        return subsamples[0]
+    occupied = np.zeros(subsamples[0].shape, dtype=bool)
+    balance = np.zeros(subsamples[0].shape, dtype=np.int32)  # FREE minus UNKNOWN sub-samples
+    for sub in subsamples:
+        occupied |= sub == OCCUPIED
+        balance += sub == FREE
+        balance -= sub == UNKNOWN
+    out = np.full(occupied.shape, UNKNOWN, dtype=np.int8)
+    out[balance >= 0] = FREE
+    out[occupied] = OCCUPIED
+    return out
+
+
+class MapResampler:
+    """The classes of a ``source`` map on a ``target`` lattice, thin walls kept (module
+    docstring). Build it once per (map, G) pair and apply it to the map's classes and to its
+    first-known times, so both are brought over identically."""
+
+    def __init__(self, source: OccupancyGrid, target: OccupancyGrid) -> None:
+        self.source = source
+        self.target = target
+        self.k = subsample_factor(source.resolution_m, target.resolution_m)
+        self.base = GridSampler(source, target)
+        if self.k == 1:
+            self._samplers = [self.base]
+            return
+        rt, yaw = target.resolution_m, target.origin[2]
+        c, s = math.cos(yaw), math.sin(yaw)
+        shifts = ((np.arange(self.k) + 0.5) / self.k - 0.5) * rt
+        shape_only = np.broadcast_to(np.int8(UNKNOWN), target.data.shape)
+        self._samplers = []
+        for oy in shifts:
+            for ox in shifts:
+                # The target lattice moved by (ox, oy) in its own frame: its cell centres are
+                # the sub-sample points of the target's cells.
+                x = target.origin[0] + c * ox - s * oy
+                y = target.origin[1] + s * ox + c * oy
+                lattice = OccupancyGrid(data=shape_only, resolution_m=rt, origin=(x, y, yaw))
+                self._samplers.append(GridSampler(source, lattice))
+
+    @property
+    def identity(self) -> bool:
+        """True when source and target are the same lattice."""
+        return self.k == 1 and self.base.identity
+
+    def classes(self, source_classes: npt.NDArray[np.int8]) -> npt.NDArray[np.int8]:
+        """``source_classes`` (source-shaped) on the target; UNKNOWN off the source. The
+        array itself is returned when the lattices are the same."""
+        subs = [
+            np.asarray(sp.sample(source_classes, UNKNOWN), dtype=np.int8)
+            for sp in self._samplers
+        ]
+        return pool_classes(subs)
+
+    def first_known(
+        self,
+        first_known_s: npt.NDArray[np.float32],
+        source_classes: npt.NDArray[np.int8],
+        target_classes: npt.NDArray[np.int8],
+    ) -> npt.NDArray[np.float32]:
+        """First-known times on the target: for each target cell, the earliest first-known time
+        of its sub-samples that have the cell's class (NaN where the cell is unknown or no
+        such time is recorded)."""
+        if self.k == 1:
+            return np.asarray(self.base.sample(first_known_s, np.nan), dtype=np.float32)
+        out = np.full(target_classes.shape, np.inf, dtype=np.float32)
+        for sp in self._samplers:
+            sub_class = sp.sample(source_classes, UNKNOWN)
+            sub_time = np.asarray(sp.sample(first_known_s, np.nan), dtype=np.float32)
+            agree = (sub_class == target_classes) & ~np.isnan(sub_time)
+            np.minimum(out, np.where(agree, sub_time, np.inf), out=out)
+        out[np.isinf(out) | (target_classes == UNKNOWN)] = np.nan
+        return out
+
+    def count_outside(self, source_classes: npt.NDArray[np.int8]) -> tuple[int, int]:
+        """(FREE, OCCUPIED) cells of the target lattice, extended beyond the target's extent,
+        that the source makes known outside the target's extent (each one a map error)."""
+        if self.k == 1:
+            return (
+                self.base.count_outside(source_classes == FREE),
+                self.base.count_outside(source_classes == OCCUPIED),
+            )
+        if not (source_classes != UNKNOWN).any():
+            return 0, 0
+        t = self.target
+        r0, r1, c0, c1 = self.base._extended_range()
+        if (r0, r1, c0, c1) == (0, t.rows, 0, t.cols):
+            return 0, 0
+        free = occupied = 0
+        for b0 in range(r0, r1, _BLOCK_ROWS):
+            b1 = min(r1, b0 + _BLOCK_ROWS)
+            subs = [
+                np.asarray(sp._gather(source_classes, UNKNOWN, b0, b1, c0, c1), dtype=np.int8)
+                for sp in self._samplers
+            ]
+            pooled = pool_classes(subs)
+            i0, i1 = max(b0, 0), min(b1, t.rows)
+            if i0 < i1:  # the part of this block inside G is not outside
+                pooled[i0 - b0 : i1 - b0, -c0 : -c0 + t.cols] = UNKNOWN
+            free += int(np.count_nonzero(pooled == FREE))
+            occupied += int(np.count_nonzero(pooled == OCCUPIED))
+        return free, occupied
+
+
 def resample_to_grid(map: OccupancyGrid, target: OccupancyGrid) -> npt.NDArray[np.int8]:
-    """Classes of ``map`` resampled onto ``target``'s cells.
+    """Classes of ``map`` resampled onto ``target``'s cells (:class:`MapResampler`).
 
     Args:
         map: the explored map (any resolution, origin, yaw).
@@ -236,15 +361,13 @@ def resample_to_grid(map: OccupancyGrid, target: OccupancyGrid) -> npt.NDArray[n
 
     Returns:
         int8 array of shape (target.rows, target.cols): UNKNOWN (-1), FREE (0) or OCCUPIED
-        (100), from ``map.trinary()`` at the map cell under each G cell centre; UNKNOWN where
-        the centre is outside the map.
+        (100), from ``map.trinary()``; UNKNOWN where the map does not reach.
     """
-    classes = map_classes(map)
-    out = GridSampler(map, target).sample(classes, UNKNOWN)
+    out = MapResampler(map, target).classes(map_classes(map))
     return out.astype(np.int8, copy=False)
 
 
 def known_outside_cells(map: OccupancyGrid, target: OccupancyGrid) -> int:
     """Number of G-lattice cells outside ``target``'s extent on which ``map`` is known (each
     one a map error)."""
-    return GridSampler(map, target).count_outside(map_classes(map) != UNKNOWN)
+    return sum(MapResampler(map, target).count_outside(map_classes(map)))

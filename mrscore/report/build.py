@@ -94,11 +94,11 @@ def reference_setup(setup_id: str, registry: Registry | None = None) -> Setup | 
 def ground_truth_grid(setup: Setup) -> OccupancyGrid | None:
     """The setup's ground-truth grid at its scoring resolution, or ``None`` if it cannot be
     loaded here."""
-    from mrscore.maps.ground_truth import load_ground_truth
+    from mrscore.maps.ground_truth import load_ground_truth, scoring_doors
 
     try:
         gt = load_ground_truth(setup)
-        return gt.grid(setup.protocol.scoring_resolution_m, gt.initially_open)
+        return gt.grid(setup.protocol.scoring_resolution_m, scoring_doors(setup, gt))
     except MrscoreError:
         return None
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -15,12 +15,12 @@ from mrscore import __version__
 from mrscore._atomic import atomic_write_text
 from mrscore.errors import ScoringError, SpecError, problem
 from mrscore.maps.grid import FREE, UNKNOWN
-from mrscore.metrics.coverage import thin_curve
+from mrscore.metrics.coverage import clock_s, thin_curve
 from mrscore.metrics.inputs import MetricInputs, prepare_inputs
 from mrscore.metrics.registry import get_metric, registered_metrics
 from mrscore.metrics.resample import map_classes
 from mrscore.runlog.model import MERGED, InMemoryMaps, RunLog
-from mrscore.scoring.scorecard import PAPER_METRICS, MetricValue, ScoreCard
+from mrscore.scoring.scorecard import PAPER_METRICS, MetricValue, RunEnd, ScoreCard
 from mrscore.spec.setup import Setup
 from mrscore.trajectories.trajectory import PoseSource, Trajectory
 
@@ -71,13 +71,17 @@ def _check_consistency(runlog: RunLog, setup: Setup, setup_hash: str, source: st
             )
         )
     robots_with_maps = {r for r in runlog.maps.robots() if r != MERGED}
-    if not list(runlog.maps.robots()):
+    chosen, _ = _chosen_trajectories(runlog)
+    if not list(runlog.maps.robots()) and not chosen:
         raise ScoringError(
             problem(
-                source, "maps", None, "the run has no map snapshot", "record at least the final map"
+                source,
+                "maps",
+                None,
+                "the run has neither a map snapshot nor a trajectory",
+                "record the explored maps, the robots' poses, or both",
             )
         )
-    chosen, _ = _chosen_trajectories(runlog)
     if chosen:
         missing = sorted((robots_with_maps | set(meta.robots)) - set(chosen))
         if missing:
@@ -106,7 +110,14 @@ def _check_end_map(inputs: MetricInputs, source: str) -> None:
     end = inputs.end_map
     if end is None:
         raise ScoringError(
-            problem(source, "maps", None, "every map snapshot is empty", "record the explored maps")
+            problem(
+                source,
+                "maps",
+                None,
+                f"no map snapshot lies at or before the end of the run (t_end = "
+                f"{inputs.t_end_s:g} s, {inputs.end_rule})",
+                "record the maps during the run, not only after it",
+            )
         )
     inside = int(np.count_nonzero(end.classes != UNKNOWN))
     if inside == 0 and end.outside_cells == 0:
@@ -141,10 +152,14 @@ def score_run(
     tolerance_cells: int = 1,
     quality_resolutions_m: Sequence[float] = (),
 ) -> ScoreCard:
-    """Score one run against ``setup``: the paper's five metrics and the extras.
+    """Score one run against ``setup``: the paper's five metrics and the extras, every one
+    evaluated at the run's end t_end (``docs/metrics.md``).
 
     The ground truth is rasterised at ``setup.protocol.scoring_resolution_m`` with the doors
-    in their initial state; the explorable region E is taken from the fleet's start cells.
+    that are open at some instant of the protocol's time open (:func:`scoring_doors`); the
+    explorable region E is taken from the fleet's start cells. A run with trajectories but no
+    map gets its cost and per-robot distances; its map metrics are null with their reason and
+    its status is ``unknown``.
 
     Args:
         runlog: the run (simulated or foreign).
@@ -159,11 +174,12 @@ def score_run(
     Raises:
         ScoringError: the run does not belong to the setup (setup id or hash differ; allowed
             for foreign runs), a robot has no trajectory while others have, the run has no
-            map or only empty maps, the final map lies outside the ground truth, the area
+            map and no trajectory, only empty maps, no map at t_end, the final map lies
+            outside the ground truth, the area
             basis is unknown, or the explorable region is empty.
         GroundTruthError: the ground truth cannot be loaded.
     """
-    from mrscore.maps.ground_truth import load_ground_truth, start_cells
+    from mrscore.maps.ground_truth import load_ground_truth, scoring_doors, start_cells
     from mrscore.maps.regions import explorable_region
     from mrscore.spec.hashing import setup_hash
 
@@ -187,7 +203,8 @@ def score_run(
 
     gt = ground_truth if ground_truth is not None else load_ground_truth(setup)
     protocol = setup.protocol
-    truth_grid = gt.grid(protocol.scoring_resolution_m, gt.initially_open)
+    doors = scoring_doors(setup, gt)
+    truth_grid = gt.grid(protocol.scoring_resolution_m, doors)
     starts = start_cells(setup, truth_grid)
     classes = map_classes(truth_grid)
     region = explorable_region(classes, starts, "free" if basis == "free" else "explorable")
@@ -224,16 +241,17 @@ def score_run(
         events=runlog.events,
         tolerance_cells=tolerance_cells,
     )
-    _check_end_map(inputs, source)
+    if inputs.series:
+        _check_end_map(inputs, source)
     card = scorecard_from_inputs(inputs, runlog, setup, digest)
-    if not quality_resolutions_m:
+    if not quality_resolutions_m or inputs.end_map is None:
         return card
-    assert inputs.end_map is not None  # _check_end_map made sure
     end_name = inputs.end_map.name
-    end_snapshot = runlog.maps.snapshot(end_name, len(runlog.maps.times(end_name)) - 1)
+    end_times = list(runlog.maps.times(end_name))
+    end_snapshot = runlog.maps.snapshot(end_name, end_times.index(inputs.end_map.t_s))
     extra: dict[str, MetricValue] = {}
     for r in quality_resolutions_m:
-        grid_r = gt.grid(r, gt.initially_open)
+        grid_r = gt.grid(r, doors)
         classes_r = map_classes(grid_r)
         region_r = explorable_region(
             classes_r, start_cells(setup, grid_r), "free" if basis == "free" else "explorable"
@@ -247,6 +265,8 @@ def score_run(
             timeout_s=protocol.timeout_s,
             sampling_rate_hz=protocol.sampling_rate_hz,
             area_basis=basis,
+            start_time_s=inputs.t0_s,
+            end_at_s=inputs.t_end_s,
         )
         for name in ("map_completeness", "map_quality"):
             for value in get_metric(name).evaluate(at_r).values():
@@ -254,11 +274,13 @@ def score_run(
     return card.model_copy(update={"metrics": {**card.metrics, **extra}})
 
 
-def _success(inputs: MetricInputs) -> bool:
+def _status(inputs: MetricInputs) -> Literal["success", "failed", "unknown"]:
+    if not inputs.series:
+        return "unknown"  # trajectories only: nothing tells whether the target was reached
     if inputs.map_time_known:
-        return inputs.reached is not None
+        return "success" if inputs.reached is not None else "failed"
     # A lone final map: its time is unknown, so success can only mean "the map is complete".
-    return inputs.reaching(inputs.target_fraction) is not None
+    return "success" if inputs.reaching(inputs.target_fraction) is not None else "failed"
 
 
 def scorecard_from_inputs(
@@ -274,7 +296,7 @@ def scorecard_from_inputs(
     curve: tuple[tuple[float, float], ...] = ()
     if inputs.map_time_known and inputs.series:
         t, c = inputs.curve
-        curve = tuple((ts - inputs.t0_s, cv) for ts, cv in thin_curve(t, c))
+        curve = tuple((clock_s(ts - inputs.t0_s), cv) for ts, cv in thin_curve(t, c))
     meta = runlog.meta
     return ScoreCard(
         run_id=meta.run_id,
@@ -283,10 +305,19 @@ def scorecard_from_inputs(
         algorithm=meta.algorithm.model_dump(),
         seed=meta.seed,
         run_index=meta.run_index,
-        status="success" if _success(inputs) else "failed",
+        status=_status(inputs),
         metrics=ordered,
         coverage_curve=curve,
         software={**meta.software, "mrscore_scorer": __version__},
+        run_end=RunEnd(
+            t0_s=clock_s(inputs.t0_s),
+            t_end_s=clock_s(inputs.t_end_s),
+            rule=inputs.end_rule,  # type: ignore[arg-type]
+            log_end_s=clock_s(inputs.log_end_s),
+            ignored_s=clock_s(inputs.after_end.seconds),
+            ignored_snapshots=inputs.after_end.snapshots,
+            ignored_poses=inputs.after_end.poses,
+        ),
     )
 
 

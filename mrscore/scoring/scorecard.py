@@ -1,5 +1,8 @@
 """ScoreCard v1: the scores of one run, each value stored with its metric's name, version and
 parameters so that it can be recomputed or invalidated when a definition changes.
+
+A ScoreCard written under an older metric definition stays readable;
+:func:`outdated_metrics` names the values whose definition has changed since.
 """
 
 from __future__ import annotations
@@ -33,6 +36,21 @@ class MetricValue(SpecModel):
     provenance: dict[str, Any] = Field(default_factory=dict)
 
 
+class RunEnd(SpecModel):
+    """The one instant every metric of the run is evaluated at, and what the log held after it
+    (ignored by every metric; definition set v2)."""
+
+    t0_s: float
+    t_end_s: float
+    #: ``target reached``, ``timeout`` (t0 + timeout) or ``log end`` (the log ended earlier).
+    rule: Literal["target reached", "timeout", "log end"]
+    log_end_s: float
+    #: The log's last instant minus t_end.
+    ignored_s: float = 0.0
+    ignored_snapshots: int = 0
+    ignored_poses: int = 0
+
+
 class ScoreCard(SpecModel):
     """The scores of one run against one setup."""
 
@@ -45,9 +63,43 @@ class ScoreCard(SpecModel):
     seed: int | None = None
     #: 0-based index of the run among the repetitions of its setup, when known.
     run_index: int | None = None
-    #: "success" when the target coverage was reached before the timeout, else "failed".
-    status: Literal["success", "failed"]
+    #: "success" when the target coverage was reached before the timeout, "failed" when it was
+    #: not, "unknown" when the run has no map to tell (trajectories only).
+    status: Literal["success", "failed", "unknown"]
     metrics: dict[str, MetricValue]
     #: Coverage curve c(t): pairs (t_s since t0, fraction), for reports.
     coverage_curve: tuple[tuple[float, float], ...] = ()
     software: dict[str, str] = Field(default_factory=dict)
+    #: t0, t_end and what was ignored after t_end (absent in cards of definition set v1).
+    run_end: RunEnd | None = None
+
+
+def outdated_metrics(card: ScoreCard) -> list[tuple[str, int, int | None]]:
+    """The values of ``card`` computed under an older definition than this mrscore's:
+    ``(key, stored version, current version)``, the current version None for a metric this
+    mrscore no longer has (renamed or retired). Empty for a card scored by this version."""
+    from mrscore.metrics.registry import registered_metrics
+
+    current = {name: spec.version for name, spec in registered_metrics().items()}
+    out: list[tuple[str, int, int | None]] = []
+    for key, mv in card.metrics.items():
+        now = current.get(mv.name)
+        if now is None or mv.version < now:
+            out.append((key, mv.version, now))
+    return out
+
+
+def outdated_note(card: ScoreCard) -> str | None:
+    """One sentence for a user, or None when every value is current: how many of the card's
+    values were computed under an older metric definition, naming the paper's metrics among
+    them."""
+    old = outdated_metrics(card)
+    if not old:
+        return None
+    paper = [k for k, _, _ in old if k in PAPER_METRICS]
+    named = f" (including {', '.join(paper)})" if paper else ""
+    versions = sorted({v for _, v, _ in old})
+    return (
+        f"{len(old)} of {len(card.metrics)} values{named} were computed under an older metric "
+        f"definition (version {', '.join(map(str, versions))}); rescore the run to update them"
+    )

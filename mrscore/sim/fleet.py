@@ -1197,15 +1197,15 @@ def simulate(
         SimulationError: unknown explorer or merger, or a setup the simulator cannot run.
         GroundTruthError: the ground truth cannot be loaded.
     """
-    from mrscore.maps.ground_truth import load_ground_truth, start_cells
+    from mrscore.maps.ground_truth import load_ground_truth, scoring_doors, start_cells
     from mrscore.maps.regions import explorable_region
     from mrscore.spec.hashing import setup_hash
 
     exp = create_explorer(explorer)
     mer = create_merger(merger)
     gt = load_ground_truth(setup)
-    # The scorer's E: doors in their initial state.
-    grid = gt.grid(setup.protocol.scoring_resolution_m, gt.initially_open)
+    # The scorer's E: the doors the schedule opens within the protocol's time open.
+    grid = gt.grid(setup.protocol.scoring_resolution_m, scoring_doors(setup, gt))
     region = explorable_region(
         grid.trinary(), start_cells(setup, grid), basis=setup.protocol.area_basis
     )

@@ -275,7 +275,7 @@ def per_point_resample(
                 n += sample == cls
     data = np.full((rows, cols), UNKNOWN, dtype=np.int8)
     data[counts[FREE] >= counts[UNKNOWN]] = FREE
-    data[counts[OCCUPIED] >= k] = OCCUPIED
+    data[counts[OCCUPIED] >= 1] = OCCUPIED  # any occupied sub-sample keeps a thin wall
     return data
 
 
@@ -298,7 +298,7 @@ def test_resample_classes_matches_the_per_point_rule(
     # of the target mixes classes.
     coarse = rng.choice(np.array([-1, 0, 10, 40, 70, 100], dtype=np.int8), size=(30, 40))
     data = np.repeat(np.repeat(coarse, 3, axis=0), 3, axis=1)
-    data[rng.random(data.shape) < 0.05] = 100
+    data[rng.random(data.shape) < 0.003] = 100  # scattered thin walls
     source = OccupancyGrid(data, 0.05, origin)
     extent = Extent(x_min_m=-1.0, y_min_m=-2.0, x_max_m=7.0, y_max_m=6.0)
     got = resample_classes(source, extent, resolution_m)

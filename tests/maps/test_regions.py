@@ -45,10 +45,20 @@ def test_two_starts_in_two_rooms_count_both() -> None:
     assert explorable_region(ROOMS, [(1, 1), (2, 5)], "free").sum() == 8
 
 
-def test_diagonal_gap_connects() -> None:
-    # Free cells touching at a corner only are 8-connected.
+def test_a_diagonal_gap_does_not_connect() -> None:
+    # Free cells touching at a corner only: a robot cannot pass between the two walls.
     g = grid([[F, O], [O, F]])
-    assert reachable_free(g, [(0, 0)]).tolist() == [[True, False], [False, True]]
+    assert reachable_free(g, [(0, 0)]).tolist() == [[True, False], [False, False]]
+
+
+def test_a_one_cell_anti_diagonal_wall_closes_and_its_cells_count() -> None:
+    # 10 x 10 cells, wall on the anti-diagonal (r + c = 9): 45 free cells above it (r + c < 9)
+    # are reachable from (0, 0); the 10 wall cells are 8-adjacent (indeed 4-adjacent) to them.
+    g = np.full((10, 10), F, dtype=np.int8)
+    r = np.arange(10)
+    g[r, 9 - r] = O
+    assert int(reachable_free(g, [(0, 0)]).sum()) == 45
+    assert int(explorable_region(g, [(0, 0)]).sum()) == 55
 
 
 def test_unknown_cells_are_not_free_and_not_counted() -> None:
@@ -76,7 +86,8 @@ def test_errors() -> None:
 def _scipy_reachable(classes: np.ndarray, starts: list[tuple[int, int]]) -> np.ndarray:
     from scipy import ndimage
 
-    labels, _ = ndimage.label(classes == FREE, structure=np.ones((3, 3), dtype=bool))
+    # scipy's default structure is the 4-neighbourhood.
+    labels, _ = ndimage.label(classes == FREE)
     rows, cols = classes.shape
     wanted = {int(labels[r, c]) for r, c in starts if 0 <= r < rows and 0 <= c < cols} - {0}
     return np.isin(labels, sorted(wanted)) if wanted else np.zeros(classes.shape, dtype=bool)

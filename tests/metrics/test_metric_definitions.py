@@ -118,12 +118,17 @@ def test_two_robots_by_hand() -> None:
     assert v["robot_distance/a"].value == pytest.approx(4.0)
     assert v["robot_distance/b"].value == 0.0
     assert v["robot_distance/a"].params["robot"] == "a"
-    assert v["overlap_area"].value == pytest.approx(12.0)
-    assert v["overlap_fraction"].value == pytest.approx(0.75)
+    # At t_end = 5 s, a's map is its 4 s snapshot (rows 0-1, 8 cells), all of which b knows
+    # too; a's 6 s snapshot comes after the end and is ignored.
+    assert v["shared_map_area"].value == pytest.approx(8.0)
+    assert v["shared_map_fraction"].value == pytest.approx(0.5)
+    assert inp.t_end_s == 5.0 and inp.end_rule == "target reached"
+    assert inp.after_end.snapshots == 1 and inp.after_end.poses == 1  # a at 6 s, b at 6 s
+    assert inp.after_end.seconds == pytest.approx(1.0)
     assert v["time_to_50"].value == pytest.approx(3.0)  # 8 cells: a at 4 s
     assert v["time_to_90"].value == 100.0 and v["time_to_90"].provenance["censored"] is True
-    # c(t) at 1..5 s: 0, 4, 4, 8, 13 cells, held for 1 s each over 5 s.
-    assert v["normalised_coverage_area"].value == pytest.approx(29 / 80)
+    # c(t) at 1..4 s: 0, 4, 4, 8 cells, each held for 1 s, over [t0, t_end] = [1, 5] s.
+    assert v["normalised_coverage_area"].value == pytest.approx(16 / 64)
     assert v["collisions"].value == 2
     # The wrong cell (1, 1) touches walls, so a one-cell tolerance forgives it.
     assert v["map_quality_tolerant"].value == pytest.approx(13 / 16)
@@ -146,11 +151,19 @@ def test_not_reached_is_censored_at_the_timeout_and_costs_the_whole_run() -> Non
 
 
 def test_reached_after_the_timeout_is_a_failure() -> None:
-    maps = InMemoryMaps([MapSnapshot(500.0, "a", known_rows(4))])
-    inp = inputs(maps, {"a": SQUARE})
-    assert inp.reaching(0.75) == (500.0, "a")
+    maps = InMemoryMaps(
+        [MapSnapshot(50.0, "a", known_rows(1)), MapSnapshot(500.0, "a", known_rows(4))]
+    )
+    inp = inputs(maps, {"a": SQUARE}, end_time_s=600.0)
+    # The run ends at t0 + timeout = 101 s; the complete map at 500 s is after the end.
+    assert inp.t_end_s == 101.0 and inp.end_rule == "timeout"
+    assert inp.reaching(0.75) is None
     assert inp.reached is None
-    assert values(inp)["exploration_time"].provenance["censored"] is True
+    v = values(inp)
+    assert v["exploration_time"].provenance["censored"] is True
+    assert v["map_completeness"].value == pytest.approx(4 / 16)  # the 50 s map: row 0
+    assert inp.after_end.snapshots == 1
+    assert inp.after_end.seconds == pytest.approx(499.0)
 
 
 def test_first_known_times_give_the_exact_crossing() -> None:
@@ -163,12 +176,12 @@ def test_first_known_times_give_the_exact_crossing() -> None:
     assert v["exploration_time"].value == pytest.approx(5.5)
     assert v["exploration_time"].provenance["reached_by"] == MERGED
     assert v["map_completeness"].provenance["end_map_choice"] == "merged map"
-    assert v["overlap_area"].value is None
+    assert v["shared_map_area"].value is None
 
 
 def test_the_merged_map_is_the_end_map_but_robots_give_the_coverage() -> None:
     maps = two_robot_maps()
-    maps.add(MapSnapshot(6.0, MERGED, known_rows(4)))
+    maps.add(MapSnapshot(5.0, MERGED, known_rows(4)))
     inp = inputs(maps)
     v = values(inp)
     assert inp.coverage_source == "robots"

@@ -1,5 +1,5 @@
 """Resampling explored maps onto the ground-truth grid: every path against a brute-force
-nearest-cell oracle built on OccupancyGrid.world_to_cell."""
+oracle built on OccupancyGrid.world_to_cell, one sub-sample point at a time."""
 
 from __future__ import annotations
 
@@ -15,16 +15,29 @@ from mrscore.metrics.resample import GridSampler, known_outside_cells, resample_
 
 
 def oracle(source: OccupancyGrid, target: OccupancyGrid) -> np.ndarray:
-    """Classes of ``source`` at every target cell centre, one centre at a time."""
+    """The thin-wall rule point by point: each target cell (yaw 0) looks at k x k points
+    spread over it (k = ceil(target / source resolution)), reads the source class under each
+    with ``world_to_cell``; OCCUPIED if any point is, else FREE if FREE points are at least as
+    many as UNKNOWN ones, else UNKNOWN."""
+    assert target.origin[2] == 0.0
     classes = source.trinary()
-    x, y = target.cell_centers_world()
-    rows, cols = source.world_to_cell(x, y)
+    k = max(1, math.ceil(target.resolution_m / source.resolution_m - 1e-9))
+    rt = target.resolution_m
     out = np.full(target.data.shape, UNKNOWN, dtype=np.int8)
     for i in range(target.rows):
         for j in range(target.cols):
-            r, c = rows[i, j], cols[i, j]
-            if 0 <= r < source.rows and 0 <= c < source.cols:
-                out[i, j] = classes[r, c]
+            seen = []
+            for a in range(k):
+                for b in range(k):
+                    x = target.origin[0] + (j + (b + 0.5) / k) * rt
+                    y = target.origin[1] + (i + (a + 0.5) / k) * rt
+                    r, c = source.world_to_cell(np.array([x]), np.array([y]))
+                    inside = 0 <= r[0] < source.rows and 0 <= c[0] < source.cols
+                    seen.append(int(classes[r[0], c[0]]) if inside else UNKNOWN)
+            if OCCUPIED in seen:
+                out[i, j] = OCCUPIED
+            elif seen.count(FREE) >= seen.count(UNKNOWN):
+                out[i, j] = FREE
     return out
 
 
@@ -53,14 +66,38 @@ def test_whole_cell_offset_is_pure_slicing() -> None:
     assert np.array_equal(out, expected)
 
 
-def test_coarser_target_takes_the_cell_under_each_centre() -> None:
-    # Map at 0.5 m, 4 x 4; G at 1 m, 2 x 2: G centre (0.5, 0.5) m falls on map cell (1, 1).
+def test_coarser_target_pools_the_cells_it_covers() -> None:
+    # Map at 0.5 m, 4 x 4; G at 1 m, 2 x 2: each G cell covers 2 x 2 map cells.
     data = np.full((4, 4), -1, np.int8)
-    data[1, 1], data[1, 3], data[3, 1], data[3, 3] = 0, 100, 100, 0
+    data[0, 0], data[0, 1] = 0, 0  # G (0, 0): 2 free, 2 unknown -> FREE (a tie is free)
+    data[0:2, 2:4] = 0
+    data[1, 3] = 100  # G (0, 1): 3 free, 1 occupied -> OCCUPIED (the thin wall stays)
+    data[2, 0] = 0  # G (1, 0): 1 free, 3 unknown -> UNKNOWN
+    data[2:4, 2:4] = 0  # G (1, 1): 4 free -> FREE
     source = OccupancyGrid(data, 0.5)
     target = OccupancyGrid(np.zeros((2, 2), np.int8), 1.0)
-    assert GridSampler(source, target).mode == "separable"
-    assert resample_to_grid(source, target).tolist() == [[FREE, OCCUPIED], [OCCUPIED, FREE]]
+    assert resample_to_grid(source, target).tolist() == [[FREE, OCCUPIED], [UNKNOWN, FREE]]
+
+
+@pytest.mark.parametrize("anti", [False, True], ids=["diagonal", "anti-diagonal"])
+def test_a_one_cell_diagonal_wall_stays_closed_on_a_coarser_grid(anti: bool) -> None:
+    # A 0.5 m map of 10 m x 10 m, free but for a wall one cell thick along a diagonal; at
+    # 1 m the wall must still separate the two sides (4-connected free cells).
+    from mrscore.maps.regions import reachable_free
+
+    n = 20
+    data = np.zeros((n, n), np.int8)
+    idx = np.arange(n)
+    data[idx, n - 1 - idx if anti else idx] = 100
+    source = OccupancyGrid(data, 0.5)
+    target = OccupancyGrid(np.zeros((10, 10), np.int8), 1.0)
+    classes = resample_to_grid(source, target)
+    start = (9, 9) if anti else (9, 0)  # a corner on one side of the wall
+    reached = reachable_free(classes, [start])
+    # Each 1 m cell on the wall's path holds two of its cells: 10 OCCUPIED cells, and the
+    # far side's 45 FREE cells are not reachable.
+    assert int(np.count_nonzero(classes == OCCUPIED)) == 10
+    assert int(np.count_nonzero(reached)) == 45
 
 
 def test_half_cell_offset_matches_the_oracle() -> None:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scoring_world import box_run, known_rows, traj, write_box
+from scoring_world import SQUARE, box_run, known_rows, traj, write_box
 
 from mrscore.errors import ScoringError, SpecError, SpecVersionError
 from mrscore.maps.grid import OccupancyGrid
@@ -38,15 +38,19 @@ def test_the_box_run_by_hand(setup: Setup) -> None:
         "robot_0": "ground_truth",
         "robot_1": "estimate",
     }
-    # Both end maps know 12 cells; robot_0's comes first, so the tie goes to it (no error).
+    # Every metric is taken at t_end = 5 s: robot_0's map is then its 4 s snapshot (8 cells;
+    # its 6 s one comes after the end), so the end map is robot_1's: 12 cells, one wrong.
+    assert card.run_end is not None
+    assert (card.run_end.t_end_s, card.run_end.rule) == (5.0, "target reached")
+    assert card.run_end.ignored_snapshots == 1 and card.run_end.ignored_s == 1.0
     assert m["map_completeness"].value == pytest.approx(12 / 16)
-    assert m["map_completeness"].provenance["end_map"] == "robot_0"
-    assert m["map_quality"].value == pytest.approx(12 / 16)
+    assert m["map_completeness"].provenance["end_map"] == "robot_1"
+    assert m["map_quality"].value == pytest.approx(11 / 16)
     assert m["exploration_efficiency"].value == pytest.approx(12 / 4)
     assert m["map_completeness"].params == {"area_basis": "explorable", "resolution_m": 1.0}
     assert m["collisions"].value == 1
     assert card.coverage_curve[0] == (0.0, 0.0)
-    assert card.coverage_curve[-1] == (5.0, 0.75)
+    assert card.coverage_curve[-1] == (4.0, 0.75)  # t_end - t0
 
 
 def test_other_resolution_and_offset_give_the_same_scores(setup: Setup) -> None:
@@ -134,8 +138,8 @@ def test_a_robot_without_trajectory(setup: Setup) -> None:
 
 def test_no_maps_empty_maps_and_maps_outside(setup: Setup) -> None:
     run = box_run(setup)
-    with pytest.raises(ScoringError, match="the run has no map snapshot"):
-        score_run(RunLog(run.meta, run.trajectories, InMemoryMaps(), []), setup)
+    with pytest.raises(ScoringError, match="the run has neither a map snapshot nor a trajectory"):
+        score_run(RunLog(run.meta, {}, InMemoryMaps(), []), setup)
     empty = InMemoryMaps(
         [MapSnapshot(1.0, MERGED, OccupancyGrid(np.full((4, 4), -1, np.int8), 1.0))]
     )
@@ -150,6 +154,55 @@ def test_no_maps_empty_maps_and_maps_outside(setup: Setup) -> None:
     ) as exc:
         score_run(RunLog(run.meta, run.trajectories, away, []), setup)
     assert "\n" not in str(exc.value)
+
+
+def test_trajectories_without_a_map_give_the_cost_and_null_map_metrics(setup: Setup) -> None:
+    run = box_run(setup)
+    card = score_run(RunLog(run.meta, run.trajectories, InMemoryMaps(), []), setup)
+    assert card.status == "unknown"
+    # No map, so no reach: t_end is the log's end (6 s, before t0 + timeout = 101 s); robot_0
+    # walks its 4 m square between t0 = 1 s and 5 s, robot_1 does not move.
+    assert card.run_end is not None and card.run_end.rule == "log end"
+    assert card.metrics["exploration_cost"].value == pytest.approx(4.0)
+    assert card.metrics["robot_distance/robot_0"].value == pytest.approx(4.0)
+    assert card.metrics["robot_distance/robot_1"].value == 0.0
+    for name in ("exploration_time", "exploration_efficiency", "map_completeness", "map_quality"):
+        assert card.metrics[name].value is None
+        assert card.metrics[name].reason == "the run has no map"
+
+
+def test_robots_that_go_on_after_the_target_cost_nothing_more(setup: Setup) -> None:
+    # robot_0 keeps walking and robot_1 keeps mapping after the target is reached at 5 s; a
+    # later, better map and the extra path must not count (hand count: the box run).
+    run = box_run(setup)
+    run.trajectories["robot_0"]["ground_truth"] = traj(
+        [0, 1, 2, 3, 4, 5, 6, 7], [*SQUARE, (2.5, 1.5), (2.5, 2.5)]
+    )
+    run.maps.add(MapSnapshot(7.0, "robot_1", known_rows(4)))
+    card = score_run(run, setup)
+    assert card.metrics["exploration_time"].value == pytest.approx(4.0)
+    assert card.metrics["exploration_cost"].value == pytest.approx(4.0)
+    assert card.metrics["map_completeness"].value == pytest.approx(12 / 16)
+    assert card.metrics["map_quality"].value == pytest.approx(11 / 16)
+    assert card.metrics["exploration_efficiency"].value == pytest.approx(12 / 4)
+    assert card.run_end is not None
+    assert card.run_end.ignored_snapshots == 2 and card.run_end.ignored_poses == 3
+
+
+def test_a_failed_run_is_scored_at_the_timeout(tmp_path: Path) -> None:
+    # Timeout 3 s after t0 = 1 s: the run stops at 4 s. robot_0 has then walked 3 m (the
+    # square's first three sides), and its map at 4 s knows rows 0..1 (8 cells); robot_1's
+    # 12-cell map at 5 s and the rest of the path are after the end.
+    setup = write_box(tmp_path / "short", timeout_s=3.0)
+    card = score_run(box_run(setup), setup)
+    assert card.status == "failed"
+    assert card.run_end is not None
+    assert (card.run_end.t_end_s, card.run_end.rule) == (4.0, "timeout")
+    assert card.metrics["exploration_time"].value == 3.0
+    assert card.metrics["exploration_time"].provenance["censored"] is True
+    assert card.metrics["exploration_cost"].value == pytest.approx(3.0)
+    assert card.metrics["map_completeness"].value == pytest.approx(8 / 16)
+    assert card.metrics["map_quality"].value == pytest.approx(8 / 16)
 
 
 def test_a_lone_final_map_without_time(setup: Setup) -> None:
@@ -210,7 +263,8 @@ def test_quality_at_other_resolutions(setup: Setup) -> None:
     completeness = card.metrics["map_completeness@0.5m"]
     assert completeness.value == pytest.approx(30 / 36)
     assert completeness.params["resolution_m"] == 0.5
-    assert card.metrics["map_quality@0.5m"].value == pytest.approx(30 / 36)
+    # The end map (robot_1's at t_end) has room cell (1, 1) wrong: 4 cells of 0.5 m.
+    assert card.metrics["map_quality@0.5m"].value == pytest.approx(26 / 36)
     assert card.metrics["map_quality"].params["resolution_m"] == 1.0
     with pytest.raises(ScoringError, match=r"quality_resolutions_m = -1\.0: must be a positive"):
         score_run(box_run(setup), setup, quality_resolutions_m=(-1.0,))
