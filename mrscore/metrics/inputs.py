@@ -325,6 +325,8 @@ def _map_at(
     own = map_classes(snap.grid)
     if masked:
         own = _known_by(snap, own, t_end_s)
+        if not (own != UNKNOWN).any():
+            return None  # the map knew nothing yet at t_end
     classes, count, _ = _on_grid(resampler, own, explorable, None, snap.t_s)
     return _MapAtEnd(name, float(snap.t_s), resampler, own, classes, count)
 
