@@ -1,5 +1,5 @@
-"""Terrain descriptors computed from the ground truth (DESIGN §3): areas, obstacle density,
-road forks, dead ends and the corridor width distribution.
+"""Terrain descriptors computed from the ground truth (``docs/reference_setups.md``): areas,
+obstacle density, road forks, dead ends and the corridor width distribution.
 
 The skeleton
 ------------

@@ -8,7 +8,6 @@ yaw 0, so every part of mrscore (scorer, simulator, descriptors) sees the same c
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
@@ -22,8 +21,6 @@ from pydantic import ValidationError
 
 from mrscore.errors import AdapterError, GroundTruthError, problem
 from mrscore.maps.grid import (
-    FREE,
-    OCCUPIED,
     UNKNOWN,
     OccupancyGrid,
     check_resolution_m,
@@ -158,7 +155,8 @@ def resample_classes(source: OccupancyGrid, extent: Extent, resolution_m: float)
     shape_only = np.broadcast_to(np.int8(UNKNOWN), (rows, cols))
     lattice = OccupancyGrid(data=shape_only, resolution_m=resolution_m, origin=origin)
     data = MapResampler(source, lattice).classes(map_classes(source))
-    return OccupancyGrid(data=np.array(data, dtype=np.int8), resolution_m=resolution_m, origin=origin)
+    out = np.array(data, dtype=np.int8)
+    return OccupancyGrid(data=out, resolution_m=resolution_m, origin=origin)
 
 
 # --------------------------------------------------------------------------- loading

@@ -1,4 +1,4 @@
-"""The metrics of Yan et al. (IROS 2015) and the extras of DESIGN §5, one implementation each.
+"""The metrics of Yan et al. (IROS 2015) and the extras of docs/metrics.md, one implementation each.
 
 Pure functions of grids, masks and trajectories (:mod:`~mrscore.metrics.resample`,
 :mod:`~mrscore.metrics.coverage`, :mod:`~mrscore.metrics.paths`,

@@ -1,4 +1,4 @@
-"""Map error against the ground truth (DESIGN §5): the known cells whose class differs from G.
+"""Map error against the ground truth (docs/metrics.md): the known cells whose class differs from G.
 
 Inputs are class rasters on G's lattice (UNKNOWN -1, FREE 0, OCCUPIED 100), as produced by
 :func:`mrscore.metrics.resample.resample_to_grid`; cells a map knows outside G's extent are

@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from mrscore.maps.ground_truth import GroundTruth
 
 AREA_BASES = ("explorable", "free")
-#: Ground-truth poses are preferred to the robot's own estimates (DESIGN §5).
+#: Ground-truth poses are preferred to the robot's own estimates (docs/metrics.md).
 _POSE_PREFERENCE: tuple[PoseSource, ...] = ("ground_truth", "estimate")
 
 
@@ -312,7 +312,7 @@ def scorecard_from_inputs(
         run_end=RunEnd(
             t0_s=clock_s(inputs.t0_s),
             t_end_s=clock_s(inputs.t_end_s),
-            rule=inputs.end_rule,  # type: ignore[arg-type]
+            rule=inputs.end_rule,
             log_end_s=clock_s(inputs.log_end_s),
             ignored_s=clock_s(inputs.after_end.seconds),
             ignored_snapshots=inputs.after_end.snapshots,

@@ -1,5 +1,5 @@
 """Comparing two algorithms on the same setup: is the difference significant? (the paper's
-central question, DESIGN §5).
+central question, docs/metrics.md).
 
 The test is stated with every result. Mann–Whitney U (two-sided) makes no assumption on the
 distributions; scipy chooses the exact distribution for small samples without ties and the

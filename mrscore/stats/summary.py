@@ -1,4 +1,4 @@
-"""Statistics over repeated runs of one setup (DESIGN §5): counts, the median with a
+"""Statistics over repeated runs of one setup (docs/metrics.md): counts, the median with a
 distribution-free confidence interval, mean and spread.
 
 The interval is the order-statistic interval of the median: with the sample sorted,
