@@ -19,7 +19,7 @@ from mrscore.cli.app import app
 from mrscore.errors import MrscoreError
 
 #: CLI modules, each registering its verbs on :data:`app` when imported.
-_VERB_MODULES = ("validate", "setups", "score", "run", "report", "leaderboard")
+_VERB_MODULES = ("validate", "spec", "setups", "score", "run", "report", "leaderboard")
 
 #: The module that registers each top-level verb (or group of verbs).
 _MODULE_OF_VERB = {
@@ -28,7 +28,7 @@ _MODULE_OF_VERB = {
     "run": "run",
     "score": "score",
     "setups": "setups",
-    "spec": "validate",
+    "spec": "spec",  # imports validate, which creates the group
     "validate": "validate",
 }
 

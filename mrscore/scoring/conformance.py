@@ -16,12 +16,18 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import yaml
 
 from mrscore.errors import MrscoreError, SpecError, problem
+
+if TYPE_CHECKING:
+    from mrscore.maps.grid import OccupancyGrid
+    from mrscore.runlog.model import RunLog
+    from mrscore.scoring.scorecard import ScoreCard
+    from mrscore.spec.setup import Setup
 
 #: File name of a case inside its folder.
 CASE_FILE = "case.yaml"
@@ -30,6 +36,10 @@ DEFAULT_TOLERANCE = 1e-6
 #: ASCII grid cells: occupied, free, unknown (nav_msgs/OccupancyGrid values).
 GRID_CHARS = {"#": 100, ".": 0, "?": -1}
 _SOURCES = ("ground_truth", "estimate")
+
+
+class CaseError(SpecError):
+    """A malformed case file: the suite is broken, not the scorer."""
 
 
 @dataclass(frozen=True)
@@ -126,18 +136,18 @@ def find_cases(root: Path) -> list[Path]:
     every folder below it that does, sorted by path.
 
     Raises:
-        SpecError: ``root`` is not a folder or holds no case.
+        CaseError: ``root`` is not a folder or holds no case.
     """
     root = Path(root)
     if not root.is_dir():
-        raise SpecError(
+        raise CaseError(
             problem(root, None, None, "is not a folder", "give a case folder or a folder of cases")
         )
     if (root / CASE_FILE).is_file():
         return [root]
     found = sorted(p.parent for p in root.rglob(CASE_FILE))
     if not found:
-        raise SpecError(
+        raise CaseError(
             problem(root, None, None, f"holds no {CASE_FILE}", "give a folder of conformance cases")
         )
     return found
@@ -148,16 +158,16 @@ def find_cases(root: Path) -> list[Path]:
 
 def _need(doc: Mapping[str, Any], key: str, where: Path, kind: type | tuple[type, ...]) -> Any:
     if key not in doc:
-        raise SpecError(problem(where, key, None, "is missing", "see the suite's README"))
+        raise CaseError(problem(where, key, None, "is missing", "see the suite's README"))
     value = doc[key]
-    if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
-        raise SpecError(problem(where, key, value, "has the wrong type", "see the suite's README"))
+    if not isinstance(value, kind):
+        raise CaseError(problem(where, key, value, "has the wrong type", "see the suite's README"))
     return value
 
 
 def _number(value: object, where: Path, key: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise SpecError(problem(where, key, value, "must be a finite number"))
+        raise CaseError(problem(where, key, value, "must be a finite number"))
     return float(value)
 
 
@@ -167,12 +177,12 @@ def _expectation(doc: Mapping[str, Any], where: Path) -> Expectation:
         return Expectation(error=True)
     status = exp.get("status")
     if status not in (None, "success", "failed"):
-        raise SpecError(problem(where, "expected.status", status, "must be success or failed"))
+        raise CaseError(problem(where, "expected.status", status, "must be success or failed"))
     default_tol = _number(exp.get("tolerance", DEFAULT_TOLERANCE), where, "expected.tolerance")
     metrics: dict[str, tuple[float | None, float]] = {}
     raw = exp.get("metrics", {})
     if not isinstance(raw, dict):
-        raise SpecError(problem(where, "expected.metrics", raw, "must be a mapping"))
+        raise CaseError(problem(where, "expected.metrics", raw, "must be a mapping"))
     for name, spec in raw.items():
         key = f"expected.metrics.{name}"
         tol = default_tol
@@ -181,7 +191,7 @@ def _expectation(doc: Mapping[str, Any], where: Path) -> Expectation:
             spec = spec.get("value")
         metrics[str(name)] = (None if spec is None else _number(spec, where, key), tol)
     if status is None and not metrics:
-        raise SpecError(
+        raise CaseError(
             problem(where, "expected", exp, "expects nothing", "give error, status or metrics")
         )
     return Expectation(status=status, metrics=metrics)
@@ -191,37 +201,49 @@ def load_case(folder: Path) -> Case:
     """Read ``folder/case.yaml``.
 
     Raises:
-        SpecError: a missing or malformed case file (one line naming file and field).
+        CaseError: a missing or malformed case file (one line naming file and field).
     """
     path = Path(folder) / CASE_FILE
     try:
         doc = yaml.safe_load(path.read_text(encoding="utf-8"))
     except OSError as exc:
-        raise SpecError(problem(path, None, None, f"cannot be read ({exc.strerror})")) from None
+        raise CaseError(problem(path, None, None, f"cannot be read ({exc.strerror})")) from None
     except yaml.YAMLError as exc:
-        raise SpecError(problem(path, None, None, f"is not valid YAML ({exc})")) from None
+        raise CaseError(problem(path, None, None, f"is not valid YAML ({exc})")) from None
     if not isinstance(doc, dict) or doc.get("kind") != "conformance_case":
-        raise SpecError(
-            problem(path, "kind", doc.get("kind") if isinstance(doc, dict) else doc,
-                    "is not a conformance case", "kind must be conformance_case")
+        raise CaseError(
+            problem(
+                path,
+                "kind",
+                doc.get("kind") if isinstance(doc, dict) else doc,
+                "is not a conformance case",
+                "kind must be conformance_case",
+            )
         )
     if doc.get("spec_version") != 1:
-        raise SpecError(
-            problem(path, "spec_version", doc.get("spec_version"), "must be 1",
-                    "upgrade mrscore to read newer cases")
+        raise CaseError(
+            problem(
+                path,
+                "spec_version",
+                doc.get("spec_version"),
+                "must be 1",
+                "upgrade mrscore to read newer cases",
+            )
         )
     case_id = _need(doc, "id", path, str)
     _need(doc, "inputs", path, dict)
     return Case(path=Path(folder), case_id=case_id, expected=_expectation(doc, path), doc=doc)
 
 
-def ascii_grid(text: str, resolution_m: float, origin: Sequence[float], where: str) -> Any:
+def ascii_grid(
+    text: str, resolution_m: float, origin: Sequence[float], where: str
+) -> OccupancyGrid:
     """An :class:`~mrscore.maps.grid.OccupancyGrid` from an ASCII picture: one line per row,
     the top line the row of highest y (as in a map image); ``#`` occupied, ``.`` free, ``?``
     unknown. An empty text is a map of zero cells.
 
     Raises:
-        SpecError: a character other than ``#.?``, or rows of different lengths.
+        CaseError: a character other than ``#.?``, or rows of different lengths.
     """
     from mrscore.maps.grid import OccupancyGrid
 
@@ -230,27 +252,32 @@ def ascii_grid(text: str, resolution_m: float, origin: Sequence[float], where: s
     data = np.zeros((len(lines), width), dtype=np.int8)
     for i, ln in enumerate(lines):
         if len(ln) != width:
-            raise SpecError(
+            raise CaseError(
                 problem(where, f"grid line {i + 1}", ln, f"has {len(ln)} cells, not {width}")
             )
         bad = set(ln) - set(GRID_CHARS)
         if bad:
-            raise SpecError(
-                problem(where, f"grid line {i + 1}", ln, f"holds {sorted(bad)[0]!r}",
-                        "use # (occupied), . (free) and ? (unknown)")
+            raise CaseError(
+                problem(
+                    where,
+                    f"grid line {i + 1}",
+                    ln,
+                    f"holds {sorted(bad)[0]!r}",
+                    "use # (occupied), . (free) and ? (unknown)",
+                )
             )
         data[len(lines) - 1 - i] = [GRID_CHARS[c] for c in ln]
     if len(origin) != 3:
-        raise SpecError(problem(where, "origin", list(origin), "must be [x_m, y_m, yaw_rad]"))
+        raise CaseError(problem(where, "origin", list(origin), "must be [x_m, y_m, yaw_rad]"))
     x, y, yaw = (float(v) for v in origin)
     return OccupancyGrid(data=data, resolution_m=float(resolution_m), origin=(x, y, yaw))
 
 
-def build_runlog(case: Case) -> tuple[Any, Any]:
+def build_runlog(case: Case) -> tuple[RunLog, Setup]:
     """The case's (RunLog, Setup), read through mrscore's public readers.
 
     Raises:
-        SpecError: a malformed input entry.
+        CaseError: a malformed input entry.
         AdapterError: a trajectory or map file that cannot be read.
         SpecError, GroundTruthError: an invalid setup.
     """
@@ -268,18 +295,20 @@ def build_runlog(case: Case) -> tuple[Any, Any]:
     for i, entry in enumerate(inputs.get("trajectories") or []):
         key = f"inputs.trajectories.{i}"
         if not isinstance(entry, dict):
-            raise SpecError(problem(where, key, entry, "must be a mapping"))
+            raise CaseError(problem(where, key, entry, "must be a mapping"))
         robot = _need(entry, "robot", where, str)
         source = entry.get("source", "ground_truth")
         if source not in _SOURCES:
-            raise SpecError(problem(where, f"{key}.source", source, "must be ground_truth or estimate"))
+            raise CaseError(
+                problem(where, f"{key}.source", source, "must be ground_truth or estimate")
+            )
         tr = read_tum(case.path / _need(entry, "file", where, str), source=source)
         trajectories.setdefault(robot, {})[source] = tr
     snapshots: list[MapSnapshot] = []
     for i, entry in enumerate(inputs.get("maps") or []):
         key = f"inputs.maps.{i}"
         if not isinstance(entry, dict):
-            raise SpecError(problem(where, key, entry, "must be a mapping"))
+            raise CaseError(problem(where, key, entry, "must be a mapping"))
         robot = _need(entry, "robot", where, str)
         t_s = _number(entry.get("t_s"), where, f"{key}.t_s")
         if "file" in entry:
@@ -287,11 +316,17 @@ def build_runlog(case: Case) -> tuple[Any, Any]:
         else:
             text = entry.get("grid")
             if not isinstance(text, str):
-                raise SpecError(problem(where, f"{key}.grid", text, "give file or grid"))
+                raise CaseError(problem(where, f"{key}.grid", text, "give file or grid"))
             res = _number(entry.get("resolution_m", 1.0), where, f"{key}.resolution_m")
             grid = ascii_grid(text, res, entry.get("origin", (0.0, 0.0, 0.0)), f"{where} {key}")
         snapshots.append(MapSnapshot(t_s=t_s, robot=robot, grid=grid))
     run = inputs.get("run") or {}
+    if not isinstance(run, dict):
+        raise CaseError(problem(where, "inputs.run", run, "must be a mapping"))
+    bounds = {
+        k: None if run.get(k) is None else _number(run[k], where, f"inputs.run.{k}")
+        for k in ("start_time_s", "end_time_s")
+    }
     robots = sorted({s.robot for s in snapshots if s.robot != MERGED} | set(trajectories))
     meta = RunMeta(
         run_id=f"conformance-{case.case_id}",
@@ -300,8 +335,8 @@ def build_runlog(case: Case) -> tuple[Any, Any]:
         clock="file",
         status="foreign",
         robots=tuple(robots),
-        start_time_s=run.get("start_time_s"),
-        end_time_s=run.get("end_time_s"),
+        start_time_s=bounds["start_time_s"],
+        end_time_s=bounds["end_time_s"],
         notes={"conformance_case": case.case_id},
     )
     return RunLog(meta=meta, trajectories=trajectories, maps=InMemoryMaps(snapshots)), setup
@@ -310,7 +345,7 @@ def build_runlog(case: Case) -> tuple[Any, Any]:
 # ----------------------------------------------------------------------------- checking
 
 
-def _compare(case: Case, card: Any) -> list[Mismatch]:
+def _compare(case: Case, card: ScoreCard) -> list[Mismatch]:
     exp = case.expected
     out: list[Mismatch] = []
     if exp.status is not None and card.status != exp.status:
@@ -332,10 +367,11 @@ def _compare(case: Case, card: Any) -> list[Mismatch]:
 
 
 def run_case(folder: Path) -> CaseResult:
-    """Score one case and compare with its expectations.
+    """Score one case and compare with its expectations. Any error the scorer (or a reader
+    of the inputs) raises fails the case, unless the case expects an error.
 
     Raises:
-        SpecError: the case file itself is malformed (a broken suite, not a scorer failure).
+        CaseError: the case file itself is malformed (a broken suite, not a scorer failure).
     """
     from mrscore.scoring.score import score_run
 
@@ -344,11 +380,13 @@ def run_case(folder: Path) -> CaseResult:
     try:
         runlog, setup = build_runlog(case)
         card = score_run(runlog, setup)
+    except CaseError:
+        raise
     except MrscoreError as exc:
         if case.expected.error:
             return CaseResult(case.case_id, case.path, 1)
         return CaseResult(case.case_id, case.path, checked, error=str(exc))
-    except Exception as exc:  # noqa: BLE001 - a scorer crash is a failed case, reported as such
+    except Exception as exc:  # a crash of the scorer is a failed case, reported as such
         return CaseResult(
             case.case_id, case.path, max(checked, 1), error=f"{type(exc).__name__}: {exc}"
         )
@@ -366,7 +404,7 @@ def run_suite(root: Path | None = None) -> list[CaseResult]:
     """Run every case under ``root`` (default: the shipped suite), in path order.
 
     Raises:
-        SpecError: ``root`` holds no case, or a case file is malformed.
+        CaseError: ``root`` holds no case, or a case file is malformed.
     """
     return [run_case(p) for p in find_cases(root if root is not None else default_cases_dir())]
 
@@ -374,6 +412,7 @@ def run_suite(root: Path | None = None) -> list[CaseResult]:
 __all__ = [
     "CASE_FILE",
     "Case",
+    "CaseError",
     "CaseResult",
     "Expectation",
     "Mismatch",
