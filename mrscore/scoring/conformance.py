@@ -156,12 +156,15 @@ def find_cases(root: Path) -> list[Path]:
 # ----------------------------------------------------------------------------- parsing
 
 
-def _need(doc: Mapping[str, Any], key: str, where: Path, kind: type | tuple[type, ...]) -> Any:
+def _need(doc: Mapping[str, Any], key: str, where: Path, kind: type, prefix: str = "") -> Any:
+    """``doc[key]``, which must be a ``kind``; ``prefix`` names ``doc`` in messages."""
     if key not in doc:
-        raise CaseError(problem(where, key, None, "is missing", "see the suite's README"))
+        raise CaseError(problem(where, prefix + key, None, "is missing", "see the suite's README"))
     value = doc[key]
     if not isinstance(value, kind):
-        raise CaseError(problem(where, key, value, "has the wrong type", "see the suite's README"))
+        raise CaseError(
+            problem(where, prefix + key, value, f"must be a {kind.__name__}", "see the README")
+        )
     return value
 
 
@@ -290,29 +293,29 @@ def build_runlog(case: Case) -> tuple[RunLog, Setup]:
 
     where = case.path / CASE_FILE
     inputs = case.doc["inputs"]
-    setup = load_setup(case.path / _need(inputs, "setup", where, str))
+    setup = load_setup(case.path / _need(inputs, "setup", where, str, "inputs."))
     trajectories: dict[str, dict[PoseSource, Trajectory]] = {}
     for i, entry in enumerate(inputs.get("trajectories") or []):
         key = f"inputs.trajectories.{i}"
         if not isinstance(entry, dict):
             raise CaseError(problem(where, key, entry, "must be a mapping"))
-        robot = _need(entry, "robot", where, str)
+        robot = _need(entry, "robot", where, str, f"{key}.")
         source = entry.get("source", "ground_truth")
         if source not in _SOURCES:
             raise CaseError(
                 problem(where, f"{key}.source", source, "must be ground_truth or estimate")
             )
-        tr = read_tum(case.path / _need(entry, "file", where, str), source=source)
+        tr = read_tum(case.path / _need(entry, "file", where, str, f"{key}."), source=source)
         trajectories.setdefault(robot, {})[source] = tr
     snapshots: list[MapSnapshot] = []
     for i, entry in enumerate(inputs.get("maps") or []):
         key = f"inputs.maps.{i}"
         if not isinstance(entry, dict):
             raise CaseError(problem(where, key, entry, "must be a mapping"))
-        robot = _need(entry, "robot", where, str)
+        robot = _need(entry, "robot", where, str, f"{key}.")
         t_s = _number(entry.get("t_s"), where, f"{key}.t_s")
         if "file" in entry:
-            grid = read_map(case.path / _need(entry, "file", where, str))
+            grid = read_map(case.path / _need(entry, "file", where, str, f"{key}."))
         else:
             text = entry.get("grid")
             if not isinstance(text, str):

@@ -132,3 +132,16 @@ def test_find_cases_takes_one_case_or_a_folder_of_them(tmp_path: Path) -> None:
         find_cases(empty)
     with pytest.raises(CaseError, match="is not a folder"):
         find_cases(tmp_path / "nowhere")
+
+
+def test_a_missing_field_is_named_with_its_path(tmp_path: Path) -> None:
+    case_dir = _copy(tmp_path)
+    path = case_dir / CASE_FILE
+    doc = yaml.safe_load(path.read_text())
+    del doc["inputs"]["trajectories"][0]["robot"]
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    with pytest.raises(CaseError) as err:
+        run_case(case_dir)
+    assert str(err.value) == (
+        f"{path}: inputs.trajectories.0.robot: is missing; see the suite's README"
+    )
