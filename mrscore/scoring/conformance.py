@@ -179,8 +179,8 @@ def _expectation(doc: Mapping[str, Any], where: Path) -> Expectation:
     if exp.get("error", False) is True:
         return Expectation(error=True)
     status = exp.get("status")
-    if status not in (None, "success", "failed"):
-        raise CaseError(problem(where, "expected.status", status, "must be success or failed"))
+    if status not in (None, "success", "failed", "unknown"):
+        raise CaseError(problem(where, "expected.status", status, "must be success, failed or unknown"))
     default_tol = _number(exp.get("tolerance", DEFAULT_TOLERANCE), where, "expected.tolerance")
     metrics: dict[str, tuple[float | None, float]] = {}
     raw = exp.get("metrics", {})

@@ -119,28 +119,6 @@ def _check_end_map(inputs: MetricInputs, source: str) -> None:
                 "record the maps during the run, not only after it",
             )
         )
-    inside = int(np.count_nonzero(end.classes != UNKNOWN))
-    if inside == 0 and end.outside_cells == 0:
-        raise ScoringError(
-            problem(
-                source,
-                f"maps ({end.name})",
-                None,
-                "the final map has no known cell",
-                "record the explored map, not an empty one",
-            )
-        )
-    if inside == 0:
-        raise ScoringError(
-            problem(
-                source,
-                f"maps ({end.name})",
-                None,
-                f"the final map lies entirely outside the ground truth ({end.outside_cells} "
-                "known cells, none inside its extent)",
-                "give the map in the ground truth's frame (check its origin, or align it)",
-            )
-        )
 
 
 def score_run(
@@ -174,8 +152,7 @@ def score_run(
     Raises:
         ScoringError: the run does not belong to the setup (setup id or hash differ; allowed
             for foreign runs), a robot has no trajectory while others have, the run has no
-            map and no trajectory, only empty maps, no map at t_end, the final map lies
-            outside the ground truth, the area
+            map and no trajectory, no map snapshot at or before t_end, the area
             basis is unknown, or the explorable region is empty.
         GroundTruthError: the ground truth cannot be loaded.
     """

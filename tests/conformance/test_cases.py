@@ -12,43 +12,15 @@ import yaml
 from mrscore.scoring.conformance import CASE_FILE, default_cases_dir, find_cases, run_case
 from mrscore.scoring.scorecard import PAPER_METRICS
 
-#: Cases the version-1 scorer fails, each with the definition-2 change it needs. Remove an id
-#: from this list when the scorer implements that change (the xfail is strict).
-V1_FAILS = {
-    "diagonal_wall_closes": "E from FREE cells 4-connected to S (v1: 8-connected leaks)",
-    "thin_diagonal_wall_downsampled": "resampling that keeps a one-pixel diagonal wall",
-    "failed_log_past_timeout": "t_end = t0 + timeout for cost and map metrics of failed runs",
-    "success_log_continues": "every metric at the reach instant (v1: end map = last snapshot)",
-    "per_robot_maps_max": "end map chosen at t_end, not from the final snapshots",
-    "merged_and_robot_maps": "end map = merged snapshot at or before t_end",
-    "all_unknown_map": "a map with no known cell gives values (M = 0), not an error",
-    "empty_map": "a map of zero cells gives values (M = 0), not an error",
-    "map_outside_ground_truth": "known cells beyond G are errors, even with none inside",
-    "trajectories_without_map": "cost from trajectories alone, map metrics null",
-}
-
 CASES = find_cases(default_cases_dir())
 IDS = [p.name for p in CASES]
 
 
-def _param(path: Path) -> object:
-    reason = V1_FAILS.get(path.name)
-    if reason is None:
-        return pytest.param(path, id=path.name)
-    return pytest.param(
-        path, id=path.name, marks=pytest.mark.xfail(strict=True, reason=f"needs v2: {reason}")
-    )
-
-
-@pytest.mark.parametrize("case_dir", [_param(p) for p in CASES])
+@pytest.mark.parametrize("case_dir", CASES, ids=IDS)
 def test_case_scores_as_derived_by_hand(case_dir: Path) -> None:
     result = run_case(case_dir)
     assert result.ok, result.line()
     assert result.checked >= 1
-
-
-def test_every_xfail_names_a_shipped_case() -> None:
-    assert set(V1_FAILS) <= set(IDS)
 
 
 def test_the_suite_has_twenty_cases_with_unique_ids_named_as_their_folders() -> None:
@@ -64,7 +36,7 @@ def test_case_states_every_paper_metric_and_a_derivation(case_dir: Path) -> None
     expected = doc["expected"]
     if expected.get("error"):
         return
-    assert expected["status"] in ("success", "failed")
+    assert expected["status"] in ("success", "failed", "unknown")
     assert set(PAPER_METRICS) <= set(expected["metrics"])
 
 

@@ -140,20 +140,24 @@ def test_no_maps_empty_maps_and_maps_outside(setup: Setup) -> None:
     run = box_run(setup)
     with pytest.raises(ScoringError, match="the run has neither a map snapshot nor a trajectory"):
         score_run(RunLog(run.meta, {}, InMemoryMaps(), []), setup)
+    # A map with no known cell, or one lying wholly beyond G, is scored by the definitions:
+    # M = 0, and every known cell beyond G's extent is an error.
     empty = InMemoryMaps(
         [MapSnapshot(1.0, MERGED, OccupancyGrid(np.full((4, 4), -1, np.int8), 1.0))]
     )
-    with pytest.raises(ScoringError, match=r"maps \(merged\): the final map has no known cell"):
-        score_run(RunLog(run.meta, run.trajectories, empty, []), setup)
+    card = score_run(RunLog(run.meta, run.trajectories, empty, []), setup)
+    assert card.metrics["map_completeness"].value == 0.0
+    assert card.metrics["map_quality"].value == 0.0
     away = InMemoryMaps(
         [MapSnapshot(1.0, MERGED, OccupancyGrid(np.zeros((4, 4), np.int8), 1.0, (40.0, 40.0, 0.0)))]
     )
-    with pytest.raises(
-        ScoringError,
-        match=r"lies entirely outside the ground truth \(16 known cells.*check its origin",
-    ) as exc:
-        score_run(RunLog(run.meta, run.trajectories, away, []), setup)
-    assert "\n" not in str(exc.value)
+    card = score_run(RunLog(run.meta, run.trajectories, away, []), setup)
+    assert card.metrics["map_error"].value == 16
+    assert card.metrics["map_error"].provenance["outside_cells"] == 16
+    assert card.metrics["map_quality"].value == pytest.approx(-16 / 16)
+    late = InMemoryMaps([MapSnapshot(200.0, MERGED, known_rows(4))])
+    with pytest.raises(ScoringError, match=r"no map snapshot lies at or before the end of the run"):
+        score_run(RunLog(run.meta, run.trajectories, late, []), setup)
 
 
 def test_trajectories_without_a_map_give_the_cost_and_null_map_metrics(setup: Setup) -> None:

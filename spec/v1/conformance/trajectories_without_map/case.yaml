@@ -30,7 +30,7 @@ inputs:
     file: robot_1.tum
   maps: []
 expected:
-  status: failed
+  status: unknown
   metrics:
     exploration_time: null
     exploration_cost: 6.0
@@ -53,4 +53,5 @@ derivation: |
   with a reason. P depends on G and S only: 100 m2.
 reading: |
   exploration_time is read as a map metric (null), not as censored at the
-  timeout; the status is "failed" since the target was not reached.
+  timeout; the status is "unknown": without a map nothing tells whether the target
+  was reached.
