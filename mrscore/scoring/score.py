@@ -9,12 +9,10 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
-import numpy as np
-
 from mrscore import __version__
 from mrscore._atomic import atomic_write_text
 from mrscore.errors import ScoringError, SpecError, problem
-from mrscore.maps.grid import FREE, UNKNOWN
+from mrscore.maps.grid import FREE
 from mrscore.metrics.coverage import clock_s, thin_curve
 from mrscore.metrics.inputs import MetricInputs, prepare_inputs
 from mrscore.metrics.registry import get_metric, registered_metrics
