@@ -180,7 +180,9 @@ def _expectation(doc: Mapping[str, Any], where: Path) -> Expectation:
         return Expectation(error=True)
     status = exp.get("status")
     if status not in (None, "success", "failed", "unknown"):
-        raise CaseError(problem(where, "expected.status", status, "must be success, failed or unknown"))
+        raise CaseError(
+            problem(where, "expected.status", status, "must be success, failed or unknown")
+        )
     default_tol = _number(exp.get("tolerance", DEFAULT_TOLERANCE), where, "expected.tolerance")
     metrics: dict[str, tuple[float | None, float]] = {}
     raw = exp.get("metrics", {})
