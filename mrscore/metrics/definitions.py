@@ -26,6 +26,12 @@ NO_TRAJECTORIES = "the run has no trajectories"
 EMPTY_REGION = "the explorable region is empty"
 
 
+def _area_m2(inp: MetricInputs, cells: int) -> float:
+    """``cells`` × a, rounded to 1e-9 m² so that 157,609 cells of 0.04 m² read 6304.36, not
+    6304.3600000000015."""
+    return round(cells * inp.cell_area_m2, 9)
+
+
 def _area_params(inp: MetricInputs) -> dict[str, Any]:
     return {"area_basis": inp.area_basis, "resolution_m": inp.resolution_m}
 
@@ -121,7 +127,7 @@ def exploration_efficiency(inp: MetricInputs) -> Outcome:
     cost, _ = _fleet_distance(inp)
     if cost <= 0:
         return Outcome(None, params, "the exploration cost is 0 m (no robot moved)")
-    area = inp.end_known_cells * inp.cell_area_m2
+    area = _area_m2(inp, inp.end_known_cells)
     return Outcome(
         area / cost, params, provenance={**_end_provenance(inp), **_pose_provenance(inp)}
     )
@@ -165,14 +171,14 @@ def explored_area(inp: MetricInputs) -> Outcome:
     if inp.end_map is None:
         return Outcome(None, _area_params(inp), NO_MAP)
     return Outcome(
-        inp.end_known_cells * inp.cell_area_m2, _area_params(inp), provenance=_end_provenance(inp)
+        _area_m2(inp, inp.end_known_cells), _area_params(inp), provenance=_end_provenance(inp)
     )
 
 
 @metric(name="explorable_area", version=2, unit="m2")
 def explorable_area(inp: MetricInputs) -> Outcome:
     """P: the area of the explorable region of the ground truth."""
-    return Outcome(inp.explorable_area_m2, _area_params(inp))
+    return Outcome(_area_m2(inp, inp.explorable_cells), _area_params(inp))
 
 
 @metric(name="map_error", version=2, unit="cells")
@@ -319,7 +325,7 @@ def _shared(inp: MetricInputs, as_fraction: bool) -> Outcome:
         if inp.explorable_cells == 0:
             return Outcome(None, params, EMPTY_REGION)
         return Outcome(inp.shared_cells / inp.explorable_cells, params)
-    return Outcome(inp.shared_cells * inp.cell_area_m2, params)
+    return Outcome(_area_m2(inp, inp.shared_cells), params)
 
 
 @metric(name="shared_map_area", version=1, unit="m2")
