@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shlex
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -12,6 +13,7 @@ from rich.table import Table
 
 from mrscore.cli.app import app
 from mrscore.runner.plan import where_text
+from mrscore.runner.store import ResumableError
 from mrscore.runner.sweep import (
     LASER_BACKENDS,
     PlannedSweep,
@@ -20,6 +22,28 @@ from mrscore.runner.sweep import (
     stdout_console,
 )
 from mrscore.runner.sweep import run as run_sweep
+
+
+def continue_command(setup_or_sweep: str, options: dict[str, object]) -> str:
+    """The ``mrscore run`` command that continues an invocation: its reference and every
+    option it was given (those at their defaults left out), then ``--resume`` (unless it
+    has ``--extend``, which resumes too).
+
+    ``options`` maps each option flag to its value: a list for a repeatable option, a bool
+    for a flag, ``None`` when not given.
+    """
+    words = ["mrscore", "run", setup_or_sweep]
+    for flag, value in options.items():
+        if value is None or value is False:
+            continue
+        if value is True:
+            words.append(flag)
+            continue
+        for item in value if isinstance(value, list) else [value]:
+            words += [flag, str(item)]
+    if "--extend" not in words:  # --extend resumes too
+        words.append("--resume")
+    return shlex.join(words)
 
 
 def _print_plan(planned: PlannedSweep, laser_backend: str, console: Console) -> None:
@@ -50,8 +74,8 @@ def _print_plan(planned: PlannedSweep, laser_backend: str, console: Console) -> 
         "Run SETUP_OR_SWEEP with the reference simulator, score every run, and write the runs, "
         "results.parquet, summary.csv and a summary table. Exit code 0 when every run "
         "finished (successful or not), 1 when some run crashed on every attempt (everything "
-        "else is written), 130 when interrupted (finished runs are kept; continue with "
-        "--resume)."
+        "else is written) or when the output folder cannot be written (full disk, no "
+        "permission), 130 when interrupted (finished runs are kept; continue with --resume)."
     ),
 )
 def run_command(
@@ -101,7 +125,16 @@ def run_command(
         typer.Option(
             "--resume",
             help="Continue the sweep in --out (or start it if the folder does not exist yet); "
-            "finished runs are kept.",
+            "finished runs are kept. The plan (runs, explorers, mergers) must be the one the "
+            "folder was started with; see --extend.",
+        ),
+    ] = False,
+    extend: Annotated[
+        bool,
+        typer.Option(
+            "--extend",
+            help="Like --resume, and add runs to the folder's plan: a larger --runs, more "
+            "explorers or mergers. Finished runs are kept.",
         ),
     ] = False,
     where: Annotated[
@@ -160,6 +193,26 @@ def run_command(
         )
         _print_plan(planned, laser, console)
         return
+    again = continue_command(
+        setup_or_sweep,
+        {
+            "--explorer": explorer or None,
+            "--merger": merger or None,
+            "--runs": runs,
+            "--seed": seed,
+            "--where": where or None,
+            "--laser": laser if laser != LASER_BACKENDS[0] else None,
+            "--executor": executor if executor != "local" else None,
+            "--workers": workers,
+            "--scheduler": scheduler,
+            "--retries": retries if retries != 2 else None,
+            "--max-wall-s": max_wall_s,
+            "--out": out,
+            "--no-report": no_report,
+            "--no-progress": no_progress,
+            "--extend": extend,
+        },
+    )
     try:
         summary = run_sweep(
             setup_or_sweep,
@@ -172,6 +225,7 @@ def run_command(
             workers=workers,
             scheduler=scheduler,
             resume=resume,
+            extend=extend,
             retries=retries,
             progress=not no_progress,
             report=not no_report,
@@ -182,15 +236,17 @@ def run_command(
         )
     except KeyboardInterrupt:
         # Finished runs are on disk already; say how to continue instead of a traceback.
-        again = "".join(f" --where {w}" for w in where or ())
-        again += f" --laser {laser}" if laser != LASER_BACKENDS[0] else ""
-        again += f" --out {out}" if out is not None else ""
         print(
-            f"mrscore: interrupted; finished runs are kept, continue with: mrscore run "
-            f"{setup_or_sweep}{again} --resume",
+            f"mrscore: interrupted; finished runs are kept, continue with: {again}",
             file=sys.stderr,
         )
         raise typer.Exit(code=130) from None
+    except ResumableError as exc:
+        print(
+            f"mrscore: error: {exc.head}; {exc.fix}, then continue with: {again}",
+            file=sys.stderr,
+        )
+        raise typer.Exit(code=1) from None
     console.print(
         f"{summary.planned} runs: {summary.skipped} already done, {summary.executed} run now, "
         f"{summary.successes} successful, {len(summary.failed)} crashed "

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import errno
+import os
 import re
+import tempfile
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -280,6 +283,45 @@ def write_run_pages(
     return links
 
 
+def _nearest_existing(path: Path) -> Path:
+    while not path.exists() and path.parent != path:
+        path = path.parent
+    return path
+
+
+def _write_error(exc: OSError, out_dir: Path) -> ReportError:
+    """The one-line error for ``exc``, raised while writing the report into ``out_dir``."""
+    code = exc.errno
+    reason = os.strerror(code) if code is not None else (exc.strerror or str(exc))
+    if code in (errno.ENOSPC, errno.EDQUOT):
+        fix = "free some space on it, or give another --out folder"
+    else:
+        fix = "give --out a folder you can write"
+    where = Path(exc.filename) if isinstance(exc.filename, str) and exc.filename else out_dir
+    return ReportError(problem(_nearest_existing(where), None, None,
+                               f"cannot be written ({reason})", fix))
+
+
+def check_writable(out_dir: Path) -> None:
+    """Refuse, before any rendering, an output folder that cannot be written: the folder,
+    or where it does not exist yet the nearest folder above it, must take a new file.
+
+    Raises:
+        ReportError: the folder is read-only, on a full or read-only file system, or a file.
+    """
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ReportError(problem(out_dir, None, None, "is a file, not a folder",
+                                  "give --out a folder"))
+    try:
+        with tempfile.TemporaryFile(dir=_nearest_existing(out_dir.absolute())) as probe:
+            probe.write(b"x")
+            probe.flush()
+            os.fsync(probe.fileno())
+    except OSError as exc:
+        raise _write_error(exc, out_dir) from None
+
+
 def build_report(
     results: Path,
     out_dir: Path | None = None,
@@ -302,10 +344,29 @@ def build_report(
             runs table.
 
     Raises:
-        ReportError: if ``results`` is not one of the three inputs or holds no results.
+        ReportError: if ``results`` is not one of the three inputs or holds no results, or
+            the output folder cannot be written (checked before rendering; a write that fails
+            later leaves the previous report as it was).
     """
     results = Path(results)
     kind = detect_input(results)
+    if out_dir is None:
+        out_dir = results if results.is_dir() else results.parent
+    check_writable(Path(out_dir))
+    try:
+        return _build(results, kind, Path(out_dir), progress, registry, run_pages)
+    except OSError as exc:
+        raise _write_error(exc, Path(out_dir)) from None
+
+
+def _build(
+    results: Path,
+    kind: InputKind,
+    out_dir: Path,
+    progress: bool,
+    registry: Registry | None,
+    run_pages: bool,
+) -> Path:
     runs: list[RunView] = []
     sweep: SweepView | None = None
     facts: list[tuple[str, str]] = []
@@ -323,10 +384,8 @@ def build_report(
             raise ReportError(problem(table_path, None, None, "holds no results",
                                       "run at least one run before reporting"))
         runs_dir = results / RUNS_DIR if kind == "sweep" and (results / RUNS_DIR).is_dir() else None
-        base = Path(out_dir) if out_dir is not None else (
-            results if kind == "sweep" else results.parent)
         links = (
-            write_run_pages(runs_dir, base, progress=progress, registry=registry)
+            write_run_pages(runs_dir, out_dir, progress=progress, registry=registry)
             if run_pages and runs_dir is not None else {}
         )
         sweep = sweep_section(rows, runs_dir=runs_dir, progress=progress, registry=registry,
@@ -354,9 +413,7 @@ def build_report(
         "runs": runs,
         "back": None,
     })
-    if out_dir is None:
-        out_dir = results if results.is_dir() else results.parent
-    out = Path(out_dir) / REPORT_FILE
+    out = out_dir / REPORT_FILE
     atomic_write_text(out, html)
     return out
 

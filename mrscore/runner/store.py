@@ -19,10 +19,12 @@ finished and a resumed sweep runs it again.
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 import shutil
 from collections.abc import Iterator
+from glob import escape as glob_escape
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +40,13 @@ ERROR_FILE = "error.json"
 LOCK_FILE = ".lock"
 _STAGING_PREFIX = ".staging-"
 _TRASH_PREFIX = ".trash-"
+#: What is left in ``runs/`` by an attempt or a replacement that did not finish: staging and
+#: trash folders, and the hidden temporary siblings that atomic writers make beside them.
+_LEFTOVER_PREFIXES = (_STAGING_PREFIX, _TRASH_PREFIX, f".{_STAGING_PREFIX}", f".{_TRASH_PREFIX}")
+
+#: ``errno`` values of a file system that takes no more data: the disk (or the quota) is full,
+#: or it is mounted read-only.
+FULL_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EROFS})
 
 #: Version of ``plan.json``.
 PLAN_VERSION = 1
@@ -60,6 +69,63 @@ def read_json(path: Path) -> Any:
         raise MrscoreError(
             problem(path, None, None, f"cannot be read as JSON ({exc})", "delete it or restore it")
         ) from None
+
+
+class ResumableError(MrscoreError):
+    """The sweep stopped because its output folder could not take what it wrote; the runs
+    finished so far are kept and a resumed sweep continues once the cause is fixed.
+
+    Attributes:
+        head: ``file: what went wrong``.
+        fix: what to do before continuing (``free some space``).
+    """
+
+    def __init__(self, head: str, fix: str) -> None:
+        self.head = head
+        self.fix = fix
+        super().__init__(f"{head}; {fix}, then continue with --resume (finished runs are kept)")
+
+
+def write_error(exc: OSError, folder: Path) -> MrscoreError:
+    """The one-line error for ``exc``, raised while writing the output folder ``folder``.
+
+    A full or read-only file system is resumable (:class:`ResumableError`); a folder that
+    cannot be written for lack of permission asks for another ``--out``.
+    """
+    code = exc.errno
+    reason = os.strerror(code) if code is not None else (exc.strerror or str(exc))
+    if code in FULL_ERRNOS:
+        fix = (
+            "mount it read-write or give another --out"
+            if code == errno.EROFS
+            else "free some space on it (or give another --out)"
+        )
+        return ResumableError(problem(folder, None, None, f"cannot be written ({reason})"), fix)
+    where = _denied_path(exc, folder)
+    if code in (errno.EACCES, errno.EPERM):
+        return MrscoreError(
+            problem(
+                where,
+                None,
+                None,
+                f"cannot be written ({reason})",
+                "give --out a folder you can write, or change its permissions",
+            )
+        )
+    return MrscoreError(
+        problem(
+            where, None, None, f"cannot be written ({reason})", "check the folder given to --out"
+        )
+    )
+
+
+def _denied_path(exc: OSError, folder: Path) -> Path:
+    """What to name for a refused write: the file when it exists, else the nearest folder
+    above it that exists (the one a new file or folder could not be created in)."""
+    path = Path(exc.filename) if isinstance(exc.filename, str) and exc.filename else folder
+    while not path.exists() and path.parent != path:
+        path = path.parent
+    return path
 
 
 class RunStore:
@@ -112,10 +178,13 @@ class RunStore:
         """Hold ``DIR/.lock`` for the duration: two sweeps writing one folder would mix runs.
 
         The lock is an advisory ``flock``, released by the kernel when the process dies, so a
-        killed sweep never leaves a stale lock behind.
+        killed sweep never leaves a stale lock behind (at most an unlocked ``.lock`` file,
+        which the next sweep takes over). On the way out the file is removed: a finished
+        sweep leaves only its results in the folder.
 
         Raises:
             MrscoreError: another process holds the folder.
+            OSError: the folder or its lock file cannot be created.
         """
         self.root.mkdir(parents=True, exist_ok=True)
         path = self.root / LOCK_FILE
@@ -124,12 +193,14 @@ class RunStore:
         except ImportError:  # not POSIX: no advisory locks; run one sweep per folder
             yield
             return
-        with open(path, "a+", encoding="utf-8") as fh:
+        while True:
+            fh = open(path, "a+", encoding="utf-8")  # noqa: SIM115 (closed below)
             try:
                 fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:
                 fh.seek(0)
                 holder = fh.read().strip() or "?"
+                fh.close()
                 raise MrscoreError(
                     problem(
                         self.root,
@@ -139,25 +210,45 @@ class RunStore:
                         "wait for it to finish, or give another --out folder",
                     )
                 ) from None
+            # A sweep that finished between our open and our flock removed the file we hold:
+            # a lock on it excludes nobody, so take the lock again on the current name.
+            if _same_file(fh.fileno(), path):
+                break
+            fh.close()
+        try:
             fh.seek(0)
             fh.truncate()
             fh.write(f"{os.getpid()}\n")
             fh.flush()
-            try:
-                yield
-            finally:
-                fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+            yield
+        finally:
+            # Removed while still held, so that no other sweep can lock the name in between.
+            with contextlib.suppress(OSError):
+                path.unlink()
+            fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+            fh.close()
 
     def prepare(self) -> None:
-        """Create the folders and remove what an interrupted sweep left half-done."""
+        """Create the folders and remove what an interrupted sweep left half-done: staging
+        folders of runs (``runs/.staging-*``, and the temporary folders a RunLog writer
+        makes beside them, ``runs/..staging-*.tmp``) and trash folders of replaced runs."""
         self.runs_dir.mkdir(parents=True, exist_ok=True)
         for leftover in self.runs_dir.iterdir():
-            if leftover.name.startswith((_STAGING_PREFIX, _TRASH_PREFIX)):
-                shutil.rmtree(leftover, ignore_errors=True)
+            if _is_leftover(leftover.name):
+                _remove(leftover)
+
+    def leftovers(self) -> list[Path]:
+        """What an interrupted sweep left half-done in ``runs/`` (see :meth:`prepare`)."""
+        if not self.runs_dir.is_dir():
+            return []
+        return sorted(p for p in self.runs_dir.iterdir() if _is_leftover(p.name))
 
     def discard(self, staged: Path) -> None:
-        """Remove whatever a failed attempt staged."""
-        shutil.rmtree(staged, ignore_errors=True)
+        """Remove whatever a failed attempt staged: its staging folder and the temporary
+        folders and files a writer made beside it (``.<staging name>.*.tmp``)."""
+        _remove(staged)
+        for sibling in staged.parent.glob(f".{glob_escape(staged.name)}.*.tmp"):
+            _remove(sibling)
 
     def is_finished(self, run_id: str) -> bool:
         """True when the run's completion marker (its scorecard) exists."""
@@ -205,3 +296,26 @@ class RunStore:
         data = read_json(path)
         attempts = data.get("attempts", []) if isinstance(data, dict) else []
         return [a for a in attempts if isinstance(a, dict)]
+
+
+def _is_leftover(name: str) -> bool:
+    return name.startswith(_LEFTOVER_PREFIXES)
+
+
+def _remove(path: Path) -> None:
+    """Remove a folder or a file, whichever ``path`` is; what cannot be removed stays."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        with contextlib.suppress(OSError):
+            path.unlink()
+
+
+def _same_file(fd: int, path: Path) -> bool:
+    """True when the open file ``fd`` is the file that ``path`` names now."""
+    try:
+        named = path.stat()
+    except FileNotFoundError:
+        return False
+    held = os.fstat(fd)
+    return (held.st_dev, held.st_ino) == (named.st_dev, named.st_ino)

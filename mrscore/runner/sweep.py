@@ -7,6 +7,7 @@ picks up where the interrupted invocation stopped without redoing a finished run
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import secrets
 import time
@@ -40,7 +41,14 @@ from mrscore.runner.plan import (
     where_text,
 )
 from mrscore.runner.results import crashed_scorecard, write_tables
-from mrscore.runner.store import PLAN_VERSION, RunStore, read_json, write_json_atomic
+from mrscore.runner.store import (
+    FULL_ERRNOS,
+    PLAN_VERSION,
+    RunStore,
+    read_json,
+    write_error,
+    write_json_atomic,
+)
 from mrscore.runner.summary import SummaryRow, print_summary
 from mrscore.runner.task import Outcome, RunJob, Task, simulate_and_score
 from mrscore.scoring.scorecard import ScoreCard
@@ -295,10 +303,16 @@ def _plan_document(
 
 
 def _merge_with_stored(
-    store: RunStore, plan: list[RunSpec], hashes: dict[str, str], options: dict[str, Any]
+    store: RunStore,
+    plan: list[RunSpec],
+    hashes: dict[str, str],
+    options: dict[str, Any],
+    *,
+    extend: bool = False,
 ) -> list[RunSpec]:
     """The stored plan's runs followed by the new ones; refuses a changed setup, seed,
-    ``--where`` subset or laser backend."""
+    ``--where`` subset or laser backend, and without ``extend`` any other plan (more or
+    fewer runs per setup, other explorers or mergers)."""
     if not store.plan_path.is_file():
         return plan
     doc = read_json(store.plan_path)
@@ -361,6 +375,8 @@ def _merge_with_stored(
                     f"results of different setups must not mix; {fix}",
                 )
             )
+    if not extend and {s.run_id for s in stored_runs} != {s.run_id for s in plan}:
+        raise MrscoreError(_plan_changed(store.plan_path, stored_runs, plan))
     merged = {spec.run_id: spec for spec in stored_runs}
     for spec in plan:
         old = merged.get(spec.run_id)
@@ -376,6 +392,62 @@ def _merge_with_stored(
             )
         merged.setdefault(spec.run_id, spec)
     return list(merged.values())
+
+
+def _plan_changed(plan_path: Path, stored: Sequence[RunSpec], now: Sequence[RunSpec]) -> str:
+    """Why the plan of a resumed invocation is not the folder's, as a one-line message."""
+    grow = "add --extend to add them to the folder's plan (finished runs are kept)"
+    for field, flag in (("explorer", "--explorer"), ("merger", "--merger")):
+        before = list(dict.fromkeys(getattr(s, field) for s in stored))
+        after = list(dict.fromkeys(getattr(s, field) for s in now))
+        if set(before) != set(after):
+            same = " ".join(f"{flag} {name}" for name in before)
+            return problem(
+                plan_path,
+                f"{field}s",
+                ", ".join(before),
+                f"these runs were planned for these {field}s, now {', '.join(after)}",
+                f"resume with {same}, or {grow}",
+            )
+
+    def counts(specs: Sequence[RunSpec]) -> list[int]:
+        """The distinct numbers of runs per setup and algorithm (one unless setups differ)."""
+        per: dict[tuple[str, str, str], int] = {}
+        for s in specs:
+            key = (s.setup_id, s.explorer, s.merger)
+            per[key] = per.get(key, 0) + 1
+        return sorted(set(per.values()))
+
+    before_n, after_n = counts(stored), counts(now)
+    if before_n != after_n:
+        same = f"with --runs {before_n[0]}" if len(before_n) == 1 else "without --runs"
+        before_text = "/".join(map(str, before_n))
+        after_text = "/".join(map(str, after_n))
+        more = (
+            f"add --extend to grow the folder's plan to {after_text} runs "
+            "(finished runs are kept)"
+        )
+        return problem(
+            plan_path,
+            "runs per setup and algorithm",
+            before_n[0] if len(before_n) == 1 else before_text,
+            f"these runs were planned with {before_text} runs of each setup and algorithm, "
+            f"now {after_text}",
+            f"resume {same}, or {more}"
+            if max(after_n) > max(before_n)
+            else f"resume {same} (a folder's plan never shrinks), or run into a new --out folder",
+        )
+    new = sorted({s.run_id for s in now} - {s.run_id for s in stored})
+    gone = sorted({s.run_id for s in stored} - {s.run_id for s in now})
+    first = new[0] if new else gone[0]
+    return problem(
+        plan_path,
+        "runs",
+        len(stored),
+        f"this folder's plan has {len(stored)} runs, this one {len(now)} "
+        f"({first} {'is new' if new else 'is missing'})",
+        f"resume with the options it was started with, or {grow}",
+    )
 
 
 def _load_finished(store: RunStore, plan: Sequence[RunSpec]) -> dict[str, ScoreCard]:
@@ -478,6 +550,7 @@ def run(
     console: Console | None = None,
     where: Sequence[str] | None = None,
     laser_backend: str = "pybullet",
+    extend: bool = False,
 ) -> RunSummary:
     """Run the setup or sweep ``ref`` and write its runs, results and summary into ``out_dir``.
 
@@ -493,7 +566,10 @@ def run(
         workers: parallel runs (default: one per CPU).
         scheduler: address of a Dask scheduler (``dask`` only; default a local cluster).
         resume: continue the sweep already in ``out_dir``: finished runs are kept as they
-            are, the others run.
+            are, the others run. The plan must be the one the folder was started with (same
+            runs per setup, explorers and mergers) unless ``extend``.
+        extend: like ``resume``, and the plan may grow: more runs, more explorers or mergers
+            are added to the folder's plan (whose runs all stay in it).
         retries: how many times a run that raised is tried again (so at most
             ``retries + 1`` attempts per invocation).
         progress: show a progress bar on stderr.
@@ -515,8 +591,11 @@ def run(
 
     Raises:
         MrscoreError: unknown reference or algorithm, bad options or filters, ``out_dir``
-            already holding results without ``resume``, or a resumed folder whose setups,
-            seeds, filters or laser backend changed.
+            already holding results without ``resume``, a resumed folder whose setups,
+            seeds, filters or laser backend changed or whose plan changed without
+            ``extend``, or an output folder that cannot be written (one line each; a full
+            disk stops the sweep with a :class:`~mrscore.runner.store.ResumableError`, the
+            finished runs kept).
     """
     started = time.perf_counter()
     if retries < 0:
@@ -524,6 +603,7 @@ def run(
             problem(None, "--retries", retries, "must be 0 or more", "give --retries 0 or more")
         )
     check_laser_backend(laser_backend)
+    resume = resume or extend
     out = stdout_console() if console is None else console
     planned = plan_sweep(
         ref, explorers=explorers, mergers=mergers, runs=runs, seed=seed, where=where
@@ -561,28 +641,39 @@ def run(
         "where": {axis: list(terms) for axis, terms in planned.where.items()},
         "laser_backend": laser_backend,
     }
-    with store.locked():
-        if resume:
-            plan = _merge_with_stored(store, plan, setup_hashes, options)
-        store.prepare()
-        cards = _load_finished(store, plan) if resume else {}
-        write_json_atomic(store.plan_path, _plan_document(resolved, setup_hashes, plan, options))
-        sweep = _Sweep(
-            store,
-            resolved,
-            plan,
-            cards,
-            task=simulate_and_score if task is None else task,
-            retries=retries,
-            max_wall_s=max_wall_s,
-            laser_backend=cast("LaserBackend", laser_backend),
-        )
-        skipped = len(cards)
-        try:
-            sweep.execute(executor, workers, scheduler, progress)
-        finally:
-            # Also on Ctrl-C or an executor error: the tables then hold every finished run.
+    try:
+        with store.locked():
+            if resume:
+                plan = _merge_with_stored(store, plan, setup_hashes, options, extend=extend)
+            store.prepare()
+            cards = _load_finished(store, plan) if resume else {}
+            write_json_atomic(
+                store.plan_path, _plan_document(resolved, setup_hashes, plan, options)
+            )
+            sweep = _Sweep(
+                store,
+                resolved,
+                plan,
+                cards,
+                task=simulate_and_score if task is None else task,
+                retries=retries,
+                max_wall_s=max_wall_s,
+                laser_backend=cast("LaserBackend", laser_backend),
+            )
+            skipped = len(cards)
+            try:
+                sweep.execute(executor, workers, scheduler, progress)
+            except BaseException:
+                # Also on Ctrl-C or an error the tables hold every finished run; a second
+                # failure there (the same full disk) must not hide the first one.
+                with contextlib.suppress(OSError):
+                    sweep.finish()
+                raise
             rows = sweep.finish()
+    except OSError as exc:
+        # Writing the output folder failed (full disk, read-only or foreign folder): every
+        # file is written atomically, so what is there is whole; say so in one line.
+        raise write_error(exc, store.root) from None
     print_summary(rows, out)
     report_path = (
         _build_report(store.root, ref, run_pages=len(plan) <= RUN_PAGES_MAX_RUNS)
@@ -702,6 +793,11 @@ class _Sweep:
             self.cards[spec.run_id] = outcome.card
             self.executed += 1
             return
+        error = outcome.error
+        if error is not None and error.errno in FULL_ERRNOS:
+            # Not the run's fault and no retry can succeed: stop; a resume runs it again.
+            self.store.discard(outcome.job.staging_dir)
+            raise OSError(error.errno, error.message)
         _record(self.store, outcome)
         if outcome.job.attempt <= self.retries:
             self._retrying.add(spec.run_id)

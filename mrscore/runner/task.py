@@ -61,11 +61,13 @@ Task = Callable[[RunJob, ProgressFn | None], ScoreCard]
 
 @dataclass(frozen=True)
 class TaskError:
-    """Why an attempt failed: exception type, message and the worker-side traceback text."""
+    """Why an attempt failed: exception type, message, the worker-side traceback text, and
+    the ``errno`` of an :class:`OSError` (``None`` for anything else)."""
 
     type: str
     message: str
     traceback: str
+    errno: int | None = None
 
 
 @dataclass(frozen=True)
@@ -105,6 +107,7 @@ def execute(task: Task, job: RunJob, progress: ProgressFn | None = None) -> Outc
             type=type(exc).__name__,
             message=str(exc),
             traceback="".join(traceback.format_exception(exc)),
+            errno=exc.errno if isinstance(exc, OSError) else None,
         )
         return Outcome(job=job, card=None, error=error, wall_s=time.perf_counter() - start)
     if not isinstance(card, ScoreCard):

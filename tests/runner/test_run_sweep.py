@@ -317,16 +317,59 @@ def test_a_folder_with_results_is_never_overwritten(tmp_path: Path) -> None:
     assert _mtimes(out) == before
 
 
-def test_resume_adds_runs_and_keeps_the_finished_ones(tmp_path: Path) -> None:
+def test_extend_adds_runs_and_keeps_the_finished_ones(tmp_path: Path) -> None:
     setup_file = write_setup(tmp_path / "in")
     out = tmp_path / "out"
     _seed_run(str(setup_file), out_dir=out, runs=1)
     before = _mtimes(out)
-    summary = _seed_run(str(setup_file), out_dir=out, runs=3, resume=True)
+    summary = _seed_run(str(setup_file), out_dir=out, runs=3, extend=True)
     assert (summary.skipped, summary.executed, summary.planned) == (1, 2, 3)
     after = _mtimes(out)
     assert {k: after[k] for k in before} == before
     assert len(read_results(out / "results.parquet").column("run_id").unique()) == 3
+    # The grown plan is the folder's plan now: a plain resume of it runs nothing.
+    again = _seed_run(str(setup_file), out_dir=out, runs=3, resume=True)
+    assert (again.skipped, again.executed, again.planned) == (3, 0, 3)
+
+
+def test_resume_refuses_another_run_count(tmp_path: Path) -> None:
+    setup_file = write_setup(tmp_path / "in")  # protocol.runs is 1
+    out = tmp_path / "out"
+    _seed_run(str(setup_file), out_dir=out, runs=3)
+    before = _mtimes(out)
+    plan = (out / "plan.json").read_bytes()
+    with pytest.raises(
+        MrscoreError,
+        match=r"out/plan.json: runs per setup and algorithm = 3: these runs were planned with 3 "
+        r"runs of each setup and algorithm, now 5; resume with --runs 3, or add --extend to "
+        r"grow the folder's plan to 5 runs \(finished runs are kept\)$",
+    ):
+        _seed_run(str(setup_file), out_dir=out, runs=5, resume=True)
+    # Without --runs the setup's protocol.runs (1) would be the count: refused as well.
+    with pytest.raises(MrscoreError, match=r"now 1; resume with --runs 3 \(a folder's plan "):
+        _seed_run(str(setup_file), out_dir=out, resume=True)
+    assert _mtimes(out) == before and (out / "plan.json").read_bytes() == plan
+    again = _seed_run(str(setup_file), out_dir=out, runs=3, resume=True)
+    assert (again.skipped, again.executed) == (3, 0)
+    # --extend only adds: with fewer runs the folder keeps its three.
+    fewer = _seed_run(str(setup_file), out_dir=out, runs=2, extend=True)
+    assert (fewer.planned, fewer.skipped, fewer.executed) == (3, 3, 0)
+    assert _mtimes(out) == before
+
+
+def test_resume_refuses_other_algorithms_unless_extended(tmp_path: Path) -> None:
+    setup_file = write_setup(tmp_path / "in")
+    out = tmp_path / "out"
+    _seed_run(str(setup_file), out_dir=out, mergers=["greedy"])
+    with pytest.raises(
+        MrscoreError,
+        match=r"plan.json: mergers = 'greedy': these runs were planned for these mergers, now "
+        r"probabilistic; resume with --merger greedy, or add --extend to add them to the "
+        r"folder's plan \(finished runs are kept\)$",
+    ):
+        _seed_run(str(setup_file), out_dir=out, mergers=["probabilistic"], resume=True)
+    grown = _seed_run(str(setup_file), out_dir=out, mergers=["probabilistic"], extend=True)
+    assert (grown.planned, grown.skipped, grown.executed) == (2, 1, 1)
 
 
 def test_resume_refuses_a_changed_setup(tmp_path: Path) -> None:
