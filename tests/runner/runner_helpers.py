@@ -4,10 +4,13 @@ tests (module level, so that spawned worker processes can import them)."""
 from __future__ import annotations
 
 import os
+import subprocess
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
+import pytest
 import yaml
 
 from mrscore.runner.task import ProgressFn, RunJob
@@ -122,6 +125,49 @@ def tiny_setup(
     return Setup.model_validate({"id": setup_id, **body})
 
 
+# --------------------------------------------------------------------------- waiting
+
+T = TypeVar("T")
+
+#: How long a wait may take before the test fails as hung. A safety net only: every wait
+#: returns as soon as its event happens, so a slow machine makes a test slower, never red.
+HANG_S = 600.0
+
+#: How often a waited-for condition is looked at.
+POLL_S = 0.01
+
+
+def wait_for(
+    event: Callable[[], T],
+    what: str,
+    *,
+    proc: subprocess.Popen[Any] | None = None,
+    hang_s: float = HANG_S,
+) -> T:
+    """The first true value of ``event()``, looked at every :data:`POLL_S` until it comes.
+
+    With ``proc``, fail at once (with its stderr) when the process ends first; fail after
+    ``hang_s`` as a hang.
+    """
+    start = time.monotonic()
+    while True:
+        value = event()
+        if value:
+            return value
+        if proc is not None:
+            try:
+                proc.wait(timeout=POLL_S)  # the poll interval, cut short if the process ends
+            except subprocess.TimeoutExpired:
+                pass
+            else:
+                err = proc.stderr.read() if proc.stderr else ""
+                pytest.fail(f"the process exited ({proc.returncode}) before {what}: {err!r}")
+        else:
+            time.sleep(POLL_S)
+        if time.monotonic() - start > hang_s:
+            pytest.fail(f"{what} did not happen within {hang_s:.0f} s: hung")
+
+
 # --------------------------------------------------------------------------- tasks
 
 
@@ -153,9 +199,14 @@ def seed_task(job: RunJob, progress: ProgressFn | None = None) -> ScoreCard:
     return _card(job, float(job.spec.seed) * 1.5)
 
 
-def slow_seed_task(job: RunJob, progress: ProgressFn | None = None) -> ScoreCard:
-    """Like :func:`seed_task`, slower, so that two workers overlap."""
-    time.sleep(0.3)
+def meeting_seed_task(job: RunJob, progress: ProgressFn | None = None) -> ScoreCard:
+    """Like :func:`seed_task`, but a job starts its work only once two jobs have started
+    (each leaves a mark beside its staging folder): two workers of a pool are then busy at
+    the same time, whatever the speed of the machine."""
+    marks = job.staging_dir.parent
+    marks.mkdir(parents=True, exist_ok=True)
+    (marks / f"started-{job.spec.run_id}").touch()
+    wait_for(lambda: len(list(marks.glob("started-*"))) >= 2, "a second job starting")
     return seed_task(job, progress)
 
 

@@ -12,8 +12,8 @@ from runner_helpers import (
     always_dying_task,
     dying_task,
     failing_task,
+    meeting_seed_task,
     seed_task,
-    slow_seed_task,
     tiny_setup,
 )
 
@@ -68,10 +68,11 @@ def test_process_pool_gives_the_in_process_results(tmp_path: Path) -> None:
     jobs = _jobs(tmp_path / "a")
     expected = _values(_run_all(InProcessExecutor(), seed_task, jobs))
     pool_jobs = _jobs(tmp_path / "b")
-    outcomes = _run_all(LocalExecutor(2), slow_seed_task, pool_jobs)
+    outcomes = _run_all(LocalExecutor(2), meeting_seed_task, pool_jobs)
     assert _values(outcomes) == expected
     pids = {(j.staging_dir / "pid.txt").read_text() for j in pool_jobs}
     assert str(os.getpid()) not in pids  # ran in worker processes
+    assert len(pids) == 2  # both workers, busy at the same time
 
 
 def test_errors_come_back_with_their_traceback(tmp_path: Path) -> None:

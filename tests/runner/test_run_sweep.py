@@ -9,7 +9,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, get_args
@@ -17,7 +16,14 @@ from typing import Any, get_args
 import pyarrow as pa
 import pytest
 import yaml
-from runner_helpers import dying_task, flaky_task, seed_task, write_setup, write_sweep
+from runner_helpers import (
+    dying_task,
+    flaky_task,
+    seed_task,
+    wait_for,
+    write_setup,
+    write_sweep,
+)
 
 from mrscore.errors import MrscoreError
 from mrscore.runlog.io import read_runlog
@@ -149,11 +155,9 @@ def test_resume_after_sigkill_redoes_nothing_and_loses_nothing(tmp_path: Path) -
     ]
     proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:
-        deadline = time.monotonic() + 60
-        while not list((out / "runs").glob("*/scorecard.json")):
-            assert proc.poll() is None, proc.stderr.read().decode() if proc.stderr else ""
-            assert time.monotonic() < deadline, "no run finished within 60 s"
-            time.sleep(0.02)
+        wait_for(
+            lambda: list((out / "runs").glob("*/scorecard.json")), "a run finishing", proc=proc
+        )
         proc.send_signal(signal.SIGKILL)
     finally:
         proc.wait()
