@@ -173,13 +173,16 @@ def _protocol(
 
 @contextmanager
 def _progress(enabled: bool, total: int, what: str) -> Iterator[Any]:
-    if not enabled:
+    from rich.console import Console
+
+    console = Console(stderr=True)
+    # Only on a terminal: in a pipe or a log the bar would leave blank lines around messages.
+    if not enabled or not console.is_terminal:
         yield lambda _label: None
         return
-    from rich.console import Console
     from rich.progress import Progress
 
-    with Progress(console=Console(stderr=True), transient=True) as bar:
+    with Progress(console=console, transient=True) as bar:
         task = bar.add_task(what, total=total)
 
         def step(label: str) -> None:

@@ -12,6 +12,7 @@ import shutil
 import subprocess
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +35,7 @@ class Browser:
         self,
         exe: str,
         user_data_dir: Path,
-        timeout_s: float = 30.0,
+        timeout_s: float = 600.0,
         stderr: Any = subprocess.DEVNULL,
     ) -> None:
         self.timeout_s = timeout_s
@@ -147,14 +148,26 @@ class Browser:
             raise RuntimeError(f"{expression}: {result['exceptionDetails']}")
         return result["result"].get("value")
 
-    def settle(self, seconds: float = 0.2) -> None:
-        """Collect the events that arrive within ``seconds``."""
-        deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline:
-            try:
-                self._pump(deadline)
-            except queue.Empty:
-                break
+    def wait_until(self, condition: str) -> Any:
+        """Wait until the JavaScript expression ``condition`` is truthy in the page and return
+        its value. The page checks it again on every change of its document (a
+        MutationObserver), so the wait ends with the change that makes it true; the
+        browser's ``timeout_s`` only stops a hung test."""
+        return self.evaluate(f"""new Promise((resolve) => {{
+            const check = () => {{ const v = ({condition}); if (v) {{ resolve(v); return true; }}
+                                   return false; }};
+            if (check()) return;
+            const seen = new MutationObserver(() => {{ if (check()) seen.disconnect(); }});
+            seen.observe(document, {{attributes: true, childList: true, characterData: true,
+                                     subtree: true}});
+        }})""")
+
+    def pump_until(self, done: Callable[[], bool]) -> None:
+        """Take the browser's messages as they come until ``done()`` holds (checked after
+        each); the browser's ``timeout_s`` only stops a hung test."""
+        deadline = time.monotonic() + self.timeout_s
+        while not done():
+            self._pump(deadline)
 
     def problems(self) -> list[str]:
         """Console messages of level error/warning, uncaught exceptions, log errors (e.g. a

@@ -1,8 +1,14 @@
-"""Browser fixtures: a real headless Chromium (skipped, with the install line, when absent) and
-the pages under test, built from a tiny real sweep."""
+"""Browser fixtures: a real headless Chromium and the pages under test, built from a tiny real
+sweep.
+
+Without Chromium the browser tests are skipped, with the install line; with
+``MRSCORE_REQUIRE_BROWSER=1`` in the environment (as CI sets it) they fail instead, so that a
+machine that lost its browser cannot pass them silently.
+"""
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -18,6 +24,9 @@ from cdp import Browser, find_chromium  # noqa: E402
 from report_world import make_sweep  # noqa: E402
 
 EVIL = "<script>alert(1)</script>"
+
+#: Set to 1 where the browser tests must run (CI): a missing Chromium then fails them.
+REQUIRE_BROWSER = "MRSCORE_REQUIRE_BROWSER"
 
 
 @dataclass(frozen=True)
@@ -72,10 +81,13 @@ def pages(tmp_path_factory: pytest.TempPathFactory) -> Pages:
 def browser(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Browser]:
     exe = find_chromium()
     if exe is None:
-        pytest.skip(
+        missing = (
             "no Chromium binary on PATH; install it with "
             "'apt-get update && apt-get install -y chromium'"
         )
+        if os.environ.get(REQUIRE_BROWSER) == "1":
+            pytest.fail(f"{REQUIRE_BROWSER}=1 and {missing}", pytrace=False)
+        pytest.skip(missing)
     b = Browser(exe, tmp_path_factory.mktemp("chromium-profile"))
     yield b
     b.close()

@@ -3,7 +3,9 @@ renders, scripts run without a console error, nothing is fetched, bundle text st
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
+from urllib.parse import unquote, urlparse
 
 import pytest
 from cdp import Browser
@@ -12,10 +14,16 @@ from conftest import EVIL, Pages
 pytestmark = pytest.mark.browser
 
 
-def _open(browser: Browser, page: Path) -> None:
+#: Set by the pages' script once every image has loaded (or failed).
+READY = "document.documentElement.dataset.mrscoreReady === '1'"
+
+
+def _open(browser: Browser, page: Path, *, ready: bool = True) -> None:
+    """Load ``page``; with ``ready``, also wait for its script to report it ready."""
     browser.events.clear()
     browser.goto(page.as_uri())
-    browser.settle(0.2)
+    if ready:
+        browser.wait_until(READY)
 
 
 def _rendered(browser: Browser) -> dict[str, object]:
@@ -59,8 +67,7 @@ def test_run_pages_of_a_sweep_render_and_link_back(browser: Browser, pages: Page
     _open(browser, pages.sweep_report)
     href = browser.evaluate("document.querySelector('#table-runs tbody a').href")
     assert href.startswith(pages.sweep_report.parent.as_uri() + "/runs/")
-    browser.events.clear()
-    browser.goto(href)
+    _open(browser, Path(unquote(urlparse(href).path)))
     state = _rendered(browser)
     _assert_clean(browser, state)
     assert state["images"] == 2
@@ -116,10 +123,12 @@ def test_sortable_tables_sort_numerically(browser: Browser, pages: Pages) -> Non
 
 def test_copy_button_copies_the_markdown(browser: Browser, pages: Pages) -> None:
     _open(browser, pages.sweep_report)
-    browser.evaluate("document.querySelector('button.copy[data-target=\"md-summary\"]').click()")
-    browser.settle(0.5)
-    label = browser.evaluate(
-        "document.querySelector('button.copy[data-target=\"md-summary\"]').textContent"
+    button = "document.querySelector('button.copy[data-target=\"md-summary\"]')"
+    label_before = browser.evaluate(f"{button}.textContent")
+    browser.evaluate(f"{button}.click()")
+    # The label changes once the copy is done (or refused): wait for that change.
+    label = browser.wait_until(
+        f"{button}.textContent !== {json.dumps(label_before)} && {button}.textContent"
     )
     # Headless Chromium may deny the clipboard; the button then says so instead of failing.
     assert label in ("copied", "select and copy")
@@ -137,7 +146,8 @@ def test_the_checks_see_an_alert_and_a_blocked_script(browser: Browser, tmp_path
 
     plain = tmp_path / "alert.html"
     plain.write_text("<html><body><script>alert(1)</script></body></html>")
-    _open(browser, plain)
+    # No page script here; the alert blocks the parser, so it is seen before the load event.
+    _open(browser, plain, ready=False)
     assert any(p.startswith("dialog: alert") for p in browser.problems())
 
     # As if a template had used |safe on bundle text.
@@ -148,6 +158,9 @@ def test_the_checks_see_an_alert_and_a_blocked_script(browser: Browser, tmp_path
     injected = tmp_path / "injected.html"
     injected.write_text(page)
     _open(browser, injected)
+    # The refusal is reported to the page (an event) and to the browser's log (a message).
+    browser.wait_until("(document.documentElement.dataset.mrscoreErrors || '').includes('csp')")
+    browser.pump_until(lambda: bool(browser.problems()))
     state = _rendered(browser)
     assert state["scripts"] == 2
     problems = browser.problems()

@@ -5,6 +5,8 @@ from __future__ import annotations
 import base64
 import hashlib
 import re
+import shutil
+import sys
 from html import unescape
 from pathlib import Path
 
@@ -17,6 +19,9 @@ from mrscore.errors import ReportError
 from mrscore.report import build_report, detect_input, to_csv, to_markdown
 from mrscore.report.html import page_script
 from mrscore.scoring.results import read_results, write_results
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "runner"))
+from unprivileged import read_only, require_mode_bits, run_unprivileged
 
 
 @pytest.fixture(scope="module")
@@ -176,6 +181,36 @@ def test_cli_bad_input_is_one_line(tmp_path: Path) -> None:
     assert proc.returncode == 1
     assert proc.stderr.strip().count("\n") == 0
     assert "does not exist" in proc.stderr and "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize("where", ["the sweep folder", "a new folder in a read-only one",
+                                   "the run pages' folder"])
+def test_cli_read_only_output_is_one_line_and_writes_nothing(
+    sweep: Sweep, tmp_path: Path, where: str
+) -> None:
+    copy = tmp_path / "sweep"
+    shutil.copytree(sweep.out, copy)
+    args = ["report", str(copy)]
+    if where == "the sweep folder":
+        denied = read_only(copy)  # the report goes next to the results by default
+    elif where == "a new folder in a read-only one":
+        denied = read_only(tmp_path / "ro")
+        args += ["--out", str(denied / "new" / "reports")]
+    else:
+        denied = read_only(copy / "runs")
+        args += ["--run-pages"]
+    try:
+        require_mode_bits(denied)
+        before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
+        proc = run_unprivileged([sys.executable, "-m", "mrscore", *args])
+        assert proc.returncode == 1
+        assert proc.stderr == (
+            f"mrscore: error: {denied}: cannot be written (Permission denied); give --out a "
+            "folder you can write\n"
+        )
+        assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
+    finally:
+        denied.chmod(0o755)
 
 
 def test_series_sharing_a_name_are_told_apart_by_explorer_and_merger(
