@@ -13,7 +13,10 @@ Every file is written to a temporary sibling, flushed to disk and renamed into p
 reader (or a resumed sweep) sees either the old file or the new one, never half of one. A
 run's directory is assembled in ``runs/.staging-<run id>-a<attempt>-<token>`` and renamed
 into place; its scorecard is written afterwards, so a run without ``scorecard.json`` is not
-finished and a resumed sweep runs it again.
+finished and a resumed sweep runs it again. What a killed attempt leaves in ``runs/`` (staging
+folders, a RunLog writer's ``..staging-*.tmp`` beside them, ``.trash-*`` folders) is removed
+when the next sweep opens the folder. While a sweep writes the folder it holds ``DIR/.lock``,
+removed when the sweep ends.
 """
 
 from __future__ import annotations
