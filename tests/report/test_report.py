@@ -21,6 +21,7 @@ from mrscore.report.html import page_script
 from mrscore.scoring.results import read_results, write_results
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "runner"))
+from runner_helpers import HANG_S
 from unprivileged import read_only, require_mode_bits, run_unprivileged
 
 
@@ -176,7 +177,7 @@ def test_cli_bad_input_is_one_line(tmp_path: Path) -> None:
         [sys.executable, "-m", "mrscore", "report", str(tmp_path / "nope")],
         capture_output=True,
         text=True,
-        timeout=60,
+        timeout=HANG_S,  # a safety net for a hang; returns as soon as the command ends
     )
     assert proc.returncode == 1
     assert proc.stderr.strip().count("\n") == 0
