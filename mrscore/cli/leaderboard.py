@@ -65,7 +65,10 @@ def check_command(
     if as_json:
         typer.echo(report.model_dump_json(indent=2))
     elif report.ok:
-        typer.echo(f"{bundle}: ok ({report.runs} runs, {report.runs_rescored} rescored)")
+        # Foreign logs carry no seed: say how many runs the seed check did not cover.
+        foreign = (f", {report.runs_foreign} of foreign logs: no seed" if report.runs_foreign
+                   else "")
+        typer.echo(f"{bundle}: ok ({report.runs} runs, {report.runs_rescored} rescored{foreign})")
     for p in report.problems if not as_json else ():
         print(f"{p.code}: {p.message}", file=sys.stderr)
     raise typer.Exit(0 if report.ok else 1)

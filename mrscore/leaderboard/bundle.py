@@ -45,6 +45,7 @@ from mrscore.spec.base import SpecModel
 from mrscore.spec.setup import SETUP_ID_PATTERN, Setup
 
 if TYPE_CHECKING:
+    from mrscore.runlog.model import RunLog, RunMeta
     from mrscore.setups.registry import Registry
 
 #: Claimed and recomputed scores must agree within this relative tolerance.
@@ -190,6 +191,7 @@ class CheckReport(BaseModel):
     version: str | None = None
     runs: int = 0
     runs_rescored: int = 0
+    runs_foreign: int = 0
     setups: dict[str, int] = Field(default_factory=dict)
     problems: list[CheckProblem] = Field(default_factory=list)
 
@@ -639,7 +641,11 @@ def _read_raw(entry: BundleEntry, root: Path, setup: Setup) -> Any:
     )
 
 
-def _rescore(entry: BundleEntry, root: Path, setup: Setup, found: _Findings) -> ScoreCard | None:
+def _rescore(
+    entry: BundleEntry, root: Path, setup: Setup, found: _Findings
+) -> tuple[RunLog, ScoreCard] | None:
+    """The RunLog read from the entry's raw data and its recomputed ScoreCard (None, with
+    the findings, when they cannot be read or scored); the claims are compared."""
     from mrscore.scoring.score import score_run
 
     where = entry.runlog or entry.run_id
@@ -689,8 +695,140 @@ def _rescore(entry: BundleEntry, root: Path, setup: Setup, found: _Findings) -> 
                 MANIFEST_FILE, f"{field_name}.value", claim.value,
                 f"differs from the value recomputed from the raw logs, {got.value!r}",
                 "claim the scores 'mrscore score' computes"))
-    return card
+    return runlog, card
 
+
+def _seed_of_protocol(entry: BundleEntry, meta: RunMeta, setup: Setup, min_runs: int | None,
+                      found: _Findings) -> None:
+    """A simulated run must be one of the protocol's runs: run index ``i`` below the number
+    of runs asked for, made with ``protocol.seed_for(i)``; otherwise a submitter could run many
+    seeds and keep the best."""
+    assert entry.runlog is not None
+    path = f"{entry.runlog}/runlog.json"
+    runs = max(setup.protocol.runs, min_runs or 0)
+    index, seed = meta.run_index, meta.seed
+    if index is None or not 0 <= index < runs:
+        found.add("seed_mismatch", entry.runlog, problem(
+            path, "run_index", index,
+            f"is not one of the {runs} runs of the protocol of {entry.setup_id} "
+            f"(0 to {runs - 1})", "submit the protocol's runs ('mrscore run' without --runs "
+            "or --seed)"))
+        return
+    expected = setup.protocol.seed_for(index)
+    if seed != expected:
+        found.add("seed_mismatch", entry.runlog, problem(
+            path, "seed", seed,
+            f"is not the protocol's seed {expected} of run {index} of {entry.setup_id}",
+            "rerun with the setup's seeds ('mrscore run' without --seed)"))
+
+
+def _trajectory_digest(runlog: RunLog) -> str | None:
+    """SHA-256 of every trajectory array of a run (robots and pose sources in sorted order);
+    None when the run has no trajectory."""
+    import numpy as np
+
+    h = hashlib.sha256()
+    n = 0
+    for robot in sorted(runlog.trajectories):
+        for source in sorted(runlog.trajectories[robot]):
+            t = runlog.trajectories[robot][source]
+            h.update(f"{robot}\0{source}\0{len(t)}\0".encode())
+            for a in (t.t_s, t.xy_m, t.yaw_rad):
+                h.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
+            n += 1
+    return h.hexdigest() if n else None
+
+
+def _raw_digest(entry: BundleEntry, root: Path, hashes: dict[str, str]) -> str | None:
+    """SHA-256 over the hashes of an entry's raw files: a RunLog's data files (by their path in
+    the run folder; ``runlog.json`` left out, as it carries the ids a copy would change), or
+    every file of foreign logs and the map images they name. None when the entry names no
+    listed data file."""
+    if entry.runlog is not None:
+        prefix = entry.runlog + "/"
+        items = sorted((p[len(prefix):], d) for p, d in hashes.items()
+                       if p.startswith(prefix) and p != prefix + "runlog.json")
+    else:
+        assert entry.foreign is not None
+        rels = [*entry.paths(), *_map_images(entry.foreign, root)]
+        paths: set[str] = set()
+        for rel in rels:
+            paths.update(p for p in hashes if p == rel or p.startswith(rel + "/"))
+        items = sorted(("", hashes[p]) for p in paths)
+    if not items:
+        return None
+    return hashlib.sha256(json.dumps(items).encode()).hexdigest()
+
+
+def _map_images(foreign: ForeignLogs, root: Path) -> list[str]:
+    """The bundle paths of the images the map YAMLs name (unreadable ones are left out: the
+    reference check reports them)."""
+    from mrscore.spec.loader import read_mapping
+
+    out = []
+    for m in foreign.maps:
+        try:
+            image = read_mapping(root / m).get("image")
+        except MrscoreError:
+            continue
+        target = _inside(posixpath.join(posixpath.dirname(m), image)) if isinstance(
+            image, str) else None
+        if target is not None:
+            out.append(target)
+    return out
+
+
+def _seeded_noise(setup: Setup) -> bool:
+    """Whether the seed changes a simulated run of ``setup``: its lasers or odometry are noisy.
+    (On a noise-free setup a deterministic algorithm repeats itself under every seed.)"""
+    return any(
+        t.laser.range_noise_std_m > 0
+        or t.odometry_noise.position_std_m > 0
+        or t.odometry_noise.rotation_std_rad > 0
+        for t in setup.robot_types
+    )
+
+
+def _same_runs(manifest: BundleManifest, root: Path, setups: dict[str, Setup],
+               runlogs: dict[str, RunLog], found: _Findings) -> None:
+    """Refuse runs that are one run counted twice; copies would otherwise pass as independent
+    runs and shrink every interval to nothing. Always refused: the same seed and run index of
+    one setup, and foreign logs with the same files or trajectories. Simulated runs with the
+    same data files or trajectories are refused where the setup's noise makes every seed give
+    another run."""
+    hashes = {f.path: f.sha256 for f in manifest.files}
+    seen: dict[tuple[str, object], str] = {}
+
+    def once(key: tuple[str, object], entry: BundleEntry, what: str) -> bool:
+        first = seen.setdefault(key, entry.run_id)
+        if first == entry.run_id:
+            return True
+        found.add("duplicate_run", entry.runlog or entry.run_id, problem(
+            MANIFEST_FILE, f"entries[{entry.run_id}]", entry.runlog or entry.run_id,
+            f"is run {first!r} again ({what})",
+            "submit every run once; each must be a run of its own"))
+        return False
+
+    for entry in manifest.entries:
+        runlog = runlogs.get(entry.run_id)
+        if runlog is None:
+            continue
+        if entry.runlog is not None:
+            meta = runlog.meta
+            if not once(("seed", (entry.setup_id, meta.seed, meta.run_index)), entry,
+                        f"seed {meta.seed} and run index {meta.run_index} of {entry.setup_id}"):
+                continue
+            if not _seeded_noise(setups[entry.setup_id]):
+                continue
+            what = f"under another seed of a setup with noise, {entry.setup_id}"
+        else:
+            what = "foreign logs"
+        raw = _raw_digest(entry, root, hashes)
+        if raw is not None and not once(("raw", raw), entry, f"the same data files, {what}"):
+            continue
+        traj = _trajectory_digest(runlog)
+        if traj is not None:
+            once(("trajectories", traj), entry, f"the same trajectories, {what}")
 
 def verify_bundle(
     path: Path,
@@ -721,6 +859,7 @@ def verify_bundle(
         version=m.metadata.version if m else None,
         runs=len(m.entries) if m else 0,
         runs_rescored=len(result.cards),
+        runs_foreign=sum(e.foreign is not None for e in m.entries) if m else 0,
         setups=dict(sorted(Counter(e.setup_id for e in m.entries).items())) if m else {},
         problems=found.items,
     )
@@ -755,6 +894,7 @@ def _check_contents(
                 "submit runs of reference setups ('mrscore setups list')"))
     hashes = {sid: setup_hash(s) for sid, s in setups.items() if s is not None}
     counts = Counter(e.setup_id for e in manifest.entries)
+    runlogs: dict[str, RunLog] = {}
     for setup_id, n in sorted(counts.items()):
         setup = setups.get(setup_id)
         if setup is None:
@@ -780,9 +920,13 @@ def _check_contents(
             continue
         if entry.foreign is not None and not _foreign_references(entry, root, listed, found):
             continue
-        card = _rescore(entry, root, setup, found)
-        if card is not None:
-            result.cards[entry.run_id] = card
+        rescored = _rescore(entry, root, setup, found)
+        if rescored is None:
+            continue
+        runlogs[entry.run_id], result.cards[entry.run_id] = rescored
+        if entry.runlog is not None:
+            _seed_of_protocol(entry, rescored[0].meta, setup, min_runs, found)
+    _same_runs(manifest, root, result.setups, runlogs, found)
 
 
 def check_bundle(

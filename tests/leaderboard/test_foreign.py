@@ -26,6 +26,7 @@ def _foreign_bundle(sweep: Sweep, root: Path) -> Path:
     from mrscore.adapters.ingest import ingest
     from mrscore.adapters.map_server import write_map
     from mrscore.adapters.profile import load_profile
+    from mrscore.adapters.trajectory_files import write_tum
     from mrscore.maps.grid import OccupancyGrid
     from mrscore.maps.ground_truth import load_ground_truth
     from mrscore.scoring.score import score_run
@@ -33,37 +34,39 @@ def _foreign_bundle(sweep: Sweep, root: Path) -> Path:
 
     setup = sweep.registry.get("tiny/room-n1-v1")
     gt = load_ground_truth(setup).grid(0.5)
-    data = gt.data.copy()
-    data[4, 4] = 100  # one wrong cell
-    (root / "logs").mkdir(parents=True)
-    write_map(OccupancyGrid(data, 0.5, gt.origin), root / "logs" / "map.yaml")
-    t = np.linspace(0.0, 20.0, 21)
-    xy = np.column_stack([2.5 + 0.3 * t, np.full_like(t, 7.5)])
-    from mrscore.adapters.trajectory_files import write_tum
-
-    write_tum(Trajectory(t, xy, np.zeros_like(t)), root / "logs" / "robot_0.tum")
-    runlog = ingest(
-        setup,
-        maps=[root / "logs" / "map.yaml"],
-        trajectories=[("robot_0", root / "logs" / "robot_0.tum")],
-        profile=load_profile("generic"),
-    )
-    card = score_run(runlog, setup)
-    entry = {
-        "setup_id": setup.id,
-        "setup_hash": setup_hash(setup),
-        "status": card.status,
-        "foreign": {
-            "profile": "generic",
-            "maps": ["logs/map.yaml"],
-            "trajectories": [{"robot": "robot_0", "path": "logs/robot_0.tum"}],
-        },
-        "claimed": {
-            k: {"value": v.value, "version": v.version, "unit": v.unit}
-            for k, v in card.metrics.items()
-        },
-    }
-    _rewrite(root, [{"run_id": f"r{i}", **entry} for i in range(setup.protocol.runs)])
+    entries = []
+    for i in range(setup.protocol.runs):
+        logs = root / "logs" / f"r{i}"
+        logs.mkdir(parents=True)
+        data = gt.data.copy()
+        data[4, 4 + i] = 100  # one wrong cell, another in every run
+        write_map(OccupancyGrid(data, 0.5, gt.origin), logs / "map.yaml")
+        t = np.linspace(0.0, 20.0, 21)
+        xy = np.column_stack([2.5 + 0.3 * t, np.full_like(t, 7.5 - 0.5 * i)])
+        write_tum(Trajectory(t, xy, np.zeros_like(t)), logs / "robot_0.tum")
+        runlog = ingest(
+            setup,
+            maps=[logs / "map.yaml"],
+            trajectories=[("robot_0", logs / "robot_0.tum")],
+            profile=load_profile("generic"),
+        )
+        card = score_run(runlog, setup)
+        entries.append({
+            "run_id": f"r{i}",
+            "setup_id": setup.id,
+            "setup_hash": setup_hash(setup),
+            "status": card.status,
+            "foreign": {
+                "profile": "generic",
+                "maps": [f"logs/r{i}/map.yaml"],
+                "trajectories": [{"robot": "robot_0", "path": f"logs/r{i}/robot_0.tum"}],
+            },
+            "claimed": {
+                k: {"value": v.value, "version": v.version, "unit": v.unit}
+                for k, v in card.metrics.items()
+            },
+        })
+    _rewrite(root, entries)
     return root
 
 
@@ -97,15 +100,15 @@ def test_a_map_image_outside_the_bundle_is_refused(
     sweep: Sweep, tmp_path: Path, image: str
 ) -> None:
     bundle = _foreign_bundle(sweep, tmp_path / "b")
-    (tmp_path / "outside.pgm").write_bytes((bundle / "logs" / "map.pgm").read_bytes())
-    doc = yaml.safe_load((bundle / "logs" / "map.yaml").read_text())
+    (tmp_path / "outside.pgm").write_bytes((bundle / "logs" / "r0" / "map.pgm").read_bytes())
+    doc = yaml.safe_load((bundle / "logs" / "r0" / "map.yaml").read_text())
     doc["image"] = image
-    (bundle / "logs" / "map.yaml").write_text(yaml.safe_dump(doc))
+    (bundle / "logs" / "r0" / "map.yaml").write_text(yaml.safe_dump(doc))
     manifest = json.loads((bundle / "manifest.json").read_text())
     _rewrite(bundle, manifest["entries"])
     report = check_bundle(bundle, registry=sweep.registry)
     assert not report.ok
     codes = {p.code for p in report.problems}
     assert codes == {"unsafe_reference"}
-    assert "logs/map.yaml: image = " in report.problems[0].message
-    assert report.runs_rescored == 0
+    assert "logs/r0/map.yaml: image = " in report.problems[0].message
+    assert report.runs_rescored == 1  # the other run is intact
