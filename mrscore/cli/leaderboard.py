@@ -20,7 +20,13 @@ app.add_typer(leaderboard_app, name="leaderboard")
 
 @leaderboard_app.command("pack")
 def pack_command(
-    runs: Annotated[Path, typer.Argument(metavar="DIR", help="Output folder of 'mrscore run'.")],
+    runs: Annotated[
+        Path,
+        typer.Argument(
+            metavar="SOURCE",
+            help="Output folder of 'mrscore run', or a runs file (YAML) listing foreign logs.",
+        ),
+    ],
     out: Annotated[Path, typer.Option("--out", help="Bundle to write: a folder, .zip or .tar.gz.")],
     algorithm: Annotated[str, typer.Option("--algorithm", help="Name of the submitted algorithm.")],
     version: Annotated[str, typer.Option("--version", help="Version of the algorithm.")],
@@ -37,7 +43,12 @@ def pack_command(
         typer.Option("--select", help="Pack only the runs of this algorithm (explorer+merger)."),
     ] = None,
 ) -> None:
-    """Pack RunLogs and claimed scores with a SHA-256 manifest; print the bundle's path."""
+    """Pack runs and claimed scores with a SHA-256 manifest; print the bundle's path.
+
+    SOURCE is the output of 'mrscore run' (RunLogs), or a runs file naming, per run, the
+    setup and the files 'mrscore score' reads (maps, trajectory files, bags, a profile):
+    the raw files are packed and the scores they give claimed (see docs/leaderboard.md).
+    """
     from mrscore.leaderboard.bundle import make_metadata, pack
 
     metadata = make_metadata(algorithm, version, authors, link=link, hardware=hardware,

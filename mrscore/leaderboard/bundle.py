@@ -9,6 +9,7 @@ the setups against the reference database and recomputes every score from the ra
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import math
@@ -20,10 +21,10 @@ import tarfile
 import tempfile
 import zipfile
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
 from pydantic import BaseModel, Field, field_validator, model_validator
 
@@ -89,13 +90,31 @@ class ForeignTrajectory(SpecModel):
     path: RelPath
 
 
-class ForeignLogs(SpecModel):
-    """Logs of another stack and the adapter profile that reads them."""
+class ForeignMap(SpecModel):
+    """A map_server map of one robot (``robot`` ``None``: the merged map of the fleet)."""
 
-    profile: RelPath
-    maps: tuple[RelPath, ...] = ()
+    robot: Annotated[str, Field(max_length=100)] | None = None
+    path: RelPath
+
+
+class ForeignLogs(SpecModel):
+    """Logs of another stack, the adapter profile that reads them and the options of
+    ``mrscore score`` they are read with (the same defaults)."""
+
+    profile: RelPath | None = None
+    maps: tuple[RelPath | ForeignMap, ...] = ()
     trajectories: tuple[ForeignTrajectory, ...] = ()
     bags: tuple[RelPath, ...] = ()
+    align: Literal["none", "auto"] | tuple[float, float, float] = "none"
+    clock: Literal["header", "record"] | None = None
+    trajectory_format: Literal["auto", "tum", "kitti", "euroc", "csv", "parquet"] = "auto"
+    pose_source: Literal["ground_truth", "estimate"] | None = None
+    kitti_rate_hz: Annotated[float, Field(gt=0)] | None = None
+    allow_unsorted: bool = False
+
+    def map_files(self) -> list[tuple[str | None, str]]:
+        """(robot or None for the merged map, bundle path) of every map."""
+        return [(None, m) if isinstance(m, str) else (m.robot, m.path) for m in self.maps]
 
 
 class ClaimedScore(SpecModel):
@@ -133,9 +152,10 @@ class BundleEntry(SpecModel):
         if self.runlog is not None:
             return [self.runlog]
         assert self.foreign is not None
-        out = list(self.foreign.maps) + [t.path for t in self.foreign.trajectories]
+        out = [p for _, p in self.foreign.map_files()]
+        out += [t.path for t in self.foreign.trajectories]
         out += list(self.foreign.bags)
-        if _is_profile_path(self.foreign.profile):
+        if self.foreign.profile is not None and _is_profile_path(self.foreign.profile):
             out.append(self.foreign.profile)
         return out
 
@@ -336,7 +356,9 @@ def pack(
     *,
     select: str | None = None,
 ) -> Path:
-    """Pack the runs of a ``mrscore run`` output folder into a submission bundle.
+    """Pack the runs of a ``mrscore run`` output folder, or the foreign logs a runs file lists
+    (a ``.yaml``/``.yml``/``.json`` file: see :func:`mrscore.leaderboard.foreign.pack_foreign`),
+    into a submission bundle.
 
     Every run folder with a RunLog and a ``scorecard.json`` becomes an entry: its RunLog files
     are copied to ``runs/<run id>/`` and its scorecard's values become the claimed scores.
@@ -345,7 +367,7 @@ def pack(
 
     Args:
         runs_dir_or_results: an output folder of ``mrscore run`` (with ``runs/``), its
-            ``runs/`` folder, or a single run folder.
+            ``runs/`` folder, a single run folder, or a runs file of foreign logs.
         out: the bundle to write: a folder, or a file ending in ``.zip`` or ``.tar.gz``.
         metadata: algorithm name, version, authors and the rest.
         select: keep only the runs of this algorithm (its results-table name or its
@@ -363,12 +385,19 @@ def pack(
 
     source = Path(runs_dir_or_results)
     out = Path(out)
-    if out.exists():
-        raise BundleError(problem(out, None, None, "already exists",
-                                  "choose a new bundle name or remove the old one"))
+    check_new_bundle(out)
+    if source.is_file() and source.suffix.lower() in (".yaml", ".yml", ".json"):
+        from mrscore.leaderboard.foreign import pack_foreign
+
+        if select is not None:
+            raise BundleError(problem(source, "select", select, "applies to the output of "
+                                      "'mrscore run' only", "pack one stack's runs file "
+                                      "without --select"))
+        return pack_foreign(source, out, metadata)
     if not source.is_dir():
-        raise BundleError(problem(source, None, None, "is not a folder",
-                                  "give the output folder of 'mrscore run'"))
+        raise BundleError(problem(source, None, None, "is not a folder or a runs file",
+                                  "give the output folder of 'mrscore run', or a YAML file "
+                                  "listing foreign logs"))
     run_dirs = [d for d in _run_dirs(source) if (d / "scorecard.json").is_file()]
     if not run_dirs:
         raise BundleError(problem(source, None, None, "holds no scored run (runlog.json with "
@@ -388,12 +417,7 @@ def pack(
         raise BundleError(problem(
             source, None, None, f"holds runs of several algorithms {shown}",
             "pack one algorithm per bundle (select it with --select)"))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    # Built beside the output, so that the final rename never crosses file systems.
-    work = Path(tempfile.mkdtemp(prefix=".mrscore-pack-", dir=out.parent))
-    try:
-        root = work / "bundle"
-        root.mkdir()
+    with staged_bundle(out) as root:
         entries = []
         for run_dir in run_dirs:
             card = cards[run_dir]
@@ -404,27 +428,66 @@ def pack(
                 "setup_hash": card.setup_hash,
                 "status": card.status,
                 "runlog": run_path,
-                "claimed": {
-                    name: {"value": mv.value, "version": mv.version, "unit": mv.unit}
-                    for name, mv in sorted(card.metrics.items())
-                },
+                "claimed": claims_of(card),
             }, str(run_dir / "scorecard.json"))
             _copy_run(run_dir, root / "runs" / card.run_id)
             entries.append(entry)
-        manifest = BundleManifest(
-            metadata=metadata,
-            entries=tuple(entries),
-            files=_files_of(root),
-            software={"mrscore": __version__},
-        )
-        write_manifest(manifest, root)
-        if is_archive(out):
-            _archive(root, out)
-        else:
-            os.replace(root, out)
+        finish_bundle(root, out, metadata, entries)
+    return out
+
+
+def claims_of(card: ScoreCard) -> dict[str, dict[str, object]]:
+    """The claimed scores of a run: every metric of its ScoreCard."""
+    return {name: {"value": mv.value, "version": mv.version, "unit": mv.unit}
+            for name, mv in sorted(card.metrics.items())}
+
+
+def check_new_bundle(out: Path) -> None:
+    """Refuse to pack over an existing file or folder."""
+    if out.exists():
+        raise BundleError(problem(out, None, None, "already exists",
+                                  "choose a new bundle name or remove the old one"))
+
+
+@contextlib.contextmanager
+def staged_bundle(out: Path) -> Iterator[Path]:
+    """A fresh, empty bundle root beside ``out`` (so that the final rename never crosses file
+    systems), removed afterwards; nothing is left at ``out`` unless :func:`finish_bundle`
+    completed. A file system error (a read-only folder, a full disk) becomes one line."""
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        work = Path(tempfile.mkdtemp(prefix=".mrscore-pack-", dir=out.parent))
+    except OSError as exc:
+        raise BundleError(problem(out, None, None, f"cannot be written ({exc.strerror})",
+                                  "write the bundle into a folder you may write to")) from None
+    try:
+        root = work / "bundle"
+        root.mkdir()
+        yield root
+    except OSError as exc:
+        where = exc.filename if exc.filename is not None else out
+        raise BundleError(problem(where, None, None, f"cannot be read or written "
+                                  f"({exc.strerror})", "check the path and its permissions")
+                          ) from None
     finally:
         shutil.rmtree(work, ignore_errors=True)
-    return out
+
+
+def finish_bundle(root: Path, out: Path, metadata: BundleMetadata,
+                  entries: Sequence[BundleEntry]) -> None:
+    """List and hash every file under ``root``, write the manifest and move the bundle to
+    ``out`` (a folder, or an archive by its name) in one step."""
+    manifest = BundleManifest(
+        metadata=metadata,
+        entries=tuple(entries),
+        files=_files_of(root),
+        software={"mrscore": __version__},
+    )
+    write_manifest(manifest, root)
+    if is_archive(out):
+        _archive(root, out)
+    else:
+        os.replace(root, out)
 
 
 # --------------------------------------------------------------------------- check
@@ -585,7 +648,7 @@ def _foreign_references(entry: BundleEntry, root: Path, listed: set[str],
 
     assert entry.foreign is not None
     ok = True
-    for m in entry.foreign.maps:
+    for _, m in entry.foreign.map_files():
         try:
             doc = read_mapping(root / m)
         except MrscoreError as exc:
@@ -621,23 +684,51 @@ def _same(a: float | None, b: float | None) -> bool:
     return math.isclose(a, b, rel_tol=SCORE_REL_TOL, abs_tol=SCORE_ABS_TOL)
 
 
-def _read_raw(entry: BundleEntry, root: Path, setup: Setup) -> Any:
+def _read_raw(entry: BundleEntry, root: Path, setup: Setup) -> RunLog:
     if entry.runlog is not None:
         from mrscore.runlog.io import read_runlog
 
         return read_runlog(root / entry.runlog)
-    from mrscore.adapters.ingest import ingest
-    from mrscore.adapters.profile import load_profile
-
     assert entry.foreign is not None
-    f = entry.foreign
-    profile = load_profile(str(root / f.profile) if _is_profile_path(f.profile) else f.profile)
+    return ingest_foreign(entry.foreign, root, setup)
+
+
+def ingest_foreign(foreign: ForeignLogs, root: Path, setup: Setup) -> RunLog:
+    """The RunLog of foreign logs stored under ``root``, read as ``mrscore score`` reads them
+    (:func:`mrscore.adapters.ingest.ingest` with the entry's options). A profile is either a
+    file of the bundle or a shipped profile, by name only: a name never reaches a file of the
+    current folder.
+
+    Raises:
+        MrscoreError: the logs or the profile cannot be read (one line).
+    """
+    from mrscore.adapters.ingest import ingest
+    from mrscore.adapters.profile import load_profile, profile_names
+    from mrscore.errors import AdapterError
+    from mrscore.resources import data_dir
+
+    profile = None
+    if foreign.profile is not None:
+        if _is_profile_path(foreign.profile):
+            profile = load_profile(root / foreign.profile)
+        elif foreign.profile in profile_names():
+            profile = load_profile(data_dir("adapters") / f"{foreign.profile}.yaml")
+        else:
+            msg = (f"profile = {foreign.profile!r}: is not a shipped profile; use one of "
+                   f"{', '.join(profile_names())}, or a profile file in the bundle")
+            raise AdapterError(msg)
     return ingest(
         setup,
-        maps=[root / m for m in f.maps],
-        trajectories=[(t.robot, root / t.path) for t in f.trajectories],
-        bags=[root / b for b in f.bags],
+        maps=[(robot, root / p) for robot, p in foreign.map_files()],
+        trajectories=[(t.robot, root / t.path) for t in foreign.trajectories],
+        bags=[root / b for b in foreign.bags],
         profile=profile,
+        align=foreign.align,
+        clock=foreign.clock,
+        trajectory_format=foreign.trajectory_format,
+        trajectory_source=foreign.pose_source,
+        allow_unsorted=foreign.allow_unsorted,
+        kitti_rate_hz=foreign.kitti_rate_hz,
     )
 
 
@@ -766,7 +857,7 @@ def _map_images(foreign: ForeignLogs, root: Path) -> list[str]:
     from mrscore.spec.loader import read_mapping
 
     out = []
-    for m in foreign.maps:
+    for _, m in foreign.map_files():
         try:
             image = read_mapping(root / m).get("image")
         except MrscoreError:
