@@ -14,15 +14,18 @@ the pages through jinja2's autoescaping only.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import re
-from collections.abc import Mapping, Sequence
+import shutil
+import tempfile
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from mrscore import __version__
-from mrscore._atomic import atomic_write_text
+from mrscore._atomic import atomic_write_text, replace_directory
 from mrscore.errors import BundleError, problem
 from mrscore.leaderboard.bundle import CheckReport, VerifiedBundle, verify_bundle
 from mrscore.report.html import ExportTable, export_table, render_page
@@ -163,7 +166,8 @@ def build_site(
 
     Args:
         bundles: submission bundles (folders, .zip or .tar.gz).
-        out_dir: the site folder (created; existing pages are replaced).
+        out_dir: the site folder: new, empty, or a site built before, which the new site
+            replaces whole (no page of an earlier build stays).
         include_baselines: show the reference baselines as anchor rows when ``baselines``
             is given.
         baselines: a results table of reference baseline runs (``mrscore run`` output).
@@ -175,7 +179,8 @@ def build_site(
         and in ``site.json`` (see :func:`read_site`).
 
     Raises:
-        BundleError: if no bundle passes the check and there are no baselines to show.
+        BundleError: if no bundle passes the check and there are no baselines to show, if
+            ``out_dir`` is another kind of folder, or cannot be written (nothing is changed).
     """
     out_dir = Path(out_dir)
     submissions: list[Submission] = []
@@ -214,8 +219,61 @@ def build_site(
     confidence = 0.95
     figures = fleet_figures(rows, confidence, algorithms=labels)
     rankings = ranking_rows(rows, confidence)
-    _write_pages(out_dir, submissions, refused, figures, rankings, rows, confidence)
+    # A fresh tree replaces the old one whole: pages of bundles refused now must not stay.
+    with _staged_site(out_dir) as staged:
+        _write_pages(staged, submissions, refused, figures, rankings, rows, confidence,
+                     min_runs)
+        replace_directory(staged, out_dir)
     return out_dir / "index.html"
+
+
+def runs_rule(min_runs: int | None) -> str:
+    """What the check asked of the number of runs, in words (shown on the site)."""
+    if min_runs is None:
+        return "at least its protocol's number of runs (protocol.runs) of every setup"
+    return (f"at least {min_runs} run{'s' if min_runs != 1 else ''} of every setup (a stated "
+            "minimum, not each setup's protocol)")
+
+
+def _site_problem(path: Path, exc: OSError) -> BundleError:
+    return BundleError(problem(exc.filename if exc.filename is not None else path, None, None,
+                               f"cannot be written ({exc.strerror})",
+                               "build the site into a folder you may write to"))
+
+
+@contextlib.contextmanager
+def _staged_site(out_dir: Path) -> Iterator[Path]:
+    """A fresh folder beside ``out_dir`` to build the site in; removed unless it was moved
+    into place. ``out_dir`` must be new, empty or a site built before (a site replaces the
+    folder whole, so any other folder would be lost) and writable."""
+    if out_dir.exists() and not out_dir.is_dir():
+        raise BundleError(problem(out_dir, None, None, "is not a folder",
+                                  "give the folder of the site"))
+    if out_dir.is_dir() and any(out_dir.iterdir()):
+        try:
+            kind = json.loads((out_dir / "site.json").read_text(encoding="utf-8")).get("kind")
+        except (OSError, ValueError, AttributeError):
+            kind = None
+        if kind != "leaderboard_site":
+            raise BundleError(problem(
+                out_dir, None, None, "is a folder that is not a leaderboard site (no site.json)",
+                "give a new or empty folder, or the folder of a site built before"))
+    try:
+        if out_dir.is_dir():
+            # The old site is replaced whole; one that may not be written is left alone.
+            with tempfile.TemporaryFile(dir=out_dir):
+                pass
+        out_dir.parent.mkdir(parents=True, exist_ok=True)
+        staged = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".new",
+                                       dir=out_dir.parent))
+    except OSError as exc:
+        raise _site_problem(out_dir, exc) from None
+    try:
+        yield staged
+    except OSError as exc:
+        raise _site_problem(out_dir, exc) from None
+    finally:
+        shutil.rmtree(staged, ignore_errors=True)
 
 
 def _write_pages(
@@ -226,12 +284,14 @@ def _write_pages(
     rankings: Sequence[dict[str, object]],
     rows: Sequence[Mapping[str, Any]],
     confidence: float,
+    min_runs: int | None,
 ) -> None:
     listing = export_table("submissions", "", [
         {
             "submission": s.label,
             "authors": ", ".join(s.metadata["authors"]),
             "runs": s.report.runs,
+            "foreign runs (no seed)": s.report.runs_foreign,
             "setups": len(s.report.setups),
             "hardware": s.metadata.get("hardware"),
         }
@@ -241,6 +301,7 @@ def _write_pages(
         "title": "mrscore leaderboard",
         "subtitle": f"{len(submissions)} verified submission{'s' if len(submissions) != 1 else ''}",
         "version": __version__,
+        "runs_rule": runs_rule(min_runs),
         "listing": listing,
         "refused": refused,
         "figures": figures,
@@ -254,6 +315,7 @@ def _write_pages(
             "version": __version__,
             "meta": s.metadata,
             "report": s.report,
+            "runs_rule": runs_rule(min_runs),
             "summary": export_table("summary", "", summary_rows(s.rows, confidence)),
         })
         atomic_write_text(out_dir / "submissions" / f"{s.slug}.html", page)
@@ -263,6 +325,9 @@ def _write_pages(
         "kind": "leaderboard_site",
         "site_version": 1,
         "mrscore": __version__,
+        # What the check asked of the run counts: null means each setup's protocol.runs.
+        "min_runs": min_runs,
+        "runs_rule": runs_rule(min_runs),
         "submissions": [
             {"slug": s.slug, "label": s.label, "page": f"submissions/{s.slug}.html",
              "check": s.report.model_dump()}

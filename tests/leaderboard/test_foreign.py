@@ -301,3 +301,18 @@ def test_pack_of_bad_foreign_logs_is_one_line_and_writes_nothing(
     assert not out.exists()
     leftovers = list((tmp_path / "out").iterdir()) if (tmp_path / "out").exists() else []
     assert leftovers == []
+
+
+def test_the_site_marks_foreign_runs_as_seedless(sweep: Sweep, tmp_path: Path) -> None:
+    import html
+
+    from mrscore.leaderboard.site import build_site, read_site
+
+    bundle = _foreign_bundle(sweep, tmp_path / "f")
+    index = build_site([bundle], tmp_path / "site", registry=sweep.registry)
+    (sub,) = read_site(index.parent)["submissions"]
+    assert sub["check"]["runs_foreign"] == 2
+    listing = html.unescape(index.read_text())
+    assert "foreign runs (no seed)" in listing
+    page = html.unescape((index.parent / sub["page"]).read_text())
+    assert "none: all 2 runs are foreign logs" in page

@@ -134,3 +134,62 @@ def test_nothing_to_show_is_an_error(tmp_path: Path, sweep: Sweep) -> None:
 def test_slugs_are_file_name_safe() -> None:
     assert slug_of("../../etc/passwd", 3) == "03-etc-passwd"
     assert slug_of("<<>>", 1) == "01-submission"
+
+
+def _bundle(sweep: Sweep, tmp: Path, name: str, select: str) -> Path:
+    meta = BundleMetadata(algorithm=name, version="1", authors=("X",))
+    return pack(sweep.out, tmp / name, meta, select=select)
+
+
+def _text(page: str) -> str:
+    """The visible text of a page, entities decoded."""
+    import html
+    import re
+
+    return html.unescape(" ".join(re.sub(r"<[^>]+>", " ", page).split()))
+
+
+def test_the_minimum_of_runs_is_stated(sweep: Sweep, tmp_path: Path) -> None:
+    a = _bundle(sweep, tmp_path, "a", "frontier+greedy")
+    index = build_site([a], tmp_path / "default", registry=sweep.registry)
+    assert read_site(index.parent)["min_runs"] is None
+    assert "at least its protocol's number of runs (protocol.runs) of every setup" in _text(
+        index.read_text())
+    index = build_site([a], tmp_path / "two", registry=sweep.registry, min_runs=2)
+    site = read_site(index.parent)
+    assert site["min_runs"] == 2
+    text = _text(index.read_text())
+    assert "at least 2 runs of every setup (a stated minimum, not each setup's protocol)" in text
+    assert "enough runs" not in text
+    page = next((index.parent / "submissions").glob("*.html")).read_text()
+    assert "at least 2 runs of every setup" in _text(page)
+    assert "every run with its setup's protocol seed" in _text(page)
+
+
+def test_a_rebuild_leaves_no_page_of_a_bundle_refused_now(sweep: Sweep, tmp_path: Path) -> None:
+    a = _bundle(sweep, tmp_path, "a", "frontier+greedy")
+    b = _bundle(sweep, tmp_path, "b", "frontier+probabilistic")
+    out = tmp_path / "site"
+    build_site([a, b], out, registry=sweep.registry)
+    before = sorted(p.name for p in (out / "submissions").iterdir())
+    assert before == ["01-a-1.html", "02-b-1.html"]
+    (b / "extra.txt").write_text("not listed")  # b is refused from now on
+    build_site([a, b], out, registry=sweep.registry)
+    assert sorted(p.name for p in (out / "submissions").iterdir()) == ["01-a-1.html"]
+    assert [r["bundle"] for r in read_site(out)["refused"]] == ["b"]
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no leftovers
+
+
+def test_a_site_never_replaces_another_folder(sweep: Sweep, tmp_path: Path) -> None:
+    a = _bundle(sweep, tmp_path, "a", "frontier+greedy")
+    home = tmp_path / "home"
+    home.mkdir()
+    (home / "thesis.tex").write_text("years of work")
+    with pytest.raises(BundleError, match=r"home: is a folder that is not a leaderboard site"):
+        build_site([a], home, registry=sweep.registry)
+    assert [p.name for p in home.iterdir()] == ["thesis.tex"]
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(BundleError, match=r"file: is not a folder"):
+        build_site([a], tmp_path / "file", registry=sweep.registry)
+    (tmp_path / "empty").mkdir()
+    assert build_site([a], tmp_path / "empty", registry=sweep.registry).is_file()
