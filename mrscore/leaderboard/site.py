@@ -258,11 +258,15 @@ def _staged_site(out_dir: Path) -> Iterator[Path]:
             raise BundleError(problem(
                 out_dir, None, None, "is a folder that is not a leaderboard site (no site.json)",
                 "give a new or empty folder, or the folder of a site built before"))
-    try:
-        if out_dir.is_dir():
-            # The old site is replaced whole; one that may not be written is left alone.
+    if out_dir.is_dir():
+        # The old site is replaced whole; one that may not be written is left alone.
+        try:
             with tempfile.TemporaryFile(dir=out_dir):
                 pass
+        except OSError as exc:
+            raise BundleError(problem(out_dir, None, None, f"cannot be written ({exc.strerror})",
+                                      "make the site writable or build a new one")) from None
+    try:
         out_dir.parent.mkdir(parents=True, exist_ok=True)
         staged = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".new",
                                        dir=out_dir.parent))
