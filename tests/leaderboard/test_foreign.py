@@ -316,3 +316,35 @@ def test_the_site_marks_foreign_runs_as_seedless(sweep: Sweep, tmp_path: Path) -
     assert "foreign runs (no seed)" in listing
     page = html.unescape((index.parent / sub["page"]).read_text())
     assert "none: all 2 runs are foreign logs" in page
+
+
+def test_pack_keeps_robot_maps_and_reader_options(
+    cli: CliRunner, sweep: Sweep, tmp_path: Path
+) -> None:
+    runs_file = _lab_logs(sweep, tmp_path / "lab")
+    doc = yaml.safe_load(runs_file.read_text())
+    for i, run in enumerate(doc["runs"]):
+        run["maps"] = [f"robot_0=maps/run{i}.yaml"]
+        run["trajectories"] = [f"run{i}/robot_0.tum"]  # the robot from the file name
+    doc["defaults"] |= {"align": "0.5,0,0", "format": "tum", "pose_source": "ground_truth"}
+    runs_file.write_text(yaml.safe_dump(doc))
+    out = tmp_path / "b"
+    result = cli.invoke(app, _pack_args(runs_file, out))
+    assert result.exit_code == 0, result.output
+    manifest = BundleManifest.model_validate_json((out / "manifest.json").read_text())
+    foreign = manifest.entries[0].foreign
+    assert foreign is not None
+    assert foreign.map_files() == [
+        ("robot_0", "foreign/tiny__room-n1-v1__foreign__r0/map0/run0.yaml")]
+    assert foreign.trajectories[0].robot is None
+    assert foreign.align == (0.5, 0.0, 0.0)
+    assert (foreign.trajectory_format, foreign.pose_source) == ("tum", "ground_truth")
+    report = check_bundle(out, registry=sweep.registry)
+    assert report.problems == [] and report.runs_rescored == 2
+    # Read without the shift, the maps give other scores: check reads with the entry's options.
+    data = json.loads((out / "manifest.json").read_text())
+    for e in data["entries"]:
+        e["foreign"]["align"] = "none"
+    (out / "manifest.json").write_text(json.dumps(data))
+    report = check_bundle(out, registry=sweep.registry)
+    assert "score_mismatch" in {p.code for p in report.problems}

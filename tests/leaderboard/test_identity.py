@@ -335,3 +335,29 @@ def test_null_and_nan_claims_equal_only_themselves() -> None:
     assert not _same(None, 0.0) and not _same(0.0, None)
     assert not _same(float("nan"), 1.0) and not _same(1.0, float("nan"))
     assert _same(0.0, 1e-13) and not _same(0.0, 1e-11)
+
+
+# --------------------------------------------------------------------------- foreign copies
+
+
+def test_foreign_logs_listed_twice_or_with_the_same_trajectories_are_refused(
+    sweep: Sweep, tmp_path: Path
+) -> None:
+    from test_foreign import _foreign_bundle
+
+    bundle = _foreign_bundle(sweep, tmp_path / "f")
+    first, second = _entries(bundle)
+    _relist(bundle, [first, second, first | {"run_id": "again"}])
+    report = check_bundle(bundle, registry=sweep.registry)
+    assert _codes(report) == ["duplicate_run"]
+    assert "entries[again]" in report.problems[0].message
+    assert "is run 'r0' again (the same data files, foreign logs)" in report.problems[0].message
+    # The same trajectory file under the other run's map: the same trajectories.
+    shutil.copyfile(bundle / "logs" / "r0" / "robot_0.tum", bundle / "logs" / "r1" / "robot_0.tum")
+    _relist(bundle, [first, second])
+    report = check_bundle(bundle, registry=sweep.registry)
+    dup = [p for p in report.problems if p.code == "duplicate_run"]
+    assert len(dup) == 1 and "entries[r1]" in dup[0].message
+    assert "(the same trajectories, foreign logs)" in dup[0].message
+    # (The path is as long as r1's own was, so r1's claims still hold: only the copy shows.)
+    assert _codes(report) == ["duplicate_run"]
