@@ -880,14 +880,35 @@ def _seeded_noise(setup: Setup) -> bool:
     )
 
 
-def _same_runs(manifest: BundleManifest, root: Path, setups: dict[str, Setup],
-               runlogs: dict[str, RunLog], found: _Findings) -> None:
+@dataclass(frozen=True)
+class _Identity:
+    """What tells a run from a copy of another (kept instead of the RunLog, which can be
+    large): its seed and run index (simulated runs), and digests of its raw data files and of
+    its trajectories (compared where the setup's noise, or real robots, make them unique)."""
+
+    seed: tuple[str, int | None, int | None] | None
+    raw: str | None
+    trajectories: str | None
+    unique_data: bool
+
+
+def _identity(entry: BundleEntry, root: Path, setup: Setup, runlog: RunLog,
+              hashes: dict[str, str]) -> _Identity:
+    seed = None
+    if entry.runlog is not None:
+        seed = (entry.setup_id, runlog.meta.seed, runlog.meta.run_index)
+    return _Identity(seed=seed, raw=_raw_digest(entry, root, hashes),
+                     trajectories=_trajectory_digest(runlog),
+                     unique_data=entry.foreign is not None or _seeded_noise(setup))
+
+
+def _same_runs(manifest: BundleManifest, identities: dict[str, _Identity],
+               found: _Findings) -> None:
     """Refuse runs that are one run counted twice; copies would otherwise pass as independent
     runs and shrink every interval to nothing. Always refused: the same seed and run index of
     one setup, and foreign logs with the same files or trajectories. Simulated runs with the
     same data files or trajectories are refused where the setup's noise makes every seed give
     another run."""
-    hashes = {f.path: f.sha256 for f in manifest.files}
     seen: dict[tuple[str, object], str] = {}
 
     def once(key: tuple[str, object], entry: BundleEntry, what: str) -> bool:
@@ -901,25 +922,24 @@ def _same_runs(manifest: BundleManifest, root: Path, setups: dict[str, Setup],
         return False
 
     for entry in manifest.entries:
-        runlog = runlogs.get(entry.run_id)
-        if runlog is None:
+        ident = identities.get(entry.run_id)
+        if ident is None:
             continue
-        if entry.runlog is not None:
-            meta = runlog.meta
-            if not once(("seed", (entry.setup_id, meta.seed, meta.run_index)), entry,
-                        f"seed {meta.seed} and run index {meta.run_index} of {entry.setup_id}"):
+        if ident.seed is not None:
+            setup_id, seed, index = ident.seed
+            if not once(("seed", ident.seed), entry,
+                        f"seed {seed} and run index {index} of {setup_id}"):
                 continue
-            if not _seeded_noise(setups[entry.setup_id]):
-                continue
-            what = f"under another seed of a setup with noise, {entry.setup_id}"
-        else:
-            what = "foreign logs"
-        raw = _raw_digest(entry, root, hashes)
-        if raw is not None and not once(("raw", raw), entry, f"the same data files, {what}"):
+        if not ident.unique_data:
             continue
-        traj = _trajectory_digest(runlog)
-        if traj is not None:
-            once(("trajectories", traj), entry, f"the same trajectories, {what}")
+        what = ("foreign logs" if entry.foreign is not None
+                else f"under another seed of a setup with noise, {entry.setup_id}")
+        if ident.raw is not None and not once(("raw", ident.raw), entry,
+                                              f"the same data files, {what}"):
+            continue
+        if ident.trajectories is not None:
+            once(("trajectories", ident.trajectories), entry, f"the same trajectories, {what}")
+
 
 def verify_bundle(
     path: Path,
@@ -985,7 +1005,8 @@ def _check_contents(
                 "submit runs of reference setups ('mrscore setups list')"))
     hashes = {sid: setup_hash(s) for sid, s in setups.items() if s is not None}
     counts = Counter(e.setup_id for e in manifest.entries)
-    runlogs: dict[str, RunLog] = {}
+    identities: dict[str, _Identity] = {}
+    file_hashes = {f.path: f.sha256 for f in manifest.files}
     for setup_id, n in sorted(counts.items()):
         setup = setups.get(setup_id)
         if setup is None:
@@ -1014,10 +1035,11 @@ def _check_contents(
         rescored = _rescore(entry, root, setup, found)
         if rescored is None:
             continue
-        runlogs[entry.run_id], result.cards[entry.run_id] = rescored
+        runlog, result.cards[entry.run_id] = rescored
         if entry.runlog is not None:
-            _seed_of_protocol(entry, rescored[0].meta, setup, min_runs, found)
-    _same_runs(manifest, root, result.setups, runlogs, found)
+            _seed_of_protocol(entry, runlog.meta, setup, min_runs, found)
+        identities[entry.run_id] = _identity(entry, root, setup, runlog, file_hashes)
+    _same_runs(manifest, identities, found)
 
 
 def check_bundle(
@@ -1034,7 +1056,11 @@ def check_bundle(
     SHA-256 match and no file is missing or extra; every setup id is in the reference database
     and every setup hash matches it; every setup has at least ``min_runs`` runs (default: the
     setup's ``protocol.runs``); the scores recomputed from the raw logs with ``score_run``
-    equal the claimed ones within a relative 1e-9.
+    equal the claimed ones within a relative 1e-9 (``None`` equals only ``None``); every
+    simulated run is run ``i`` of the protocol with seed ``protocol.seed_for(i)`` (foreign
+    logs have no seed and are counted in ``runs_foreign``); no run is another counted twice
+    (the same seed and run index, or, where noise or real robots make runs unique, the same
+    data files or trajectories).
 
     Args:
         path: a bundle folder, ``.zip`` or ``.tar.gz``.
