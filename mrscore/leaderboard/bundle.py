@@ -798,6 +798,13 @@ def _seed_of_protocol(entry: BundleEntry, meta: RunMeta, setup: Setup, min_runs:
     path = f"{entry.runlog}/runlog.json"
     runs = max(setup.protocol.runs, min_runs or 0)
     index, seed = meta.run_index, meta.seed
+    if meta.status == "foreign":
+        # Converted logs would dodge both the seed rule and the re-reading of the raw files.
+        found.add("seed_mismatch", entry.runlog, problem(
+            path, "status", meta.status, "is a RunLog converted from foreign logs, which has "
+            "no seed", "bundle the raw logs instead (a runs file for 'mrscore leaderboard "
+            "pack')"))
+        return
     if index is None or not 0 <= index < runs:
         found.add("seed_mismatch", entry.runlog, problem(
             path, "run_index", index,

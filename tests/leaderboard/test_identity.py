@@ -361,3 +361,14 @@ def test_foreign_logs_listed_twice_or_with_the_same_trajectories_are_refused(
     assert "(the same trajectories, foreign logs)" in dup[0].message
     # (The path is as long as r1's own was, so r1's claims still hold: only the copy shows.)
     assert _codes(report) == ["duplicate_run"]
+
+
+def test_a_runlog_converted_from_foreign_logs_is_not_a_simulated_run(
+    registry: Registry, tmp_path: Path
+) -> None:
+    (log,) = _runs(registry, "tiny/room-n1-v1", range(1))
+    bundle = _bundle(tmp_path, registry, [_with(log, status="foreign", seed=None)])
+    report = check_bundle(bundle, registry=registry, min_runs=1)
+    assert _codes(report) == ["seed_mismatch"]
+    assert "runlog.json: status = 'foreign': is a RunLog converted from foreign logs" in (
+        report.problems[0].message)
