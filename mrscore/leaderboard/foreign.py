@@ -13,6 +13,7 @@ A runs file (YAML or JSON; paths relative to its folder)::
         maps: [merged.yaml]        # [ROBOT=]FILE, as 'mrscore score --map'
         trajectories: [robot_0=r0.tum, robot_1=r1.tum]
         bags: []                   # ROS 1 .bag files or ROS 2 bag folders
+        dir: null                  # a folder read with the profile's file patterns (--dir)
         align: none                # none, auto or X,Y,YAW
         clock: header              # header or record (bags)
         format: auto               # tum, kitti, euroc, csv, parquet
@@ -48,8 +49,8 @@ from mrscore.leaderboard.bundle import (
 )
 from mrscore.spec.base import SpecModel
 
-_RUN_KEYS = ("setup", "run_id", "profile", "maps", "trajectories", "bags", "align", "clock",
-             "format", "pose_source", "kitti_rate_hz", "allow_unsorted")
+_RUN_KEYS = ("setup", "run_id", "profile", "maps", "trajectories", "bags", "dir", "align",
+             "clock", "format", "pose_source", "kitti_rate_hz", "allow_unsorted")
 
 
 class ForeignRun(SpecModel):
@@ -61,6 +62,7 @@ class ForeignRun(SpecModel):
     maps: tuple[str, ...] = ()
     trajectories: tuple[str, ...] = ()
     bags: tuple[str, ...] = ()
+    dir: str | None = None
     align: str = "none"
     clock: Literal["header", "record"] | None = None
     format: Literal["auto", "tum", "kitti", "euroc", "csv", "parquet"] = "auto"
@@ -202,6 +204,31 @@ class _Layout:
         return self.profiles[digest]
 
 
+def _files_of_dir(run: ForeignRun, layout: _Layout, where: str) -> tuple[
+    list[tuple[str, Path]], list[tuple[str, Path]]
+]:
+    """The maps and trajectory files the profile's file patterns find in the run's folder
+    (what ``mrscore score --dir`` reads), named one by one so that the bundle lists them."""
+    from mrscore.adapters.ingest import _files_from_profile
+    from mrscore.adapters.profile import load_profile
+
+    assert run.dir is not None
+    folder = layout.source(run.dir)
+    if run.profile is None:
+        raise BundleError(problem(where, "dir", run.dir, "is read through an adapter profile",
+                                  "name one with profile (e.g. generic)"))
+    src = layout.source(run.profile)
+    profile = load_profile(src if src.is_file() else run.profile)
+    if profile.files is None:
+        raise BundleError(problem(where, "profile", run.profile, "has no files section, so it "
+                                  "cannot read a folder", "use a profile with file patterns "
+                                  "(e.g. generic)"))
+    if not folder.is_dir():
+        raise BundleError(problem(folder, None, None, "is not a folder",
+                                  "give the folder holding the logs"))
+    return _files_from_profile(profile, folder)
+
+
 def pack_foreign(runs_file: Path, out: Path, metadata: BundleMetadata) -> Path:
     """Pack the foreign logs a runs file lists into a submission bundle.
 
@@ -261,6 +288,14 @@ def pack_foreign(runs_file: Path, out: Path, metadata: BundleMetadata) -> Path:
                 robot, path = split_robot(text)
                 rel = layout.file(run_id, "trajectory", k, layout.source(str(path)))
                 trajectories.append({"robot": robot, "path": rel})
+            if run.dir is not None:
+                more_maps, more_trajectories = _files_of_dir(run, layout, where)
+                for robot, path in more_maps:
+                    rel = layout.map(run_id, len(maps), path)
+                    maps.append({"robot": robot, "path": rel})
+                for robot, path in more_trajectories:
+                    rel = layout.file(run_id, "trajectory", len(trajectories), path)
+                    trajectories.append({"robot": robot, "path": rel})
             bags = [layout.file(run_id, "bag", k, layout.source(b))
                     for k, b in enumerate(run.bags)]
             foreign = validate_as(ForeignLogs, {

@@ -348,3 +348,40 @@ def test_pack_keeps_robot_maps_and_reader_options(
     (out / "manifest.json").write_text(json.dumps(data))
     report = check_bundle(out, registry=sweep.registry)
     assert "score_mismatch" in {p.code for p in report.problems}
+
+
+def test_pack_reads_a_folder_with_the_profiles_patterns(
+    cli: CliRunner, sweep: Sweep, tmp_path: Path
+) -> None:
+    from mrscore.adapters.ingest import ingest
+    from mrscore.adapters.profile import load_profile
+    from mrscore.scoring.score import score_run
+
+    _lab_logs(sweep, tmp_path / "lab")
+    lab = tmp_path / "lab"
+    runs = []
+    for i in range(2):  # the generic profile's layout: map.yaml and poses/<robot>.tum
+        folder = lab / f"dir{i}"
+        (folder / "poses").mkdir(parents=True)
+        (folder / "map.yaml").write_bytes((lab / "maps" / f"run{i}.yaml").read_bytes())
+        (folder / f"run{i}.pgm").write_bytes((lab / "maps" / f"run{i}.pgm").read_bytes())
+        (folder / "poses" / "robot_0.tum").write_bytes((lab / f"run{i}" / "robot_0.tum")
+                                                       .read_bytes())
+        runs.append({"setup": "tiny/room-n1-v1", "dir": f"dir{i}"})
+    doc = {"defaults": {"profile": "generic"}, "runs": runs}
+    (lab / "dirs.yaml").write_text(yaml.safe_dump(doc))
+    out = tmp_path / "b"
+    result = cli.invoke(app, _pack_args(lab / "dirs.yaml", out))
+    assert result.exit_code == 0, result.output
+    report = check_bundle(out, registry=sweep.registry)
+    assert report.problems == [] and report.runs_rescored == 2
+    manifest = BundleManifest.model_validate_json((out / "manifest.json").read_text())
+    setup = sweep.registry.get("tiny/room-n1-v1")
+    for i, entry in enumerate(manifest.entries):
+        assert entry.foreign is not None
+        assert [r for r, _ in entry.foreign.map_files()] == ["merged"]
+        assert [t.robot for t in entry.foreign.trajectories] == ["robot_0"]
+        card = score_run(ingest(setup, files_dir=lab / f"dir{i}", profile=load_profile("generic")),
+                         setup)
+        assert {k: c.value for k, c in entry.claimed.items()} == {
+            k: m.value for k, m in card.metrics.items()}
