@@ -268,16 +268,20 @@ def _staged_site(out_dir: Path) -> Iterator[Path]:
                                       "make the site writable or build a new one")) from None
     try:
         out_dir.parent.mkdir(parents=True, exist_ok=True)
-        staged = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".new",
-                                       dir=out_dir.parent))
+        work = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".new",
+                                     dir=out_dir.parent))
     except OSError as exc:
         raise _site_problem(out_dir, exc) from None
     try:
+        # A plain mkdir inside the private temporary folder: the published site gets the
+        # usual permissions (mkdtemp's are the owner's only, which a web server cannot read).
+        staged = work / "site"
+        staged.mkdir()
         yield staged
     except OSError as exc:
         raise _site_problem(out_dir, exc) from None
     finally:
-        shutil.rmtree(staged, ignore_errors=True)
+        shutil.rmtree(work, ignore_errors=True)
 
 
 def _write_pages(

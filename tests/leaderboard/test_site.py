@@ -3,7 +3,9 @@ bundle text escaped."""
 
 from __future__ import annotations
 
+import os
 import shutil
+import stat
 from pathlib import Path
 
 import pytest
@@ -178,6 +180,10 @@ def test_a_rebuild_leaves_no_page_of_a_bundle_refused_now(sweep: Sweep, tmp_path
     assert sorted(p.name for p in (out / "submissions").iterdir()) == ["01-a-1.html"]
     assert [r["bundle"] for r in read_site(out)["refused"]] == ["b"]
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no leftovers
+    # Published with the usual permissions of a new folder, not a temporary folder's.
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(out.stat().st_mode) == 0o777 & ~umask
 
 
 def test_a_site_never_replaces_another_folder(sweep: Sweep, tmp_path: Path) -> None:
