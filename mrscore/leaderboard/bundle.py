@@ -9,6 +9,7 @@ the setups against the reference database and recomputes every score from the ra
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import math
@@ -20,10 +21,10 @@ import tarfile
 import tempfile
 import zipfile
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
 from pydantic import BaseModel, Field, field_validator, model_validator
 
@@ -45,6 +46,7 @@ from mrscore.spec.base import SpecModel
 from mrscore.spec.setup import SETUP_ID_PATTERN, Setup
 
 if TYPE_CHECKING:
+    from mrscore.runlog.model import RunLog, RunMeta
     from mrscore.setups.registry import Registry
 
 #: Claimed and recomputed scores must agree within this relative tolerance.
@@ -88,13 +90,31 @@ class ForeignTrajectory(SpecModel):
     path: RelPath
 
 
-class ForeignLogs(SpecModel):
-    """Logs of another stack and the adapter profile that reads them."""
+class ForeignMap(SpecModel):
+    """A map_server map of one robot (``robot`` ``None``: the merged map of the fleet)."""
 
-    profile: RelPath
-    maps: tuple[RelPath, ...] = ()
+    robot: Annotated[str, Field(max_length=100)] | None = None
+    path: RelPath
+
+
+class ForeignLogs(SpecModel):
+    """Logs of another stack, the adapter profile that reads them and the options of
+    ``mrscore score`` they are read with (the same defaults)."""
+
+    profile: RelPath | None = None
+    maps: tuple[RelPath | ForeignMap, ...] = ()
     trajectories: tuple[ForeignTrajectory, ...] = ()
     bags: tuple[RelPath, ...] = ()
+    align: Literal["none", "auto"] | tuple[float, float, float] = "none"
+    clock: Literal["header", "record"] | None = None
+    trajectory_format: Literal["auto", "tum", "kitti", "euroc", "csv", "parquet"] = "auto"
+    pose_source: Literal["ground_truth", "estimate"] | None = None
+    kitti_rate_hz: Annotated[float, Field(gt=0)] | None = None
+    allow_unsorted: bool = False
+
+    def map_files(self) -> list[tuple[str | None, str]]:
+        """(robot or None for the merged map, bundle path) of every map."""
+        return [(None, m) if isinstance(m, str) else (m.robot, m.path) for m in self.maps]
 
 
 class ClaimedScore(SpecModel):
@@ -132,9 +152,10 @@ class BundleEntry(SpecModel):
         if self.runlog is not None:
             return [self.runlog]
         assert self.foreign is not None
-        out = list(self.foreign.maps) + [t.path for t in self.foreign.trajectories]
+        out = [p for _, p in self.foreign.map_files()]
+        out += [t.path for t in self.foreign.trajectories]
         out += list(self.foreign.bags)
-        if _is_profile_path(self.foreign.profile):
+        if self.foreign.profile is not None and _is_profile_path(self.foreign.profile):
             out.append(self.foreign.profile)
         return out
 
@@ -190,6 +211,7 @@ class CheckReport(BaseModel):
     version: str | None = None
     runs: int = 0
     runs_rescored: int = 0
+    runs_foreign: int = 0
     setups: dict[str, int] = Field(default_factory=dict)
     problems: list[CheckProblem] = Field(default_factory=list)
 
@@ -334,7 +356,9 @@ def pack(
     *,
     select: str | None = None,
 ) -> Path:
-    """Pack the runs of a ``mrscore run`` output folder into a submission bundle.
+    """Pack the runs of a ``mrscore run`` output folder, or the foreign logs a runs file lists
+    (a ``.yaml``/``.yml``/``.json`` file: see :func:`mrscore.leaderboard.foreign.pack_foreign`),
+    into a submission bundle.
 
     Every run folder with a RunLog and a ``scorecard.json`` becomes an entry: its RunLog files
     are copied to ``runs/<run id>/`` and its scorecard's values become the claimed scores.
@@ -343,7 +367,7 @@ def pack(
 
     Args:
         runs_dir_or_results: an output folder of ``mrscore run`` (with ``runs/``), its
-            ``runs/`` folder, or a single run folder.
+            ``runs/`` folder, a single run folder, or a runs file of foreign logs.
         out: the bundle to write: a folder, or a file ending in ``.zip`` or ``.tar.gz``.
         metadata: algorithm name, version, authors and the rest.
         select: keep only the runs of this algorithm (its results-table name or its
@@ -361,12 +385,19 @@ def pack(
 
     source = Path(runs_dir_or_results)
     out = Path(out)
-    if out.exists():
-        raise BundleError(problem(out, None, None, "already exists",
-                                  "choose a new bundle name or remove the old one"))
+    check_new_bundle(out)
+    if source.is_file() and source.suffix.lower() in (".yaml", ".yml", ".json"):
+        from mrscore.leaderboard.foreign import pack_foreign
+
+        if select is not None:
+            raise BundleError(problem(source, "select", select, "applies to the output of "
+                                      "'mrscore run' only", "pack one stack's runs file "
+                                      "without --select"))
+        return pack_foreign(source, out, metadata)
     if not source.is_dir():
-        raise BundleError(problem(source, None, None, "is not a folder",
-                                  "give the output folder of 'mrscore run'"))
+        raise BundleError(problem(source, None, None, "is not a folder or a runs file",
+                                  "give the output folder of 'mrscore run', or a YAML file "
+                                  "listing foreign logs"))
     run_dirs = [d for d in _run_dirs(source) if (d / "scorecard.json").is_file()]
     if not run_dirs:
         raise BundleError(problem(source, None, None, "holds no scored run (runlog.json with "
@@ -386,12 +417,7 @@ def pack(
         raise BundleError(problem(
             source, None, None, f"holds runs of several algorithms {shown}",
             "pack one algorithm per bundle (select it with --select)"))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    # Built beside the output, so that the final rename never crosses file systems.
-    work = Path(tempfile.mkdtemp(prefix=".mrscore-pack-", dir=out.parent))
-    try:
-        root = work / "bundle"
-        root.mkdir()
+    with staged_bundle(out) as root:
         entries = []
         for run_dir in run_dirs:
             card = cards[run_dir]
@@ -402,27 +428,66 @@ def pack(
                 "setup_hash": card.setup_hash,
                 "status": card.status,
                 "runlog": run_path,
-                "claimed": {
-                    name: {"value": mv.value, "version": mv.version, "unit": mv.unit}
-                    for name, mv in sorted(card.metrics.items())
-                },
+                "claimed": claims_of(card),
             }, str(run_dir / "scorecard.json"))
             _copy_run(run_dir, root / "runs" / card.run_id)
             entries.append(entry)
-        manifest = BundleManifest(
-            metadata=metadata,
-            entries=tuple(entries),
-            files=_files_of(root),
-            software={"mrscore": __version__},
-        )
-        write_manifest(manifest, root)
-        if is_archive(out):
-            _archive(root, out)
-        else:
-            os.replace(root, out)
+        finish_bundle(root, out, metadata, entries)
+    return out
+
+
+def claims_of(card: ScoreCard) -> dict[str, dict[str, object]]:
+    """The claimed scores of a run: every metric of its ScoreCard."""
+    return {name: {"value": mv.value, "version": mv.version, "unit": mv.unit}
+            for name, mv in sorted(card.metrics.items())}
+
+
+def check_new_bundle(out: Path) -> None:
+    """Refuse to pack over an existing file or folder."""
+    if out.exists():
+        raise BundleError(problem(out, None, None, "already exists",
+                                  "choose a new bundle name or remove the old one"))
+
+
+@contextlib.contextmanager
+def staged_bundle(out: Path) -> Iterator[Path]:
+    """A fresh, empty bundle root beside ``out`` (so that the final rename never crosses file
+    systems), removed afterwards; nothing is left at ``out`` unless :func:`finish_bundle`
+    completed. A file system error (a read-only folder, a full disk) becomes one line."""
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        work = Path(tempfile.mkdtemp(prefix=".mrscore-pack-", dir=out.parent))
+    except OSError as exc:
+        raise BundleError(problem(out, None, None, f"cannot be written ({exc.strerror})",
+                                  "write the bundle into a folder you may write to")) from None
+    try:
+        root = work / "bundle"
+        root.mkdir()
+        yield root
+    except OSError as exc:
+        where = exc.filename if exc.filename is not None else out
+        raise BundleError(problem(where, None, None, f"cannot be read or written "
+                                  f"({exc.strerror})", "check the path and its permissions")
+                          ) from None
     finally:
         shutil.rmtree(work, ignore_errors=True)
-    return out
+
+
+def finish_bundle(root: Path, out: Path, metadata: BundleMetadata,
+                  entries: Sequence[BundleEntry]) -> None:
+    """List and hash every file under ``root``, write the manifest and move the bundle to
+    ``out`` (a folder, or an archive by its name) in one step."""
+    manifest = BundleManifest(
+        metadata=metadata,
+        entries=tuple(entries),
+        files=_files_of(root),
+        software={"mrscore": __version__},
+    )
+    write_manifest(manifest, root)
+    if is_archive(out):
+        _archive(root, out)
+    else:
+        os.replace(root, out)
 
 
 # --------------------------------------------------------------------------- check
@@ -583,7 +648,7 @@ def _foreign_references(entry: BundleEntry, root: Path, listed: set[str],
 
     assert entry.foreign is not None
     ok = True
-    for m in entry.foreign.maps:
+    for _, m in entry.foreign.map_files():
         try:
             doc = read_mapping(root / m)
         except MrscoreError as exc:
@@ -619,27 +684,59 @@ def _same(a: float | None, b: float | None) -> bool:
     return math.isclose(a, b, rel_tol=SCORE_REL_TOL, abs_tol=SCORE_ABS_TOL)
 
 
-def _read_raw(entry: BundleEntry, root: Path, setup: Setup) -> Any:
+def _read_raw(entry: BundleEntry, root: Path, setup: Setup) -> RunLog:
     if entry.runlog is not None:
         from mrscore.runlog.io import read_runlog
 
         return read_runlog(root / entry.runlog)
-    from mrscore.adapters.ingest import ingest
-    from mrscore.adapters.profile import load_profile
-
     assert entry.foreign is not None
-    f = entry.foreign
-    profile = load_profile(str(root / f.profile) if _is_profile_path(f.profile) else f.profile)
+    return ingest_foreign(entry.foreign, root, setup)
+
+
+def ingest_foreign(foreign: ForeignLogs, root: Path, setup: Setup) -> RunLog:
+    """The RunLog of foreign logs stored under ``root``, read as ``mrscore score`` reads them
+    (:func:`mrscore.adapters.ingest.ingest` with the entry's options). A profile is either a
+    file of the bundle or a shipped profile, by name only: a name never reaches a file of the
+    current folder.
+
+    Raises:
+        MrscoreError: the logs or the profile cannot be read (one line).
+    """
+    from mrscore.adapters.ingest import ingest
+    from mrscore.adapters.profile import load_profile, profile_names
+    from mrscore.errors import AdapterError
+    from mrscore.resources import data_dir
+
+    profile = None
+    if foreign.profile is not None:
+        if _is_profile_path(foreign.profile):
+            profile = load_profile(root / foreign.profile)
+        elif foreign.profile in profile_names():
+            profile = load_profile(data_dir("adapters") / f"{foreign.profile}.yaml")
+        else:
+            msg = (f"profile = {foreign.profile!r}: is not a shipped profile; use one of "
+                   f"{', '.join(profile_names())}, or a profile file in the bundle")
+            raise AdapterError(msg)
     return ingest(
         setup,
-        maps=[root / m for m in f.maps],
-        trajectories=[(t.robot, root / t.path) for t in f.trajectories],
-        bags=[root / b for b in f.bags],
+        maps=[(robot, root / p) for robot, p in foreign.map_files()],
+        trajectories=[(t.robot, root / t.path) for t in foreign.trajectories],
+        bags=[root / b for b in foreign.bags],
         profile=profile,
+        align=foreign.align,
+        clock=foreign.clock,
+        trajectory_format=foreign.trajectory_format,
+        trajectory_source=foreign.pose_source,
+        allow_unsorted=foreign.allow_unsorted,
+        kitti_rate_hz=foreign.kitti_rate_hz,
     )
 
 
-def _rescore(entry: BundleEntry, root: Path, setup: Setup, found: _Findings) -> ScoreCard | None:
+def _rescore(
+    entry: BundleEntry, root: Path, setup: Setup, found: _Findings
+) -> tuple[RunLog, ScoreCard] | None:
+    """The RunLog read from the entry's raw data and its recomputed ScoreCard (None, with
+    the findings, when they cannot be read or scored); the claims are compared."""
     from mrscore.scoring.score import score_run
 
     where = entry.runlog or entry.run_id
@@ -689,7 +786,166 @@ def _rescore(entry: BundleEntry, root: Path, setup: Setup, found: _Findings) -> 
                 MANIFEST_FILE, f"{field_name}.value", claim.value,
                 f"differs from the value recomputed from the raw logs, {got.value!r}",
                 "claim the scores 'mrscore score' computes"))
-    return card
+    return runlog, card
+
+
+def _seed_of_protocol(entry: BundleEntry, meta: RunMeta, setup: Setup, min_runs: int | None,
+                      found: _Findings) -> None:
+    """A simulated run must be one of the protocol's runs: run index ``i`` below the number
+    of runs asked for, made with ``protocol.seed_for(i)``; otherwise a submitter could run many
+    seeds and keep the best."""
+    assert entry.runlog is not None
+    path = f"{entry.runlog}/runlog.json"
+    runs = max(setup.protocol.runs, min_runs or 0)
+    index, seed = meta.run_index, meta.seed
+    if meta.status == "foreign":
+        # Converted logs would dodge both the seed rule and the re-reading of the raw files.
+        found.add("seed_mismatch", entry.runlog, problem(
+            path, "status", meta.status, "is a RunLog converted from foreign logs, which has "
+            "no seed", "bundle the raw logs instead (a runs file for 'mrscore leaderboard "
+            "pack')"))
+        return
+    if index is None or not 0 <= index < runs:
+        found.add("seed_mismatch", entry.runlog, problem(
+            path, "run_index", index,
+            f"is not one of the {runs} runs of the protocol of {entry.setup_id} "
+            f"(0 to {runs - 1})", "submit the protocol's runs ('mrscore run' without --runs "
+            "or --seed)"))
+        return
+    expected = setup.protocol.seed_for(index)
+    if seed != expected:
+        found.add("seed_mismatch", entry.runlog, problem(
+            path, "seed", seed,
+            f"is not the protocol's seed {expected} of run {index} of {entry.setup_id}",
+            "rerun with the setup's seeds ('mrscore run' without --seed)"))
+
+
+def _trajectory_digest(runlog: RunLog) -> str | None:
+    """SHA-256 of every trajectory array of a run (robots and pose sources in sorted order);
+    None when the run has no trajectory."""
+    import numpy as np
+
+    h = hashlib.sha256()
+    n = 0
+    for robot in sorted(runlog.trajectories):
+        for source in sorted(runlog.trajectories[robot]):
+            t = runlog.trajectories[robot][source]
+            h.update(f"{robot}\0{source}\0{len(t)}\0".encode())
+            for a in (t.t_s, t.xy_m, t.yaw_rad):
+                h.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
+            n += 1
+    return h.hexdigest() if n else None
+
+
+def _raw_digest(entry: BundleEntry, root: Path, hashes: dict[str, str]) -> str | None:
+    """SHA-256 over the hashes of an entry's raw files: a RunLog's data files (by their path in
+    the run folder; ``runlog.json`` left out, as it carries the ids a copy would change), or
+    every file of foreign logs and the map images they name. None when the entry names no
+    listed data file."""
+    if entry.runlog is not None:
+        prefix = entry.runlog + "/"
+        items = sorted((p[len(prefix):], d) for p, d in hashes.items()
+                       if p.startswith(prefix) and p != prefix + "runlog.json")
+    else:
+        assert entry.foreign is not None
+        rels = [*entry.paths(), *_map_images(entry.foreign, root)]
+        paths: set[str] = set()
+        for rel in rels:
+            paths.update(p for p in hashes if p == rel or p.startswith(rel + "/"))
+        items = sorted(("", hashes[p]) for p in paths)
+    if not items:
+        return None
+    return hashlib.sha256(json.dumps(items).encode()).hexdigest()
+
+
+def _map_images(foreign: ForeignLogs, root: Path) -> list[str]:
+    """The bundle paths of the images the map YAMLs name (unreadable ones are left out: the
+    reference check reports them)."""
+    from mrscore.spec.loader import read_mapping
+
+    out = []
+    for _, m in foreign.map_files():
+        try:
+            image = read_mapping(root / m).get("image")
+        except MrscoreError:
+            continue
+        target = _inside(posixpath.join(posixpath.dirname(m), image)) if isinstance(
+            image, str) else None
+        if target is not None:
+            out.append(target)
+    return out
+
+
+def _seeded_noise(setup: Setup) -> bool:
+    """Whether the seed changes a simulated run of ``setup``: its lasers or odometry are noisy.
+    (On a noise-free setup a deterministic algorithm repeats itself under every seed.)"""
+    return any(
+        t.laser.range_noise_std_m > 0
+        or t.odometry_noise.position_std_m > 0
+        or t.odometry_noise.rotation_std_rad > 0
+        for t in setup.robot_types
+    )
+
+
+@dataclass(frozen=True)
+class _Identity:
+    """What tells a run from a copy of another (kept instead of the RunLog, which can be
+    large): its seed and run index (simulated runs), and digests of its raw data files and of
+    its trajectories (compared where the setup's noise, or real robots, make them unique)."""
+
+    seed: tuple[str, int | None, int | None] | None
+    raw: str | None
+    trajectories: str | None
+    unique_data: bool
+
+
+def _identity(entry: BundleEntry, root: Path, setup: Setup, runlog: RunLog,
+              hashes: dict[str, str]) -> _Identity:
+    seed = None
+    if entry.runlog is not None:
+        seed = (entry.setup_id, runlog.meta.seed, runlog.meta.run_index)
+    return _Identity(seed=seed, raw=_raw_digest(entry, root, hashes),
+                     trajectories=_trajectory_digest(runlog),
+                     unique_data=entry.foreign is not None or _seeded_noise(setup))
+
+
+def _same_runs(manifest: BundleManifest, identities: dict[str, _Identity],
+               found: _Findings) -> None:
+    """Refuse runs that are one run counted twice; copies would otherwise pass as independent
+    runs and shrink every interval to nothing. Always refused: the same seed and run index of
+    one setup, and foreign logs with the same files or trajectories. Simulated runs with the
+    same data files or trajectories are refused where the setup's noise makes every seed give
+    another run."""
+    seen: dict[tuple[str, object], str] = {}
+
+    def once(key: tuple[str, object], entry: BundleEntry, what: str) -> bool:
+        first = seen.setdefault(key, entry.run_id)
+        if first == entry.run_id:
+            return True
+        found.add("duplicate_run", entry.runlog or entry.run_id, problem(
+            MANIFEST_FILE, f"entries[{entry.run_id}]", entry.runlog or entry.run_id,
+            f"is run {first!r} again ({what})",
+            "submit every run once; each must be a run of its own"))
+        return False
+
+    for entry in manifest.entries:
+        ident = identities.get(entry.run_id)
+        if ident is None:
+            continue
+        if ident.seed is not None:
+            setup_id, seed, index = ident.seed
+            if not once(("seed", ident.seed), entry,
+                        f"seed {seed} and run index {index} of {setup_id}"):
+                continue
+        if not ident.unique_data:
+            continue
+        what = ("foreign logs" if entry.foreign is not None
+                else f"under another seed of a setup with noise, {entry.setup_id}")
+        if ident.raw is not None and not once(("raw", ident.raw), entry,
+                                              f"the same data files, {what}"):
+            continue
+        if ident.trajectories is not None:
+            once(("trajectories", ident.trajectories), entry, f"the same trajectories, {what}")
 
 
 def verify_bundle(
@@ -721,6 +977,7 @@ def verify_bundle(
         version=m.metadata.version if m else None,
         runs=len(m.entries) if m else 0,
         runs_rescored=len(result.cards),
+        runs_foreign=sum(e.foreign is not None for e in m.entries) if m else 0,
         setups=dict(sorted(Counter(e.setup_id for e in m.entries).items())) if m else {},
         problems=found.items,
     )
@@ -755,6 +1012,8 @@ def _check_contents(
                 "submit runs of reference setups ('mrscore setups list')"))
     hashes = {sid: setup_hash(s) for sid, s in setups.items() if s is not None}
     counts = Counter(e.setup_id for e in manifest.entries)
+    identities: dict[str, _Identity] = {}
+    file_hashes = {f.path: f.sha256 for f in manifest.files}
     for setup_id, n in sorted(counts.items()):
         setup = setups.get(setup_id)
         if setup is None:
@@ -780,9 +1039,14 @@ def _check_contents(
             continue
         if entry.foreign is not None and not _foreign_references(entry, root, listed, found):
             continue
-        card = _rescore(entry, root, setup, found)
-        if card is not None:
-            result.cards[entry.run_id] = card
+        rescored = _rescore(entry, root, setup, found)
+        if rescored is None:
+            continue
+        runlog, result.cards[entry.run_id] = rescored
+        if entry.runlog is not None:
+            _seed_of_protocol(entry, runlog.meta, setup, min_runs, found)
+        identities[entry.run_id] = _identity(entry, root, setup, runlog, file_hashes)
+    _same_runs(manifest, identities, found)
 
 
 def check_bundle(
@@ -799,7 +1063,11 @@ def check_bundle(
     SHA-256 match and no file is missing or extra; every setup id is in the reference database
     and every setup hash matches it; every setup has at least ``min_runs`` runs (default: the
     setup's ``protocol.runs``); the scores recomputed from the raw logs with ``score_run``
-    equal the claimed ones within a relative 1e-9.
+    equal the claimed ones within a relative 1e-9 (``None`` equals only ``None``); every
+    simulated run is run ``i`` of the protocol with seed ``protocol.seed_for(i)`` (foreign
+    logs have no seed and are counted in ``runs_foreign``); no run is another counted twice
+    (the same seed and run index, or, where noise or real robots make runs unique, the same
+    data files or trajectories).
 
     Args:
         path: a bundle folder, ``.zip`` or ``.tar.gz``.
