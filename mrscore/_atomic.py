@@ -5,16 +5,63 @@ Files are written to a hidden temporary sibling, fsynced and renamed over the ta
 :func:`os.replace` (one rename within one directory is atomic on POSIX and Windows); the
 parent directory is then fsynced where the platform allows it, so that the rename itself
 survives a power cut.
+
+Temporary files and folders are created with the modes any new file or folder gets (0666
+and 0777 less the process's umask), not the private 0600 and 0700 of :mod:`tempfile`: the
+rename keeps the temporary's mode, so the result is what a plain ``open`` would have made.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import secrets
 import shutil
-import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+
+#: Names tried for a temporary before giving up (each is 64 random bits: a clash is a
+#: leftover of the same name, or a directory that refuses new entries).
+_ATTEMPTS = 100
+
+
+def _fresh_name(parent: Path, prefix: str, suffix: str) -> Path:
+    return parent / f"{prefix}{secrets.token_hex(8)}{suffix}"
+
+
+def temporary_file(parent: Path, *, prefix: str, suffix: str = ".tmp") -> Path:
+    """Create a new empty file in ``parent`` with a random name and the mode of any new file
+    (0666 less the umask), and return its path.
+
+    Raises:
+        OSError: ``parent`` does not exist or refuses new files.
+    """
+    for _ in range(_ATTEMPTS):
+        path = _fresh_name(parent, prefix, suffix)
+        try:
+            fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:
+            continue
+        os.close(fd)
+        return path
+    raise FileExistsError(f"{parent}: no free temporary name after {_ATTEMPTS} tries")
+
+
+def temporary_dir(parent: Path, *, prefix: str, suffix: str = ".tmp") -> Path:
+    """Create a new empty folder in ``parent`` with a random name and the mode of any new
+    folder (0777 less the umask), and return its path.
+
+    Raises:
+        OSError: ``parent`` does not exist or refuses new folders.
+    """
+    for _ in range(_ATTEMPTS):
+        path = _fresh_name(parent, prefix, suffix)
+        try:
+            os.mkdir(path, 0o777)
+        except FileExistsError:
+            continue
+        return path
+    raise FileExistsError(f"{parent}: no free temporary name after {_ATTEMPTS} tries")
 
 
 def fsync_dir(directory: Path) -> None:
@@ -47,9 +94,7 @@ def atomic_file(path: Path) -> Iterator[Path]:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    tmp = Path(name)
+    tmp = temporary_file(path.parent, prefix=f".{path.name}.")
     try:
         yield tmp
         fsync_file(tmp)
@@ -83,9 +128,7 @@ def replace_directory(staged: Path, final: Path, *, aside: Path | None = None) -
     old: Path | None = None
     if final.exists():
         if aside is None:
-            aside = Path(
-                tempfile.mkdtemp(prefix=f".{final.name}.", suffix=".old", dir=final.parent)
-            )
+            aside = temporary_dir(final.parent, prefix=f".{final.name}.", suffix=".old")
             os.rmdir(aside)
         else:
             shutil.rmtree(aside, ignore_errors=True)

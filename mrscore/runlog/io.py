@@ -19,7 +19,6 @@ from __future__ import annotations
 import json
 import math
 import shutil
-import tempfile
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
@@ -30,7 +29,7 @@ import numpy.typing as npt
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from mrscore._atomic import fsync_dir, fsync_file, replace_directory
+from mrscore._atomic import fsync_dir, fsync_file, replace_directory, temporary_dir
 from mrscore.errors import MrscoreError, SpecError, problem
 from mrscore.maps.grid import OccupancyGrid
 from mrscore.runlog.model import MapSnapshot, RunEvent, RunLog, RunMeta
@@ -133,11 +132,7 @@ class RunLogWriter:
                 )
             )
         self.directory.parent.mkdir(parents=True, exist_ok=True)
-        self._tmp = Path(
-            tempfile.mkdtemp(
-                prefix=f".{self.directory.name}.", suffix=".tmp", dir=self.directory.parent
-            )
-        )
+        self._tmp = temporary_dir(self.directory.parent, prefix=f".{self.directory.name}.")
         try:
             self._open_files()
         except BaseException:
