@@ -138,3 +138,21 @@ def replace_directory(staged: Path, final: Path, *, aside: Path | None = None) -
     fsync_dir(final.parent)
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
+
+
+def unwritable_reason(folder: Path) -> str | None:
+    """Why files cannot be created in ``folder`` (or in the folders that would be made for
+    it), or None when they can: the nearest existing folder on the way must let this
+    process add entries. Permissions are asked of the system (``os.access``), so a
+    read-only file system and missing write permission are both found."""
+    probe = Path(folder)
+    while not probe.exists():
+        if probe.parent == probe:
+            return "no part of the path exists"
+        probe = probe.parent
+    if not probe.is_dir():
+        return f"{probe} is a file, not a folder"
+    if not os.access(probe, os.W_OK | os.X_OK):
+        where = "it" if probe == Path(folder) else str(probe)
+        return f"{where} cannot be written (no write permission, or a read-only file system)"
+    return None

@@ -1,4 +1,5 @@
-"""ROS bags (ROS 1 ``.bag``, ROS 2 ``.db3`` and ``.mcap`` folders) read through ``rosbags``.
+"""ROS bags (ROS 1 ``.bag``; ROS 2 ``.db3`` and ``.mcap``, as bag folders or single files)
+read through ``rosbags``.
 
 What is read is said by an :class:`~mrscore.adapters.profile.AdapterProfile`: maps
 (nav_msgs/OccupancyGrid per robot or merged, with map_msgs/OccupancyGridUpdate patches
@@ -31,6 +32,7 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
+from mrscore.adapters.map_server import MAX_ORIGIN_M
 from mrscore.adapters.profile import (
     MAP_MSGTYPE,
     MAP_UPDATE_MSGTYPE,
@@ -95,29 +97,74 @@ def _typestore(ros: int) -> Any:
     return store
 
 
+#: Storage files of ROS 2 bags, which rosbags also opens alone (without metadata.yaml).
+_ROS2_STORAGE = (".db3", ".mcap")
+
+
 def _bag_paths(path: Path) -> tuple[list[Path], int]:
-    """The paths AnyReader opens and the ROS generation (1 or 2)."""
+    """The paths AnyReader opens and the ROS generation (1 or 2).
+
+    A ROS 2 storage file (``.mcap``, ``.db3``) is read through its folder's metadata.yaml
+    when there is one (it may split the bag into several files), else on its own: most
+    shared recordings are a single ``.mcap``. A folder without metadata.yaml holding one
+    storage file is that file.
+    """
     if not path.exists():
-        raise AdapterError(f"{path}: no such bag; give a ROS 1 .bag file or a ROS 2 bag folder")
-    if path.is_file() and path.suffix == ".bag":
-        return [path], 1
-    if path.is_file() and path.suffix in (".db3", ".mcap"):
-        if (path.parent / "metadata.yaml").is_file():
-            return [path.parent], 2
         raise AdapterError(
-            f"{path}: a ROS 2 bag file without metadata.yaml beside it; give the bag folder "
-            "(the one holding metadata.yaml)"
+            f"{path}: no such bag; give a ROS 1 .bag file, a ROS 2 bag folder or a .mcap/.db3 file"
         )
+    if path.is_file() and path.suffix == ".bag":
+        return _readable([path]), 1
+    if path.is_file() and path.suffix in _ROS2_STORAGE:
+        if (path.parent / "metadata.yaml").is_file():
+            return _readable([path.parent]), 2
+        return _readable([path]), 2
     if path.is_dir():
-        if not (path / "metadata.yaml").is_file():
+        if (path / "metadata.yaml").is_file():
+            return _readable([path]), 2
+        try:
+            storage = sorted(p for p in path.iterdir() if p.suffix in _ROS2_STORAGE)
+        except OSError as exc:
+            raise _no_permission(path, exc) from None
+        if len(storage) == 1:
+            return _readable(storage), 2
+        if storage:
+            names = ", ".join(p.name for p in storage[:4]) + (", ..." if len(storage) > 4 else "")
             raise AdapterError(
-                f"{path}: folder without metadata.yaml, so not a ROS 2 bag; give a bag folder "
-                "or a ROS 1 .bag file"
+                f"{path}: folder without metadata.yaml holding {len(storage)} bag files "
+                f"({names}); give one of them, or restore metadata.yaml (ros2 bag reindex)"
             )
-        return [path], 2
+        raise AdapterError(
+            f"{path}: folder without metadata.yaml or a .mcap/.db3 file, so not a ROS 2 bag; "
+            "give a bag folder, a .mcap/.db3 file or a ROS 1 .bag file"
+        )
     raise AdapterError(
-        f"{path}: not a bag; give a ROS 1 .bag file or a ROS 2 bag folder (.db3 or .mcap)"
+        f"{path}: not a bag; give a ROS 1 .bag file, a ROS 2 bag folder or a .mcap/.db3 file"
     )
+
+
+def _no_permission(path: Path, exc: OSError) -> AdapterError:
+    reason = exc.strerror or type(exc).__name__
+    return AdapterError(
+        f"{exc.filename or path}: the bag cannot be read ({reason}); give read permission to "
+        "it (and to its folder)"
+    )
+
+
+def _readable(paths: list[Path]) -> list[Path]:
+    """``paths`` once every file they are made of can be opened (rosbags would report a
+    refused file as a corrupt bag)."""
+    for path in paths:
+        files = [path]
+        try:
+            if path.is_dir():
+                files = [p for p in path.iterdir() if p.is_file()]
+            for f in files:
+                with f.open("rb"):
+                    pass
+        except OSError as exc:
+            raise _no_permission(path, exc) from None
+    return paths
 
 
 def _unreadable(path: Path, exc: BaseException) -> AdapterError:
@@ -133,6 +180,24 @@ def _unreadable(path: Path, exc: BaseException) -> AdapterError:
 def _yaw(q: Any) -> float:
     x, y, z, w = float(q.x), float(q.y), float(q.z), float(q.w)
     return math.atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)
+
+
+def _zero_quaternion(q: Any) -> bool:
+    return float(q.x) == 0.0 and float(q.y) == 0.0 and float(q.z) == 0.0 and float(q.w) == 0.0
+
+
+def _zero_quaternion_error(where: str) -> AdapterError:
+    """An all-zero quaternion is no rotation at all (the TUM reader refuses it too)."""
+    return AdapterError(
+        f"{where}: the orientation quaternion x y z w is all zeros; the recording holds an "
+        "invalid pose (a unit quaternion, 0 0 0 1 for no rotation, is needed): fix the "
+        "publisher, or leave the topic out of the profile"
+    )
+
+
+def _ns_text(t_ns: int) -> str:
+    """Nanoseconds as exact decimal seconds (a double would round the last digits)."""
+    return f"{t_ns // 10**9}.{t_ns % 10**9:09d}"
 
 
 def _stamp(header: Any) -> float:
@@ -151,8 +216,9 @@ def _msgtype_matches(found: str | None, expected: str) -> bool:
 class _MapTrack:
     """The latest grid of one map topic and the first-known time of every cell."""
 
-    def __init__(self, name: str, min_period_s: float) -> None:
+    def __init__(self, name: str, min_period_s: float, bag: str = "bag") -> None:
         self.name = name
+        self.bag = bag
         self.min_period_s = min_period_s
         self.data: npt.NDArray[np.int8] | None = None
         self.resolution_m = 0.0
@@ -186,19 +252,29 @@ class _MapTrack:
         info = msg.info
         rows, cols = int(info.height), int(info.width)
         raw = np.asarray(msg.data, dtype=np.int8)
+        where = f"{self.bag}: map of {self.name}"
         if raw.size != rows * cols or rows == 0 or cols == 0:
             raise AdapterError(
-                f"map topic of {self.name}: a map message has {raw.size} cells for "
+                f"{where}: a map message has {raw.size} cells for "
                 f"{cols} x {rows}; the bag holds a malformed nav_msgs/OccupancyGrid"
             )
         res = float(info.resolution)
         if not (res > 0 and math.isfinite(res)):
             raise AdapterError(
-                f"map topic of {self.name}: resolution = {res!r}: a map message needs a "
+                f"{where}: resolution = {res!r}: a map message needs a "
                 "positive resolution in metres"
             )
         pose = info.origin
         origin = (float(pose.position.x), float(pose.position.y), _yaw(pose.orientation))
+        if not all(math.isfinite(v) for v in origin) or max(map(abs, origin[:2])) > MAX_ORIGIN_M:
+            shown = (float(pose.position.x), float(pose.position.y))
+            q = pose.orientation
+            raise AdapterError(
+                f"{where}: info.origin = position {shown!r}, orientation "
+                f"{(float(q.x), float(q.y), float(q.z), float(q.w))!r}: a map message needs a "
+                f"finite origin within {MAX_ORIGIN_M:g} m of its frame; the bag holds a corrupt "
+                "nav_msgs/OccupancyGrid (re-record it, or leave the topic out of the profile)"
+            )
         data = raw.reshape(rows, cols).copy()
         if self.first_known is not None and (
             data.shape != self.first_known.shape
@@ -240,8 +316,8 @@ class _MapTrack:
         vals = np.asarray(msg.data, dtype=np.int8)
         if vals.size != w * h:
             raise AdapterError(
-                f"map updates of {self.name}: a patch has {vals.size} cells for {w} x {h}; "
-                "the bag holds a malformed map_msgs/OccupancyGridUpdate"
+                f"{self.bag}: map updates of {self.name}: a patch has {vals.size} cells for "
+                f"{w} x {h}; the bag holds a malformed map_msgs/OccupancyGridUpdate"
             )
         block = vals.reshape(h, w) if w and h else vals.reshape(0, 0)
         # Clip to the map: a patch beyond the latest full map changes only what overlaps.
@@ -315,26 +391,36 @@ def _sample(table: npt.NDArray[np.float64], t: npt.NDArray[np.float64]) -> npt.N
 class _TfBuffer:
     """Every transform seen on /tf (time series) and /tf_static (latest value)."""
 
-    def __init__(self) -> None:
+    def __init__(self, bag: str = "bag", allow_unsorted: bool = True) -> None:
+        self.bag = bag
+        self.allow_unsorted = allow_unsorted
         self.dynamic: dict[tuple[str, str], _Series] = {}
         self.static: dict[tuple[str, str], tuple[float, float, float]] = {}
 
     def add(
         self,
         msg: Any,
-        t_record: float,
+        t_record_ns: int,
         clock: Clock,
         origin: Callable[[float], float],
         static: bool,
     ) -> int:
         zero = 0
+        topic = "/tf_static" if static else "/tf"
+        t_record = t_record_ns * 1e-9
         for tr in msg.transforms:
             parent = str(tr.header.frame_id).lstrip("/")
             child = str(tr.child_frame_id).lstrip("/")
             q = tr.transform.rotation
             x, y = float(tr.transform.translation.x), float(tr.transform.translation.y)
+            if _zero_quaternion(q):
+                when = _ns_text(t_record_ns)
+                raise _zero_quaternion_error(
+                    f"{self.bag}: {topic} {parent} -> {child} at record time {when} s"
+                )
+            yaw = _yaw(q)
             if static:
-                self.static[(parent, child)] = (x, y, _yaw(q))
+                self.static[(parent, child)] = (x, y, yaw)
                 continue
             t = t_record
             if clock == "header":
@@ -343,7 +429,7 @@ class _TfBuffer:
                     zero += 1
                 else:
                     t = stamp
-            self.dynamic.setdefault((parent, child), _Series()).add(origin(t), x, y, _yaw(q))
+            self.dynamic.setdefault((parent, child), _Series()).add(origin(t), x, y, yaw)
         return zero
 
     def frames(self) -> set[str]:
@@ -384,6 +470,17 @@ class _TfBuffer:
         tables = {e: self.dynamic[e].table() for e, _ in path if e in self.dynamic}
         if not tables:
             return None  # only static transforms: no time at which the robot was anywhere
+        if not self.allow_unsorted:
+            for (p, c), tab in tables.items():
+                steps = np.diff(tab[:, 0])
+                if steps.size and not bool((steps > 0).all()):
+                    i = int(np.argmin(steps > 0)) + 1
+                    raise AdapterError(
+                        f"{self.bag}: /tf {p} -> {c}: transform {i + 1} has time stamp "
+                        f"{float(tab[i, 0])!r} s, not after {float(tab[i - 1, 0])!r} s (seconds "
+                        "into the bag); stamps must increase strictly: allow unsorted input "
+                        "(--allow-unsorted) to sort them and drop repeated stamps"
+                    )
         fastest = max(tables, key=lambda e: tables[e].shape[0])
         t = np.sort(tables[fastest][:, 0])
         # Before every link of the chain has spoken, the pose is not defined.
@@ -524,16 +621,21 @@ def read_bag(
     sampling_rate_hz: float = 5.0,
     clock: Clock | None = None,
     progress: bool | None = None,
+    allow_unsorted: bool = False,
 ) -> BagContents:
     """Read the maps and poses that ``profile`` names from the bag at ``path``.
 
     Args:
-        path: a ROS 1 ``.bag`` file, or a ROS 2 bag folder (or the ``.db3``/``.mcap`` in it).
+        path: a ROS 1 ``.bag`` file, a ROS 2 bag folder, or a ``.db3``/``.mcap`` file (read
+            through the metadata.yaml beside it if there is one, else on its own).
         profile: which topics hold what.
         sampling_rate_hz: full map messages are decoded at most this often per topic
             (the protocol's sampling rate); the last message of each topic always is.
         clock: ``header`` or ``record``; None takes the profile's.
         progress: show a progress bar over the messages (None: when stderr is a terminal).
+        allow_unsorted: sort each robot's poses by time and drop repeated stamps, instead of
+            raising on a stamp that does not come after the one before (as the trajectory
+            file readers do).
 
     Returns:
         The maps (one first-known snapshot per topic) and trajectories.
@@ -557,7 +659,7 @@ def read_bag(
     min_period = 1.0 / sampling_rate_hz
     tracks: dict[str, _MapTrack] = {}
     series: dict[tuple[str, int], _Series] = {}
-    tf = _TfBuffer()
+    tf = _TfBuffer(str(p), allow_unsorted)
     origin_holder: list[float] = []
     zero_stamps = 0
     decoded_total = 0
@@ -614,7 +716,7 @@ def read_bag(
                 h = handlers[conn.topic]
                 t_rec = t_ns * 1e-9
                 if h.kind == "map":
-                    track = tracks.setdefault(h.robot, _MapTrack(h.robot, min_period))
+                    track = tracks.setdefault(h.robot, _MapTrack(h.robot, min_period, str(p)))
                     if t_rec - track.last_decoded_record < min_period:
                         if track.pending is not None:
                             track.skipped += 1
@@ -627,19 +729,24 @@ def read_bag(
                     msg = decode(raw, conn.msgtype)
                     track.full_map(msg, rel(stamp_of(msg, t_rec)))
                 elif h.kind == "patch":
-                    track = tracks.setdefault(h.robot, _MapTrack(h.robot, min_period))
+                    track = tracks.setdefault(h.robot, _MapTrack(h.robot, min_period, str(p)))
                     flush(track)
                     msg = decode(raw, conn.msgtype)
                     track.patch(msg, rel(stamp_of(msg, t_rec)))
                 elif h.kind in ("tf", "tf_static"):
                     msg = decode(raw, conn.msgtype)
-                    zero_stamps += tf.add(msg, t_rec, use_clock, rel, h.kind == "tf_static")
+                    zero_stamps += tf.add(msg, t_ns, use_clock, rel, h.kind == "tf_static")
                 else:
                     msg = decode(raw, conn.msgtype)
                     t = rel(stamp_of(msg, t_rec))
                     pose = msg.pose if h.pose_type == "pose_stamped" else msg.pose.pose
+                    if _zero_quaternion(pose.orientation):
+                        raise _zero_quaternion_error(
+                            f"{p}: {conn.topic} at record time {_ns_text(t_ns)} s"
+                        )
+                    yaw = _yaw(pose.orientation)
                     series.setdefault((h.robot, h.index), _Series()).add(
-                        t, float(pose.position.x), float(pose.position.y), _yaw(pose.orientation)
+                        t, float(pose.position.x), float(pose.position.y), yaw
                     )
             for track in tracks.values():
                 flush(track)
@@ -655,7 +762,7 @@ def read_bag(
         for name, tr in tracks.items()
         if tr.data is not None
     ]
-    trajectories = _trajectories(p, profile, series, tf)
+    trajectories = _trajectories(p, profile, series, tf, allow_unsorted)
     if not maps and not trajectories:
         raise AdapterError(
             f"{p}: the topics of profile {profile.name!r} hold no map and no pose; check the "
@@ -683,7 +790,11 @@ def read_bag(
 
 
 def _trajectories(
-    p: Path, profile: AdapterProfile, series: dict[tuple[str, int], _Series], tf: _TfBuffer
+    p: Path,
+    profile: AdapterProfile,
+    series: dict[tuple[str, int], _Series],
+    tf: _TfBuffer,
+    allow_unsorted: bool,
 ) -> dict[str, dict[PoseSource, Trajectory]]:
     """Trajectories per robot and source; the first source of the profile that has poses
     for a robot and source wins."""
@@ -705,30 +816,37 @@ def _trajectories(
                 if table is None:
                     continue
                 out.setdefault(robot, {})[src.source] = _to_trajectory(
-                    p, table, src.source, f"tf {parent} -> {frame}"
+                    f"{p}: /tf {parent} -> {frame}", table, src.source, "pose", True
                 )
             continue
         for (robot, index), s in sorted(series.items()):
             if index != i or src.source in out.get(robot, {}):
                 continue
+            topic = src.topic.replace("{robot}", robot)
             out.setdefault(robot, {})[src.source] = _to_trajectory(
-                p, s.table(), src.source, f"{src.type} pose"
+                f"{p}: {topic}", s.table(), src.source, "message", allow_unsorted
             )
     return out
 
 
 def _to_trajectory(
-    p: Path, table: npt.NDArray[np.float64], source: PoseSource, what: str
+    where: str,
+    table: npt.NDArray[np.float64],
+    source: PoseSource,
+    what: str,
+    allow_unsorted: bool,
 ) -> Trajectory:
-    # Bag messages come in record order; header stamps may repeat or step back slightly.
+    # Messages come in record order, times are seconds into the bag; header stamps that
+    # repeat or step back are refused as in trajectory files, or sorted with allow_unsorted.
+    # (A TF chain is sampled at sorted stamps; its edges were checked in _TfBuffer.chain.)
     return make_trajectory(
-        p,
+        where,
         table[:, 0],
         table[:, 1],
         table[:, 2],
         table[:, 3],
         source=source,
-        allow_unsorted=True,
+        allow_unsorted=allow_unsorted,
         what=what,
     )
 

@@ -110,6 +110,9 @@ def score_foreign(
     """
     from mrscore.scoring.score import score_run, write_scorecard
 
+    out = None if out_dir is None else Path(out_dir)
+    if out is not None:
+        check_out_dir(out, scoring_runlog=None if runlog_dir is None else Path(runlog_dir))
     the_setup = resolve_setup(setup) if isinstance(setup, str) else setup
     prof: AdapterProfile | None
     if isinstance(profile, str | Path):
@@ -145,16 +148,68 @@ def score_foreign(
             kitti_rate_hz=kitti_rate_hz,
         )
     card = score_run(runlog, the_setup)
-    written: Path | None = None
-    if out_dir is not None:
-        written = Path(out_dir)
-        written.mkdir(parents=True, exist_ok=True)
-        if runlog_dir is None:
+    if out is not None:
+        _write_out(out, runlog if runlog_dir is None else None, card, write_scorecard)
+    return ForeignScore(runlog=runlog, card=card, out_dir=out)
+
+
+#: What ``score --out DIR`` writes into ``DIR``.
+OUT_ENTRIES = ("runlog", "scorecard.json")
+
+
+def check_out_dir(out: Path, *, scoring_runlog: Path | None = None) -> None:
+    """Refuse an ``--out`` folder that holds a scored run already or cannot be written,
+    before anything is read or written (a scored run is never overwritten, as ``mrscore
+    run`` never overwrites its results). ``scoring_runlog``: the RunLog folder scored as it
+    is, which may be ``out/runlog`` itself (only the ScoreCard is written then).
+
+    Raises:
+        AdapterError: one line naming the folder and what to do.
+    """
+    from mrscore._atomic import unwritable_reason
+
+    if out.exists() and not out.is_dir():
+        raise AdapterError(f"--out = {str(out)!r}: is a file, not a folder; give a folder path")
+    entries = list(OUT_ENTRIES)
+    if scoring_runlog is not None and (out / "runlog").resolve() == scoring_runlog.resolve():
+        entries.remove("runlog")
+    taken = [name for name in entries if (out / name).exists() or (out / name).is_symlink()]
+    if taken:
+        raise AdapterError(
+            f"{out}: already holds {' and '.join(taken)} of a scored run and is never "
+            "overwritten; give another --out folder (or remove them first)"
+        )
+    reason = unwritable_reason(out)
+    if reason is not None:
+        raise AdapterError(f"{out}: --out folder: {reason}; give a folder you may write to")
+
+
+def _write_out(out: Path, runlog: RunLog | None, card: ScoreCard, write_scorecard: Any) -> None:
+    """Write the RunLog (when given) and the ScoreCard into ``out``: both or neither."""
+    import shutil
+
+    written: list[Path] = []
+    made = not out.exists()
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        if runlog is not None:
             from mrscore.runlog.io import write_runlog
 
-            write_runlog(runlog, written / "runlog", overwrite=True)
-        write_scorecard(card, written / "scorecard.json")
-    return ForeignScore(runlog=runlog, card=card, out_dir=written)
+            written.append(write_runlog(runlog, out / "runlog"))
+        write_scorecard(card, out / "scorecard.json")
+    except BaseException as exc:
+        for path in written:
+            shutil.rmtree(path, ignore_errors=True)
+        if made:
+            shutil.rmtree(out, ignore_errors=True)
+        if not isinstance(exc, OSError):
+            raise
+        what = exc.strerror or type(exc).__name__
+        where = exc.filename or out
+        raise AdapterError(
+            f"{where}: cannot be written ({what}); nothing was written to {out}: give an --out "
+            "folder you may write to, on a disk with room"
+        ) from None
 
 
 def summary_json(result: ForeignScore) -> dict[str, Any]:

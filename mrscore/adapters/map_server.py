@@ -33,6 +33,7 @@ writing.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal
@@ -69,14 +70,27 @@ PGM_UNKNOWN = 205
 
 #: Plausible map resolutions in metres per pixel; outside this a unit mistake is likely.
 PLAUSIBLE_RESOLUTION_M = (0.001, 5.0)
+#: A map origin farther than this from its frame's origin (metres, |x| or |y|) is a corrupt
+#: value: 100 000 km is beyond any place on Earth (UTM coordinates stay below 10 000 km).
+MAX_ORIGIN_M = 1e8
 
 
 # --------------------------------------------------------------------------- images
 
 
+def _unreadable(path: Path, exc: OSError, what: str) -> str:
+    reason = exc.strerror or type(exc).__name__
+    return problem(
+        path, None, None, f"the {what} cannot be read ({reason})", "give read permission to it"
+    )
+
+
 def _read_pnm(path: Path) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64] | None]:
     """Grey values in 0..255 of a binary (P5) or ASCII (P2) PGM, 8- or 16-bit."""
-    raw = path.read_bytes()
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise AdapterError(_unreadable(path, exc, "map image")) from None
     tokens: list[bytes] = []
     pos = 0
     # Header: magic, width, height, maxval, separated by whitespace, '#' comments allowed.
@@ -144,8 +158,11 @@ def read_image(
     """
     if not path.is_file():
         raise AdapterError(problem(path, None, None, "image file does not exist"))
-    with path.open("rb") as fh:
-        magic = fh.read(2)
+    try:
+        with path.open("rb") as fh:
+            magic = fh.read(2)
+    except OSError as exc:
+        raise AdapterError(_unreadable(path, exc, "map image")) from None
     if magic in (b"P5", b"P2"):
         return _read_pnm(path)
     try:
@@ -178,12 +195,50 @@ def read_image(
 
 # --------------------------------------------------------------------------- YAML
 
+#: A decimal number as C's ``strtod`` (and so yaml-cpp, which both map_servers use) reads it
+#: in full: ``2e-1``, ``1E5``, ``.05``, ``+3``, ``-0.5``.
+_DECIMAL = re.compile(r"^[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?$")
+
+
+class _MapYamlLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, reading numbers as the map servers do.
+
+    YAML 1.1 (PyYAML) needs a dot in a float, so ``resolution: 2e-1`` would be the string
+    ``'2e-1'``; yaml-cpp converts any scalar that reads as a number in full, so ROS tools write
+    and accept such values. Plain scalars in exponent form are floats here too.
+    """
+
+
+_MapYamlLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+
+def _as_number(value: object) -> float | None:
+    """``value`` as a finite float the way map_server converts a scalar, or None: numbers,
+    and strings that are a decimal number in full (yaml-cpp converts quoted scalars too)."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, int | float):
+        number = float(value)
+    elif isinstance(value, str) and _DECIMAL.match(value.strip()):
+        number = float(value.strip())
+    else:
+        return None
+    return number if math.isfinite(number) else None
+
 
 def _load_yaml(yaml_path: Path) -> dict[str, Any]:
     if not yaml_path.is_file():
         raise AdapterError(problem(yaml_path, None, None, "map YAML file does not exist"))
     try:
-        doc = yaml.safe_load(yaml_path.read_text(encoding="utf-8"))
+        text = yaml_path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise AdapterError(_unreadable(yaml_path, exc, "map YAML")) from None
+    try:
+        doc = yaml.load(text, Loader=_MapYamlLoader)
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise AdapterError(problem(yaml_path, None, None, f"not valid YAML ({first})")) from None
@@ -200,9 +255,10 @@ def _number(yaml_path: Path, doc: Mapping[str, Any], key: str, default: float | 
             )
         return default
     value = doc[key]
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+    number = _as_number(value)
+    if number is None:
         raise AdapterError(problem(yaml_path, key, value, "must be a finite number"))
-    return float(value)
+    return number
 
 
 class MapYaml:
@@ -221,18 +277,23 @@ class MapYaml:
                 problem(yaml_path, "resolution", doc["resolution"], "must be > 0 metres per pixel")
             )
         origin = doc.get("origin")
-        if (
-            not isinstance(origin, list | tuple)
-            or len(origin) != 3
-            or not all(
-                isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-                for v in origin
-            )
-        ):
+        values = [_as_number(v) for v in origin] if isinstance(origin, list | tuple) else [None]
+        if len(values) != 3 or any(v is None for v in values):
             raise AdapterError(
                 problem(yaml_path, "origin", origin, "must be a list [x, y, yaw] of 3 numbers")
             )
-        self.origin = (float(origin[0]), float(origin[1]), float(origin[2]))
+        x, y, yaw = (float(v) for v in values if v is not None)
+        if max(abs(x), abs(y)) > MAX_ORIGIN_M:
+            raise AdapterError(
+                problem(
+                    yaml_path,
+                    "origin",
+                    origin,
+                    f"lies more than {MAX_ORIGIN_M:g} m from the frame's origin",
+                    "give the origin in metres (the pose of the lower-left pixel)",
+                )
+            )
+        self.origin = (x, y, yaw)
         negate = doc.get("negate", 0)
         if negate not in (0, 1, True, False):
             raise AdapterError(problem(yaml_path, "negate", negate, "must be 0 or 1"))
@@ -537,14 +598,15 @@ def lint_map_problems(yaml_path: Path) -> list[Problem]:
     for key in ("occupied_thresh", "free_thresh"):
         if key in doc:
             value = doc[key]
-            if isinstance(value, bool) or not isinstance(value, int | float):
+            number = _as_number(value)
+            if number is None:
                 out.append(Problem(file, key, value, "must be a number in [0, 1]"))
-            elif not 0.0 <= value <= 1.0:
+            elif not 0.0 <= number <= 1.0:
                 out.append(
                     Problem(file, key, value, "lies outside [0, 1]", "thresholds are probabilities")
                 )
             else:
-                thresholds[key] = float(value)
+                thresholds[key] = number
     if len(thresholds) == 2 and thresholds["free_thresh"] >= thresholds["occupied_thresh"]:
         out.append(
             Problem(
@@ -558,9 +620,10 @@ def lint_map_problems(yaml_path: Path) -> list[Problem]:
         )
     if "resolution" in doc:
         res = doc["resolution"]
-        if isinstance(res, bool) or not isinstance(res, int | float) or not res > 0:
+        res_m = _as_number(res)
+        if res_m is None or not res_m > 0:
             out.append(Problem(file, "resolution", res, "must be a positive number of metres"))
-        elif not PLAUSIBLE_RESOLUTION_M[0] <= res <= PLAUSIBLE_RESOLUTION_M[1]:
+        elif not PLAUSIBLE_RESOLUTION_M[0] <= res_m <= PLAUSIBLE_RESOLUTION_M[1]:
             lo, hi = PLAUSIBLE_RESOLUTION_M
             out.append(
                 Problem(

@@ -185,7 +185,7 @@ def test_storage_file_inside_the_bag_folder_and_progress_bar(tmp_path: Path) -> 
     assert out.robots == ("robot_1", "robot_2")
     lone = tmp_path / "lone.mcap"
     lone.write_bytes(b"")
-    with pytest.raises(AdapterError, match=r"without metadata\.yaml beside it"):
+    with pytest.raises(AdapterError, match=r"lone\.mcap: the bag cannot be read"):
         read_bag(lone, load_profile("generic"))
 
 
@@ -234,3 +234,116 @@ def test_tf_chain_needs_a_moving_link(tmp_path: Path) -> None:
     tr = read_bag(bag, profile).trajectories["robot_1"]["estimate"]
     np.testing.assert_allclose(tr.xy_m, [[-2.0, 1.0]], atol=1e-12)
     np.testing.assert_allclose(tr.yaw_rad, [-math.pi / 2], atol=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["sqlite3", "mcap"])
+def test_a_storage_file_without_metadata_is_read_on_its_own(tmp_path: Path, kind: str) -> None:
+    bag = _bag(tmp_path, kind)
+    (bag / "metadata.yaml").unlink()
+    (storage,) = [p for p in bag.iterdir()]
+    assert storage.suffix == (".mcap" if kind == "mcap" else ".db3")
+    profile = load_profile("explore_lite_multirobot_map_merge")
+    for given in (storage, bag):  # the file, or its folder that holds only it
+        out = read_bag(given, profile)
+        assert out.robots == ("robot_1", "robot_2")
+        # the scene's robot k: 41 poses at 10 Hz, ending at (2, k)
+        tr = out.trajectories["robot_2"]["estimate"]
+        assert len(tr) == 41
+        np.testing.assert_allclose(tr.xy_m[-1], [2.0, 2.0], atol=1e-9)
+        assert {s.robot for s in out.maps} == {"robot_1", "robot_2", MERGED}
+    # moved anywhere, alone, a shared recording still reads
+    alone = tmp_path / f"shared{storage.suffix}"
+    storage.rename(alone)
+    assert read_bag(alone, profile).robots == ("robot_1", "robot_2")
+
+
+def test_a_folder_of_several_storage_files_without_metadata(tmp_path: Path) -> None:
+    bag = _bag(tmp_path, "mcap")
+    (bag / "metadata.yaml").unlink()
+    (storage,) = list(bag.iterdir())
+    (bag / "second.mcap").write_bytes(storage.read_bytes())
+    with pytest.raises(
+        AdapterError, match=r"without metadata\.yaml holding 2 bag files \(run_mcap\.mcap, second"
+    ):
+        read_bag(bag, load_profile("generic"))
+
+
+def _one_robot(tmp_path: Path, kind: str, poses: list[tuple[float, float, float]]) -> Path:
+    """A bag of /robot_1/odom messages (header stamp, x, yaw), 0.1 s apart in record time."""
+    scene = Scene()
+    for i, (t, x, yaw) in enumerate(poses):
+        scene.add(
+            "/robot_1/odom",
+            "nav_msgs/msg/Odometry",
+            RECORD_START_NS + i * 10**8,
+            odom_msg(x, 0.0, yaw, t, "robot_1/odom"),
+        )
+    return _bag(tmp_path, kind, scene)
+
+
+ODOM = {"poses": [{"topic": "/{robot}/odom", "type": "odometry"}]}
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_stamps_going_back_are_refused_as_in_trajectory_files(tmp_path: Path, kind: str) -> None:
+    bag = _one_robot(tmp_path, kind, [(10.0, 0.0, 0.0), (10.2, 0.1, 0.0), (10.1, 0.2, 0.0)])
+    with pytest.raises(AdapterError) as info:
+        read_bag(bag, _profile(**ODOM))
+    msg = str(info.value)
+    assert "/robot_1/odom: message 3: time stamp" in msg
+    assert "stamps must increase strictly" in msg and "--allow-unsorted" in msg
+    # allowed: sorted by stamp, as the TUM reader sorts
+    tr = read_bag(bag, _profile(**ODOM), allow_unsorted=True).trajectories["robot_1"]["estimate"]
+    np.testing.assert_allclose(tr.t_s, [0.0, 0.1, 0.2], atol=1e-6)
+    np.testing.assert_allclose(tr.xy_m[:, 0], [0.0, 0.2, 0.1])
+
+
+def test_a_zero_quaternion_in_odometry_is_refused(tmp_path: Path) -> None:
+    from bag_factory import store
+
+    scene = Scene()
+    good = odom_msg(0.0, 0.0, 0.0, 1.0, "robot_1/odom")
+
+    def zero(ts: object) -> object:
+        msg = odom_msg(0.5, 0.0, 0.0, 1.1, "robot_1/odom")(ts)
+        q = msg.pose.pose.orientation
+        q.x = q.y = q.z = q.w = 0.0
+        return msg
+
+    scene.add("/robot_1/odom", "nav_msgs/msg/Odometry", RECORD_START_NS, good)
+    scene.add("/robot_1/odom", "nav_msgs/msg/Odometry", RECORD_START_NS + 10**8, zero)
+    assert store(2)  # the factory's type store builds both messages
+    bag = _bag(tmp_path, "mcap", scene)
+    with pytest.raises(
+        AdapterError,
+        match=r"run_mcap: /robot_1/odom at record time 1700000000\.100000000 s: the "
+        r"orientation quaternion x y z w is all zeros",
+    ):
+        read_bag(bag, _profile(**ODOM))
+
+
+@pytest.mark.parametrize(
+    ("origin", "shown"),
+    [((math.nan, 0.0), r"position \(nan, 0\.0\)"), ((1e300, 0.0), r"position \(1e\+300, 0\.0\)")],
+)
+def test_a_map_with_a_corrupt_origin_is_refused(
+    tmp_path: Path, origin: tuple[float, float], shown: str
+) -> None:
+    from bag_factory import grid_msg
+
+    scene = Scene()
+    data = np.zeros((3, 3), dtype=np.int8)
+    scene.add(
+        "/robot_1/map",
+        "nav_msgs/msg/OccupancyGrid",
+        RECORD_START_NS,
+        grid_msg(data, 0.5, (*origin, 0.0), 1.0, "robot_1/map"),
+    )
+    bag = _bag(tmp_path, "ros1", scene)
+    profile = _profile(maps=[{"topic": "/{robot}/map"}])
+    with pytest.raises(AdapterError) as info:
+        read_bag(bag, profile)
+    msg = str(info.value)
+    assert msg.startswith(f"{bag}: map of robot_1: info.origin = ")
+    assert re.search(shown, msg), msg
+    assert "needs a finite origin" in msg and "\n" not in msg
