@@ -70,6 +70,8 @@ class BagContents:
         time_origin_s: the absolute time (s) that all times are relative to.
         notes: counts and choices worth recording in the RunLog (topics used, messages
             decoded and skipped, zero stamps replaced, ...).
+        path: the bag read (as given), or None.
+        ros: the ROS generation of the bag (1 or 2), or None.
     """
 
     maps: list[MapSnapshot]
@@ -77,6 +79,8 @@ class BagContents:
     clock: Clock
     time_origin_s: float
     notes: dict[str, Any] = field(default_factory=dict)
+    path: Path | None = None
+    ros: int | None = None
 
     @property
     def robots(self) -> tuple[str, ...]:
@@ -438,9 +442,12 @@ class _TfBuffer:
             names.update((p, c))
         return names
 
-    def chain(self, parent: str, child: str) -> npt.NDArray[np.float64] | None:
+    def chain(
+        self, parent: str, child: str, origin_s: float = 0.0
+    ) -> npt.NDArray[np.float64] | None:
         """Poses (N, 4: t, x, y, yaw) of ``child`` in ``parent`` at the stamps of the
-        fastest dynamic edge of the chain, or None if the frames are not connected."""
+        fastest dynamic edge of the chain, or None if the frames are not connected.
+        ``origin_s``: the absolute time of t = 0 (for messages)."""
         links: dict[str, list[tuple[str, tuple[str, str], bool]]] = {}
         for edge in list(self.dynamic) + list(self.static):
             p, c = edge
@@ -472,15 +479,7 @@ class _TfBuffer:
             return None  # only static transforms: no time at which the robot was anywhere
         if not self.allow_unsorted:
             for (p, c), tab in tables.items():
-                steps = np.diff(tab[:, 0])
-                if steps.size and not bool((steps > 0).all()):
-                    i = int(np.argmin(steps > 0)) + 1
-                    raise AdapterError(
-                        f"{self.bag}: /tf {p} -> {c}: transform {i + 1} has time stamp "
-                        f"{float(tab[i, 0])!r} s, not after {float(tab[i - 1, 0])!r} s (seconds "
-                        "into the bag); stamps must increase strictly: allow unsorted input "
-                        "(--allow-unsorted) to sort them and drop repeated stamps"
-                    )
+                _check_increasing(f"{self.bag}: /tf {p} -> {c}", "transform", tab[:, 0], origin_s)
         fastest = max(tables, key=lambda e: tables[e].shape[0])
         t = np.sort(tables[fastest][:, 0])
         # Before every link of the chain has spoken, the pose is not defined.
@@ -762,7 +761,9 @@ def read_bag(
         for name, tr in tracks.items()
         if tr.data is not None
     ]
-    trajectories = _trajectories(p, profile, series, tf, allow_unsorted)
+    trajectories = _trajectories(
+        p, profile, series, tf, allow_unsorted, origin_holder[0] if origin_holder else 0.0
+    )
     if not maps and not trajectories:
         raise AdapterError(
             f"{p}: the topics of profile {profile.name!r} hold no map and no pose; check the "
@@ -786,6 +787,8 @@ def read_bag(
         clock=use_clock,
         time_origin_s=origin_holder[0] if origin_holder else 0.0,
         notes=notes,
+        path=p,
+        ros=ros,
     )
 
 
@@ -795,6 +798,7 @@ def _trajectories(
     series: dict[tuple[str, int], _Series],
     tf: _TfBuffer,
     allow_unsorted: bool,
+    origin_s: float,
 ) -> dict[str, dict[PoseSource, Trajectory]]:
     """Trajectories per robot and source; the first source of the profile that has poses
     for a robot and source wins."""
@@ -812,11 +816,11 @@ def _trajectories(
                 if src.source in out.get(robot, {}):
                     continue
                 parent = src.parent_frame.replace("{robot}", robot).lstrip("/")
-                table = tf.chain(parent, frame)
+                table = tf.chain(parent, frame, origin_s)
                 if table is None:
                     continue
                 out.setdefault(robot, {})[src.source] = _to_trajectory(
-                    f"{p}: /tf {parent} -> {frame}", table, src.source, "pose", True
+                    f"{p}: /tf {parent} -> {frame}", table, src.source, "pose", True, origin_s
                 )
             continue
         for (robot, index), s in sorted(series.items()):
@@ -824,9 +828,26 @@ def _trajectories(
                 continue
             topic = src.topic.replace("{robot}", robot)
             out.setdefault(robot, {})[src.source] = _to_trajectory(
-                f"{p}: {topic}", s.table(), src.source, "message", allow_unsorted
+                f"{p}: {topic}", s.table(), src.source, "message", allow_unsorted, origin_s
             )
     return out
+
+
+def _check_increasing(
+    where: str, what: str, t_rel: npt.NDArray[np.float64], origin_s: float
+) -> None:
+    """Raise on the first stamp (seconds since ``origin_s``) that does not come after the
+    one before, as the trajectory file readers do; the message gives absolute stamps."""
+    steps = np.diff(t_rel)
+    if steps.size == 0 or bool((steps > 0).all()):
+        return
+    i = int(np.argmin(steps > 0)) + 1
+    raise AdapterError(
+        f"{where}: {what} {i + 1}: time stamp {float(t_rel[i]) + origin_s:.9f} s does not come "
+        f"after {float(t_rel[i - 1]) + origin_s:.9f} s (a zero header stamp is replaced by the "
+        "record time); stamps must increase strictly: allow unsorted input (--allow-unsorted) "
+        "to sort them and drop repeated stamps, or use the record clock (--clock record)"
+    )
 
 
 def _to_trajectory(
@@ -835,10 +856,13 @@ def _to_trajectory(
     source: PoseSource,
     what: str,
     allow_unsorted: bool,
+    origin_s: float,
 ) -> Trajectory:
     # Messages come in record order, times are seconds into the bag; header stamps that
     # repeat or step back are refused as in trajectory files, or sorted with allow_unsorted.
     # (A TF chain is sampled at sorted stamps; its edges were checked in _TfBuffer.chain.)
+    if not allow_unsorted:
+        _check_increasing(where, what, table[:, 0], origin_s)
     return make_trajectory(
         where,
         table[:, 0],

@@ -5,13 +5,14 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 from mrscore.adapters.ingest import AlignMode, MapInput, TrajectoryInput, ingest
-from mrscore.adapters.trajectory_files import TrajectoryFormat
+from mrscore.adapters.trajectory_files import AdapterWarning, TrajectoryFormat
 from mrscore.errors import AdapterError, RegistryError
 from mrscore.runlog.model import RunLog
 from mrscore.scoring.scorecard import ScoreCard
@@ -97,6 +98,7 @@ def score_foreign(
     kitti_rate_hz: float | None = None,
     out_dir: Path | str | None = None,
     progress: bool = False,
+    strict: bool = False,
 ) -> ForeignScore:
     """Read foreign logs (or a native RunLog folder), score them against the setup, and write
     the RunLog and ScoreCard to ``out_dir`` when given.
@@ -104,9 +106,13 @@ def score_foreign(
     Args: as :func:`mrscore.adapters.ingest.ingest`; ``setup`` is a setup, a reference id or a
     setup file; ``profile`` a profile, a shipped profile's name or a profile file;
     ``runlog_dir`` a RunLog folder scored as it is (nothing else may be given then).
+    Findings about the logs (pose jumps, poses out of the plane) are
+    :class:`~mrscore.adapters.trajectory_files.AdapterWarning` warnings; ``strict`` makes
+    the first of them an error, raised before anything is written.
 
     Raises:
-        MrscoreError: any input cannot be read or scored (one line).
+        MrscoreError: any input cannot be read or scored (one line); with ``strict``, a
+            warning about the logs.
     """
     from mrscore.scoring.score import score_run, write_scorecard
 
@@ -121,33 +127,45 @@ def score_foreign(
         prof = load_profile(profile)
     else:
         prof = profile  # None, or already a profile
-    if runlog_dir is not None:
-        if maps or trajectories or bags or files_dir is not None:
-            raise AdapterError(
-                "--runlog: a RunLog is scored as it is; do not give maps, trajectories, bags or "
-                "a folder with it"
-            )
-        # The on-disk RunLog (and pyarrow) only when one is read or written.
-        from mrscore.runlog.io import read_runlog
-
-        runlog = read_runlog(Path(runlog_dir))
-    else:
-        runlog = ingest(
-            the_setup,
-            maps=maps,
-            trajectories=trajectories,
-            bags=bags,
-            profile=prof,
-            align=align,
-            clock=clock,
-            progress=progress,
-            files_dir=files_dir,
-            trajectory_format=trajectory_format,
-            trajectory_source=trajectory_source,
-            allow_unsorted=allow_unsorted,
-            kitti_rate_hz=kitti_rate_hz,
+    if runlog_dir is not None and (maps or trajectories or bags or files_dir is not None):
+        raise AdapterError(
+            "--runlog: a RunLog is scored as it is; do not give maps, trajectories, bags or "
+            "a folder with it"
         )
-    card = score_run(runlog, the_setup)
+    caught: list[warnings.WarningMessage] = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", AdapterWarning)
+            if runlog_dir is not None:
+                # The on-disk RunLog (and pyarrow) only when one is read or written.
+                from mrscore.runlog.io import read_runlog
+
+                runlog = read_runlog(Path(runlog_dir))
+            else:
+                runlog = ingest(
+                    the_setup,
+                    maps=maps,
+                    trajectories=trajectories,
+                    bags=bags,
+                    profile=prof,
+                    align=align,
+                    clock=clock,
+                    progress=progress,
+                    files_dir=files_dir,
+                    trajectory_format=trajectory_format,
+                    trajectory_source=trajectory_source,
+                    allow_unsorted=allow_unsorted,
+                    kitti_rate_hz=kitti_rate_hz,
+                )
+            card = score_run(runlog, the_setup)
+    finally:
+        if not strict:  # passed on to the caller as they were raised
+            for w in caught:
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    found = [w for w in caught if issubclass(w.category, AdapterWarning)]
+    if strict and found:
+        more = f" (and {len(found) - 1} more warning(s))" if len(found) > 1 else ""
+        raise AdapterError(f"{found[0].message}{more}; --strict treats warnings as errors")
     if out is not None:
         _write_out(out, runlog if runlog_dir is None else None, card, write_scorecard)
     return ForeignScore(runlog=runlog, card=card, out_dir=out)

@@ -19,6 +19,7 @@ from __future__ import annotations
 import hashlib
 import math
 import re
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
@@ -26,7 +27,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from mrscore import __version__
-from mrscore.adapters.trajectory_files import TrajectoryFormat, read_trajectory
+from mrscore.adapters.trajectory_files import AdapterWarning, TrajectoryFormat, read_trajectory
 from mrscore.errors import AdapterError
 from mrscore.runlog.model import (
     MERGED,
@@ -188,7 +189,7 @@ def ingest(
         trajectory_format: the format of the trajectory files (``auto`` guesses).
         trajectory_source: ``ground_truth`` or ``estimate`` for trajectory files (default: the
             profile's ``files.trajectory_source``, else ``estimate``).
-        allow_unsorted: sort trajectory files by time instead of raising.
+        allow_unsorted: sort the poses of trajectory files and bags by time instead of raising.
         map_semantics: how map_server images are read (``ros1`` or ``nav2``).
         kitti_rate_hz: pose rate of KITTI files, which carry no stamps.
 
@@ -252,6 +253,7 @@ def ingest(
     # ---- bags: their own time origin; the first bag's origin is the run's
     origin: float | None = None
     contents: list[BagContents] = []
+    where: dict[tuple[str, PoseSource], str] = {}  # the input each trajectory came from
     if bags:
         from mrscore.adapters.bags import read_bag
     for bag in bags:
@@ -262,6 +264,7 @@ def ingest(
             sampling_rate_hz=setup.protocol.sampling_rate_hz,
             clock=clock,
             progress=progress,
+            allow_unsorted=allow_unsorted,
         )
         contents.append(c)
     if contents:
@@ -280,6 +283,7 @@ def ingest(
                             "robot's poses once"
                         )
                     trajs.setdefault(robot, {})[src] = _shift_trajectory(tr, dt)
+                    where[(robot, src)] = str(c.path) if c.path is not None else "bag"
 
     # ---- trajectory files
     files_read: list[str] = []
@@ -300,6 +304,7 @@ def ingest(
                     "poses once (name files ROBOT=FILE)"
                 )
             trajs.setdefault(robot, {})[source] = _shift_trajectory(tr, -origin)
+            where[(robot, source)] = str(path)
         notes["inputs"]["trajectories"] = files_read
     if origin is None:
         origin = 0.0
@@ -318,6 +323,10 @@ def ingest(
                 )
             snapshots.append(MapSnapshot(t_s=t_map, robot=robot, grid=grid))
         notes["inputs"]["maps"] = {robot: str(path) for robot, path in map_inputs}
+
+    jumps = _pose_jumps(setup, trajs, where, origin)
+    if jumps:
+        notes["pose_jumps"] = jumps
 
     # ---- frames: profile's known transform, a given one, or an estimate per map
     if profile is not None and profile.frame_transform is not None and mode == "none":
@@ -373,6 +382,59 @@ def ingest(
     return RunLog(meta=meta, trajectories=trajs, maps=InMemoryMaps(snapshots))
 
 
+#: A step between two poses faster than this many times the setup's fastest robot type is a
+#: jump (a corrupt pose or a relocalisation), not driving.
+JUMP_SPEED_FACTOR = 10.0
+#: Steps up to this length (metres) are never jumps, however short their time step: pose
+#: noise between messages stamped milliseconds apart.
+JUMP_TOLERANCE_M = 1.0
+
+
+def jump_speed_bound_m_s(setup: Setup) -> float:
+    """The fastest believable speed of any robot of ``setup`` (m/s):
+    :data:`JUMP_SPEED_FACTOR` times the fastest robot type's ``max_linear_speed_m_s``."""
+    fastest = max(rt.locomotion.max_linear_speed_m_s for rt in setup.robot_types)
+    return JUMP_SPEED_FACTOR * fastest
+
+
+def _pose_jumps(
+    setup: Setup,
+    trajs: dict[str, dict[PoseSource, Trajectory]],
+    where: dict[tuple[str, PoseSource], str],
+    origin: float,
+) -> dict[str, dict[str, dict[str, float | int]]]:
+    """Warn (:class:`AdapterWarning`, one per trajectory) about steps faster than any robot
+    of the setup moves, and return them for the RunLog's notes."""
+    from mrscore.trajectories.jumps import find_jumps
+
+    bound = jump_speed_bound_m_s(setup)
+    found: dict[str, dict[str, dict[str, float | int]]] = {}
+    for robot in sorted(trajs, key=natural_key):
+        for src, tr in sorted(trajs[robot].items()):
+            j = find_jumps(tr, bound, JUMP_TOLERANCE_M)
+            if j.count == 0:
+                continue
+            t_rel = float(tr.t_s[j.first])
+            found.setdefault(robot, {})[src] = {
+                "count": j.count,
+                "t_s": t_rel,
+                "length_m": j.length_m,
+                "dt_s": j.dt_s,
+            }
+            more = f"{j.count} jumps, the first" if j.count > 1 else "a jump"
+            warnings.warn(
+                f"{where.get((robot, src), 'input')}: robot {robot!r} ({src} poses): {more} at "
+                f"t = {t_rel + origin:.6f} s ({t_rel:.3f} s into the run) of {j.length_m:.3g} m "
+                f"in {j.dt_s:.3g} s ({j.speed_m_s:.3g} m/s), faster than any robot of the setup "
+                f"moves (bound {bound:g} m/s: {JUMP_SPEED_FACTOR:g} x the fastest robot type); "
+                "the path length counts it: check the log for a corrupt pose (--strict refuses "
+                "such logs)",
+                AdapterWarning,
+                stacklevel=3,
+            )
+    return found
+
+
 def _run_id(digest: str, inputs: list[str]) -> str:
     # File names and sizes, not full paths: the same logs get the same id on any machine.
     h = hashlib.sha256(digest.encode())
@@ -423,4 +485,10 @@ def _auto_align(
     return out_snaps, out_trajs, note
 
 
-__all__ = ["AlignMode", "ingest"]
+__all__ = [
+    "JUMP_SPEED_FACTOR",
+    "JUMP_TOLERANCE_M",
+    "AlignMode",
+    "ingest",
+    "jump_speed_bound_m_s",
+]

@@ -3,8 +3,10 @@ setup."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -65,6 +67,27 @@ def _print_table(result: ForeignScore) -> None:
         console.print(f"wrote {result.out_dir}/runlog and {result.out_dir}/scorecard.json")
 
 
+@contextlib.contextmanager
+def _warnings_as_lines() -> Iterator[None]:
+    """Show each warning about the logs as one line on stderr, ``mrscore: warning: ...``
+    (Python's own display adds the source line of the library); others pass as they are."""
+    import sys
+    import warnings
+
+    from mrscore.adapters.trajectory_files import AdapterWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", AdapterWarning)
+        try:
+            yield
+        finally:
+            for w in caught:
+                if issubclass(w.category, AdapterWarning):
+                    print(f"mrscore: warning: {w.message}", file=sys.stderr)
+                else:
+                    warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+
+
 @app.command("score")
 def score_command(
     setup: Annotated[
@@ -87,7 +110,11 @@ def score_command(
     ] = None,
     bag: Annotated[
         list[Path] | None,
-        typer.Option("--bag", help="ROS 1 .bag file or ROS 2 bag folder (repeatable)."),
+        typer.Option(
+            "--bag",
+            help="ROS 1 .bag file, ROS 2 bag folder or .mcap/.db3 file (repeatable).",
+            readable=False,  # checked by the reader, with a one-line message
+        ),
     ] = None,
     profile: Annotated[
         str | None,
@@ -95,11 +122,13 @@ def score_command(
     ] = None,
     folder: Annotated[
         Path | None,
-        typer.Option("--dir", help="Folder of logs read with the profile's file patterns."),
+        typer.Option(
+            "--dir", help="Folder of logs read with the profile's file patterns.", readable=False
+        ),
     ] = None,
     runlog: Annotated[
         Path | None,
-        typer.Option("--runlog", help="Score an mrscore RunLog folder as it is."),
+        typer.Option("--runlog", help="Score an mrscore RunLog folder as it is.", readable=False),
     ] = None,
     align: Annotated[
         str,
@@ -128,13 +157,26 @@ def score_command(
         typer.Option("--allow-unsorted", help="Sort trajectory files by time instead of failing."),
     ] = False,
     out: Annotated[
-        Path | None, typer.Option("--out", help="Write the RunLog and the ScoreCard here.")
+        Path | None,
+        typer.Option(
+            "--out",
+            help="Write the RunLog and the ScoreCard here (a new folder, or one without them).",
+            readable=False,
+        ),
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
     progress: Annotated[
         bool | None,
         typer.Option("--progress/--no-progress", help="Progress bar while reading bags."),
     ] = None,
+    strict: Annotated[
+        bool,
+        typer.Option(
+            "--strict",
+            help="Refuse logs that give a warning (pose jumps faster than any robot of the "
+            "setup, poses out of the plane); nothing is written then.",
+        ),
+    ] = False,
 ) -> None:
     """Score a foreign run (or a RunLog) against a setup's ground truth."""
     if clock not in (None, "header", "record"):
@@ -151,23 +193,25 @@ def score_command(
     # for every other command.
     from mrscore.adapters.foreign import parse_align, score_foreign, split_robot, summary_json
 
-    result = score_foreign(
-        setup,
-        maps=[split_robot(m) for m in map_ or []],
-        trajectories=[split_robot(t) for t in trajectory or []],
-        bags=list(bag or []),
-        profile=profile,
-        align=parse_align(align),
-        clock=clock,  # type: ignore[arg-type]
-        files_dir=folder,
-        runlog_dir=runlog,
-        trajectory_format=trajectory_format,  # type: ignore[arg-type]
-        trajectory_source=pose_source,  # type: ignore[arg-type]
-        allow_unsorted=allow_unsorted,
-        kitti_rate_hz=kitti_rate_hz,
-        out_dir=out,
-        progress=sys.stderr.isatty() if progress is None else progress,
-    )
+    with _warnings_as_lines():
+        result = score_foreign(
+            setup,
+            maps=[split_robot(m) for m in map_ or []],
+            trajectories=[split_robot(t) for t in trajectory or []],
+            bags=list(bag or []),
+            profile=profile,
+            align=parse_align(align),
+            clock=clock,  # type: ignore[arg-type]
+            files_dir=folder,
+            runlog_dir=runlog,
+            trajectory_format=trajectory_format,  # type: ignore[arg-type]
+            trajectory_source=pose_source,  # type: ignore[arg-type]
+            allow_unsorted=allow_unsorted,
+            kitti_rate_hz=kitti_rate_hz,
+            out_dir=out,
+            progress=sys.stderr.isatty() if progress is None else progress,
+            strict=strict,
+        )
     if as_json:
         typer.echo(json.dumps(summary_json(result), indent=2, allow_nan=False))
     else:

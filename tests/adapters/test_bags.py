@@ -290,7 +290,7 @@ def test_stamps_going_back_are_refused_as_in_trajectory_files(tmp_path: Path, ki
     with pytest.raises(AdapterError) as info:
         read_bag(bag, _profile(**ODOM))
     msg = str(info.value)
-    assert "/robot_1/odom: message 3: time stamp" in msg
+    assert "/robot_1/odom: message 3: time stamp 10.100000000 s does not come after 10.2" in msg
     assert "stamps must increase strictly" in msg and "--allow-unsorted" in msg
     # allowed: sorted by stamp, as the TUM reader sorts
     tr = read_bag(bag, _profile(**ODOM), allow_unsorted=True).trajectories["robot_1"]["estimate"]

@@ -233,14 +233,13 @@ def test_nothing_to_score(
     assert "nothing to score" in err
 
 
-def test_bag_errors_through_the_cli(
-    world: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
-) -> None:
+def _odom_bag(bag: Path) -> Path:
+    """A ROS 1 bag of 200 /robot_0/odom messages, header stamps i s (the first is 0), record
+    times i + 1 s, x = 2.5 + 0.01 i."""
     from rosbags.rosbag1 import Writer
     from rosbags.typesys import Stores, get_typestore
 
     ts = get_typestore(Stores.ROS1_NOETIC)
-    bag = world / "run.bag"
     g = ts.types
     with Writer(bag) as writer:
         conn = writer.add_connection("/robot_0/odom", "nav_msgs/msg/Odometry", typestore=ts)
@@ -262,6 +261,13 @@ def test_bag_errors_through_the_cli(
                 ),
             )
             writer.write(conn, (i + 1) * 10**9, ts.serialize_ros1(msg, "nav_msgs/msg/Odometry"))
+    return bag
+
+
+def test_bag_errors_through_the_cli(
+    world: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bag = _odom_bag(world / "run.bag")
     base = [
         "score",
         "--setup",
@@ -276,8 +282,19 @@ def test_bag_errors_through_the_cli(
     assert code == 1 and len(err.strip().splitlines()) == 1
     assert "no topic matches '/{robot}/odom' (odometry poses) of profile 'explore_bench'" in err
     assert "the bag has: /robot_0/odom (nav_msgs/msg/Odometry)" in err
-    # a good read: odometry as the estimate, the map file as the merged map
-    code, out, err = run_cli([*base, "--profile", "generic", "--json"], monkeypatch, capsys)
+    # the first stamp is zero and replaced by its record time, 1 s, which the second
+    # message's stamp repeats: refused as a trajectory file's repeated stamp is
+    code, out, err = run_cli([*base, "--profile", "generic"], monkeypatch, capsys)
+    assert code == 1 and len(err.strip().splitlines()) == 1
+    assert (
+        f"{bag}: /robot_0/odom: message 2: time stamp 1.000000000 s does not come after "
+        "1.000000000 s"
+    ) in err
+    # a good read with --allow-unsorted (the first pose of a stamp is kept): odometry as the
+    # estimate, the map file as the merged map
+    code, out, err = run_cli(
+        [*base, "--profile", "generic", "--allow-unsorted", "--json"], monkeypatch, capsys
+    )
     assert code == 0, err
     doc = json.loads(out)
     assert doc["clock"] == "header"
@@ -347,3 +364,207 @@ def test_kitti_through_the_cli(
     code, out, err = run_cli([*args, "--kitti-rate", "2", "--json"], monkeypatch, capsys)
     assert code == 0, err
     assert json.loads(out)["metrics"]["exploration_cost"] == pytest.approx(4.0)
+
+
+# ---------------------------------------------------------------- pose jumps and --strict
+
+
+def test_a_pose_jump_is_a_warning_and_strict_refuses_it(
+    world: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # robot_0 jumps to x = 1e300 at t = 2 and back: 2e300 m of path no robot drove
+    rows = [f"{t} {1e300 if t == 2 else 2.5} {2.5 + t} 0 0 0 0 1\n" for t in range(5)]
+    args = _bad_tum(world, "".join(rows))
+    code, out, err = run_cli([*args, "--json"], monkeypatch, capsys)
+    assert code == 0, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith(f"mrscore: warning: {world / 'robot_0.tum'}: robot 'robot_0' ")
+    # the setup's robot type drives 1 m/s: the bound is 10 m/s
+    assert "2 jumps, the first at t = 2.000000 s" in lines[0]
+    assert "bound 10 m/s" in lines[0]
+    assert json.loads(out)["metrics"]["exploration_cost"] == pytest.approx(2e300)
+    # --strict: one line, exit 1, and the --out folder is not made
+    result = world / "result"
+    code, out, err = run_cli([*args, "--strict", "--out", str(result)], monkeypatch, capsys)
+    assert code == 1
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("mrscore: error: ")
+    assert "2 jumps" in lines[0] and "--strict treats warnings as errors" in lines[0]
+    assert not result.exists()
+
+
+def test_fast_but_possible_steps_are_not_jumps(
+    world: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # 9 m in 1 s (under 10 x 1 m/s) and 0.9 m in 1 ms (under the 1 m tolerance)
+    rows = ["0 2.5 2.5 0 0 0 0 1\n", "1 2.5 11.5 0 0 0 0 1\n", "1.001 2.5 10.6 0 0 0 0 1\n"]
+    code, out, err = run_cli(
+        [*_bad_tum(world, "".join(rows)), "--strict", "--json"], monkeypatch, capsys
+    )
+    assert code == 0, err
+    assert "warning" not in err
+    assert json.loads(out)["metrics"]["exploration_cost"] == pytest.approx(9.9 + 3.0)
+
+
+# ---------------------------------------------------------------- --out
+
+
+def test_out_never_overwrites_a_scored_run(
+    world: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out_dir = world / "result"
+    code, _out, err = run_cli([*_base(world), "--out", str(out_dir)], monkeypatch, capsys)
+    assert code == 0, err
+    (out_dir / "runlog" / "mine.txt").write_text("keep me")
+    before = {p: p.read_bytes() for p in out_dir.rglob("*") if p.is_file()}
+    code, _out, err = run_cli([*_base(world), "--out", str(out_dir)], monkeypatch, capsys)
+    assert code == 1
+    lines = err.strip().splitlines()
+    assert len(lines) == 1
+    assert lines[0] == (
+        f"mrscore: error: {out_dir}: already holds runlog and scorecard.json of a scored run "
+        "and is never overwritten; give another --out folder (or remove them first)"
+    )
+    assert {p: p.read_bytes() for p in out_dir.rglob("*") if p.is_file()} == before
+    # a scorecard alone is refused too; scoring the RunLog in place writes only the card
+    (out_dir / "scorecard.json").unlink()
+    runlog_args = ["score", "--setup", str(world / "setup.yaml"), "--runlog"]
+    code, _out, err = run_cli(
+        [*runlog_args, str(out_dir / "runlog"), "--out", str(out_dir)], monkeypatch, capsys
+    )
+    assert code == 0, err
+    assert (out_dir / "scorecard.json").is_file()
+    assert (out_dir / "runlog" / "mine.txt").read_text() == "keep me"
+
+
+def test_out_that_is_a_file(
+    world: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (world / "taken").write_text("x")
+    code, _out, err = run_cli([*_base(world), "--out", str(world / "taken")], monkeypatch, capsys)
+    assert code == 1 and "is a file, not a folder" in err
+    assert (world / "taken").read_text() == "x"
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o077])
+def test_written_files_follow_the_umask(
+    world: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], umask: int
+) -> None:
+    import os
+    import stat
+
+    old = os.umask(umask)
+    try:
+        out_dir = world / "result"
+        code, _out, err = run_cli([*_base(world), "--out", str(out_dir)], monkeypatch, capsys)
+    finally:
+        os.umask(old)
+    assert code == 0, err
+    files = [p for p in out_dir.rglob("*") if p.is_file()]
+    folders = [out_dir, *(p for p in out_dir.rglob("*") if p.is_dir())]
+    assert {p.name for p in files} >= {"scorecard.json", "runlog.json", "trajectories.parquet"}
+    assert {stat.S_IMODE(p.stat().st_mode) for p in files} == {0o666 & ~umask}
+    assert {stat.S_IMODE(p.stat().st_mode) for p in folders} == {0o777 & ~umask}
+
+
+# ---------------------------------------------------------------- permissions
+#
+# Root reads and writes whatever the mode bits say. These tests run the CLI in a child process
+# that honours them: as root, the child gives up the two capabilities that override file
+# permissions (CAP_DAC_OVERRIDE, CAP_DAC_READ_SEARCH) before it starts, so that mode 000 and
+# a folder of mode 555 refuse it as they refuse any user. Where neither holds (a root that
+# cannot drop capabilities), the tests are skipped and say so.
+
+_PR_CAPBSET_DROP = 24
+_CAP_DAC_OVERRIDE, _CAP_DAC_READ_SEARCH = 1, 2
+
+
+def _drop_override() -> None:
+    import ctypes
+    import os
+
+    if os.geteuid() != 0:
+        return
+    libc = ctypes.CDLL(None, use_errno=True)
+    for cap in (_CAP_DAC_OVERRIDE, _CAP_DAC_READ_SEARCH):
+        if libc.prctl(_PR_CAPBSET_DROP, cap, 0, 0, 0) != 0:
+            raise OSError(ctypes.get_errno(), "prctl(PR_CAPBSET_DROP)")
+
+
+def run_honouring_permissions(args: list[str]) -> tuple[int, str, str]:
+    """``mrscore ARGS`` of this source tree in a child process that honours mode bits."""
+    import os
+    import subprocess
+
+    import mrscore
+
+    tree = str(Path(mrscore.__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([tree, os.environ.get("PYTHONPATH", "")])}
+    done = subprocess.run(
+        [sys.executable, "-m", "mrscore", *args],
+        preexec_fn=_drop_override,
+        capture_output=True,
+        text=True,
+        env=env,
+        check=False,
+    )
+    return done.returncode, done.stdout, done.stderr
+
+
+@pytest.fixture(scope="module")
+def permissions_enforced(tmp_path_factory: pytest.TempPathFactory) -> None:
+    import subprocess
+
+    locked = tmp_path_factory.mktemp("probe") / "locked"
+    locked.write_text("x")
+    locked.chmod(0)
+    try:
+        probe = subprocess.run(
+            [sys.executable, "-c", f"open({str(locked)!r}).read()"],
+            preexec_fn=_drop_override,
+            capture_output=True,
+            check=False,
+        )
+    except (OSError, subprocess.SubprocessError) as exc:
+        pytest.skip(f"cannot start a child that honours file permissions ({exc})")
+    if probe.returncode == 0:
+        pytest.skip("file permissions are not enforced for this user (root that keeps them)")
+
+
+@pytest.mark.usefixtures("permissions_enforced")
+@pytest.mark.parametrize(
+    "locked", ["setup.yaml", "explored.yaml", "explored.pgm", "robot_0.tum", "run.bag"]
+)
+def test_an_unreadable_input_is_one_line(world: Path, locked: str) -> None:
+    _odom_bag(world / "run.bag")
+    args = [*_base(world), "--bag", str(world / "run.bag"), "--profile", "generic"]
+    out_dir = world / "result"
+    (world / locked).chmod(0)
+    code, out, err = run_honouring_permissions([*args, "--allow-unsorted", "--out", str(out_dir)])
+    assert code == 1, out + err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith(f"mrscore: error: {world / locked}"), lines[0]
+    assert "Permission denied" in lines[0]
+    assert not out_dir.exists()
+
+
+@pytest.mark.usefixtures("permissions_enforced")
+@pytest.mark.parametrize("inside", ["", "new/deeper"])
+def test_a_read_only_out_folder_is_one_line(world: Path, inside: str) -> None:
+    locked = world / "locked"
+    locked.mkdir()
+    locked.chmod(0o555)
+    out_dir = locked / inside if inside else locked
+    code, out, err = run_honouring_permissions([*_base(world), "--out", str(out_dir)])
+    assert code == 1, out
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0] == (
+        f"mrscore: error: {out_dir}: --out folder: "
+        + ("it" if not inside else str(locked))
+        + " cannot be written (no write permission, or a read-only file system); give a "
+        "folder you may write to"
+    )
+    assert list(locked.iterdir()) == []
