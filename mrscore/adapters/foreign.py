@@ -208,13 +208,16 @@ def _write_out(out: Path, runlog: RunLog | None, card: ScoreCard, write_scorecar
 
     written: list[Path] = []
     made = not out.exists()
+    target = out
     try:
         out.mkdir(parents=True, exist_ok=True)
         if runlog is not None:
             from mrscore.runlog.io import write_runlog
 
-            written.append(write_runlog(runlog, out / "runlog"))
-        write_scorecard(card, out / "scorecard.json")
+            target = out / "runlog"
+            written.append(write_runlog(runlog, target))
+        target = out / "scorecard.json"
+        write_scorecard(card, target)
     except BaseException as exc:
         for path in written:
             shutil.rmtree(path, ignore_errors=True)
@@ -223,9 +226,8 @@ def _write_out(out: Path, runlog: RunLog | None, card: ScoreCard, write_scorecar
         if not isinstance(exc, OSError):
             raise
         what = exc.strerror or type(exc).__name__
-        where = exc.filename or out
         raise AdapterError(
-            f"{where}: cannot be written ({what}); nothing was written to {out}: give an --out "
+            f"{target}: cannot be written ({what}); nothing was written to {out}: give an --out "
             "folder you may write to, on a disk with room"
         ) from None
 

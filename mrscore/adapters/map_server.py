@@ -445,14 +445,14 @@ def write_map(
         ``yaml_path``.
 
     Raises:
-        AdapterError: ``image_format`` is not ``pgm`` or ``png``.
+        AdapterError: ``image_format`` is not ``pgm`` or ``png``, or the files cannot be
+            written (then neither is).
     """
     yaml_path = Path(yaml_path)
     if image_format not in ("pgm", "png"):
         raise AdapterError(
             problem(yaml_path, "image_format", image_format, "must be 'pgm' or 'png'")
         )
-    yaml_path.parent.mkdir(parents=True, exist_ok=True)
     image_path = yaml_path.with_suffix(f".{image_format}")
     pixels = map_image_pixels(grid)
     if image_format == "pgm":
@@ -464,7 +464,6 @@ def write_map(
         buf = io.BytesIO()
         Image.fromarray(pixels, mode="L").save(buf, format="PNG")
         payload = buf.getvalue()
-    atomic_write_bytes(image_path, payload)
     x, y, yaw = grid.origin
     doc = {
         "image": image_path.name,
@@ -476,7 +475,30 @@ def write_map(
         "free_thresh": FREE_THRESHOLD,
     }
     text = yaml.safe_dump(doc, sort_keys=False, default_flow_style=None)
-    atomic_write_text(yaml_path, text)
+    image_existed = image_path.exists()
+    target = yaml_path.parent
+    try:
+        yaml_path.parent.mkdir(parents=True, exist_ok=True)
+        target = image_path
+        atomic_write_bytes(image_path, payload)
+        try:
+            target = yaml_path
+            atomic_write_text(yaml_path, text)
+        except BaseException:
+            if not image_existed:  # the pair is written whole or not at all
+                image_path.unlink(missing_ok=True)
+            raise
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise AdapterError(
+            problem(
+                target,
+                None,
+                None,
+                f"cannot be written ({reason})",
+                "give a folder you may write to, on a disk with room",
+            )
+        ) from None
     return yaml_path
 
 

@@ -136,28 +136,68 @@ def list_command(
 def show_command(
     ref: Annotated[str, typer.Argument(help="A setup or sweep id, or a setup/sweep file.")],
 ) -> None:
-    """Print a setup (every field, defaults filled in) or a sweep as YAML."""
+    """Print a setup (every field, defaults filled in) or a sweep as YAML.
+
+    A setup of the database is printed so that it is valid from any folder: its terrain is
+    named by a database reference (mrscore:FAMILY/terrains/FILE), which every installation
+    resolves. That name is part of the content hash, so the printed text hashes differently
+    from the reference (whose hash is the first line): run the reference by its id, and
+    start a variant with `mrscore setups copy`.
+    """
     from rich.console import Console
 
+    from mrscore.setups.registry import portable_setup
     from mrscore.spec.hashing import setup_hash
     from mrscore.spec.loader import dump_yaml, load_setup_or_sweep
     from mrscore.spec.setup import Setup
 
     registry = default_registry()
     model: Setup | Sweep
+    from_database = False
     if ref in registry.sweep_ids():
         model = registry.sweep(ref)
     elif Path(ref).is_file():
         model = load_setup_or_sweep(ref)
     else:
         model = registry.get(ref)
+        from_database = True
     console = Console()
     if isinstance(model, Setup):
         try:
             _plain(console, f"# setup_hash: {setup_hash(model)}")
         except MrscoreError as exc:
             _plain(console, f"# setup_hash: unavailable ({exc})")
+        if from_database:
+            model = portable_setup(model)
+            _plain(
+                console,
+                "# the terrain is named so that this text is valid from any folder (which gives "
+                "it another hash); to edit a variant: mrscore setups copy ID DIR",
+            )
     _plain(console, dump_yaml(model).rstrip("\n"))
+
+
+@setups_app.command("copy")
+def copy_command(
+    ref: Annotated[str, typer.Argument(help="A setup id (or setup file) to start from.")],
+    folder: Annotated[
+        Path, typer.Argument(help="Folder to write the setup and its terrain into.", readable=False)
+    ],
+    setup_id: Annotated[
+        str | None, typer.Option("--id", help="Id of the copy, ns/name-vN (default: the same).")
+    ] = None,
+) -> None:
+    """Write an editable copy of a setup and its terrain files into a folder.
+
+    The way to start a variant of a reference setup: edit the copy (give it a new --id),
+    then validate, run or score with it. An unedited copy is the reference setup (same
+    content hash); nothing that exists is overwritten.
+    """
+    from mrscore.setups.registry import copy_setup
+
+    setup = _one_setup(ref)
+    written = copy_setup(setup, folder, setup_id=setup_id)
+    _plain(_console(), f"wrote {written}")
 
 
 def _shown(value: Any) -> str:
@@ -198,15 +238,20 @@ def describe_command(
 @setups_app.command("export-map")
 def export_map_command(
     ref: Annotated[str, typer.Argument(help="A setup id or setup file.")],
-    out: Annotated[Path, typer.Option("--out", help="Folder to write into.")],
+    out: Annotated[Path, typer.Option("--out", help="Folder to write into.", readable=False)],
     resolution: Annotated[
         float | None,
         typer.Option("--resolution", help="Cell size in metres (default: the scoring one)."),
     ] = None,
 ) -> None:
     """Write the ground truth as a map_server map (YAML + PGM)."""
+    from mrscore._atomic import unwritable_reason
+
     load_ground_truth = _part("mrscore.maps.ground_truth", "load_ground_truth")
     write_map = _part("mrscore.adapters.map_server", "write_map")
+    reason = unwritable_reason(out)
+    if reason is not None:
+        raise MrscoreError(problem(out, "--out", None, reason, "give a folder you may write to"))
     setup = _one_setup(ref)
     resolution_m = resolution if resolution is not None else setup.protocol.scoring_resolution_m
     if not resolution_m > 0:

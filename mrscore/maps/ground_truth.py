@@ -204,11 +204,9 @@ def _first_error(path: Path, exc: ValidationError) -> str:
 
 
 def _resolve(setup: Setup, rel: str) -> Path:
-    p = Path(rel)
-    if p.is_absolute():
-        return p
-    base = setup.base_dir if setup.base_dir is not None else Path.cwd()
-    return base / p
+    from mrscore.resources import resolve_setup_path
+
+    return resolve_setup_path(setup.base_dir, rel)
 
 
 @lru_cache(maxsize=64)

@@ -315,10 +315,147 @@ class Registry:
         return RegistryError(problem(None, "id", setup_id, what, fix))
 
 
+# ---------------------------------------------------------------------- outside the database
+
+
+def _ground_truth_ref(setup: Setup) -> str:
+    gt = setup.environment.ground_truth
+    return gt.file if isinstance(gt, GeometryGroundTruth) else gt.yaml
+
+
+def _with_ground_truth_ref(setup: Setup, ref: str) -> Setup:
+    gt = setup.environment.ground_truth
+    key = "file" if isinstance(gt, GeometryGroundTruth) else "yaml"
+    environment = setup.environment.model_copy(
+        update={"ground_truth": gt.model_copy(update={key: ref})}
+    )
+    return setup.model_copy(update={"environment": environment})
+
+
+def portable_setup(setup: Setup) -> Setup:
+    """``setup`` with its ground-truth path made valid from any folder.
+
+    A terrain file of the shipped database is named by a database reference
+    (``mrscore:paper2015/terrains/maze.geometry.yaml``), which every installation of mrscore
+    resolves; a file elsewhere by its absolute path (valid on this machine). A path that is
+    already a database reference or absolute is kept. The result differs from ``setup`` in
+    that one string, which is part of the setup's content hash: to run the reference setup
+    itself, name it by its id.
+    """
+    from mrscore.resources import DATABASE_PREFIX
+    from mrscore.spec.hashing import ground_truth_files
+
+    ref = _ground_truth_ref(setup)
+    if ref.startswith(DATABASE_PREFIX) or Path(ref).is_absolute():
+        return setup
+    role = "file" if isinstance(setup.environment.ground_truth, GeometryGroundTruth) else "yaml"
+    path = ground_truth_files(setup)[role].resolve()
+    database = data_dir("reference_setups").resolve()
+    if path.is_relative_to(database):
+        new = DATABASE_PREFIX + path.relative_to(database).as_posix()
+    else:
+        new = str(path)
+    return _with_ground_truth_ref(setup, new)
+
+
+def copy_setup(setup: Setup, folder: Path, *, setup_id: str | None = None) -> Path:
+    """Write ``setup`` into ``folder`` as an editable setup file with its terrain files, the
+    way to start a variant of a reference setup; returns the setup file written.
+
+    The setup file is ``folder/<name>.yaml`` (the last part of the id), every field written
+    out. The terrain keeps its path when that path stays inside ``folder`` (so a copy that is
+    not edited has the reference's content hash), else it goes to ``folder/terrains/``. A
+    map_server terrain takes its image along. ``setup_id`` gives the copy a new id. Nothing
+    is overwritten: a file that exists already is an error, before anything is written.
+
+    Raises:
+        MrscoreError: ``setup_id`` is not a valid id, a file to write exists already, the
+            folder cannot be written, or a terrain file cannot be read.
+    """
+    import yaml
+
+    from mrscore._atomic import atomic_write_bytes, unwritable_reason
+    from mrscore.resources import DATABASE_PREFIX
+    from mrscore.spec.hashing import ground_truth_files, map_image_path
+    from mrscore.spec.loader import dump_yaml, parse_document
+
+    folder = Path(folder)
+    if setup_id is not None:
+        data = setup.model_dump(mode="json")
+        data["id"] = setup_id
+        renamed = parse_document(data, "--id")
+        assert isinstance(renamed, Setup)
+        setup = renamed.with_base_dir(setup.base_dir)
+    ref = _ground_truth_ref(setup)
+    rel = Path(ref[len(DATABASE_PREFIX) :] if ref.startswith(DATABASE_PREFIX) else ref)
+    inside = not ref.startswith(DATABASE_PREFIX) and not rel.is_absolute() and ".." not in rel.parts
+    target_rel = rel if inside else Path("terrains") / rel.name
+    sources = ground_truth_files(setup)
+    writes: dict[Path, bytes] = {}
+    is_map = "yaml" in sources
+    main = sources["yaml" if is_map else "file"]
+    try:
+        main_bytes = main.read_bytes()
+        writes[folder / target_rel] = main_bytes
+        if is_map:
+            image = sources.get("image") or map_image_path(main, setup.id)
+            image_ref = Path(str(yaml.safe_load(main_bytes).get("image", "")))
+            if image_ref.is_absolute() or ".." in image_ref.parts:
+                doc = yaml.safe_load(main_bytes)
+                doc["image"] = image.name
+                writes[folder / target_rel] = yaml.safe_dump(doc, sort_keys=False).encode()
+                image_ref = Path(image.name)
+            writes[(folder / target_rel).parent / image_ref] = image.read_bytes()
+    except OSError as exc:
+        raise MrscoreError(
+            problem(exc.filename or main, None, None, f"cannot be read ({exc.strerror})")
+        ) from None
+    copied = (
+        setup
+        if target_rel == rel and inside
+        else _with_ground_truth_ref(setup, target_rel.as_posix())
+    )
+    setup_file = folder / f"{setup.id.rsplit('/', 1)[-1]}.yaml"
+    writes = {setup_file: dump_yaml(copied).encode("utf-8"), **writes}
+    taken = [p for p in writes if p.exists()]
+    if taken:
+        raise MrscoreError(
+            problem(
+                taken[0],
+                None,
+                None,
+                "exists already and is never overwritten",
+                "copy into a new folder, or remove the file first",
+            )
+        )
+    reason = unwritable_reason(folder)
+    if reason is not None:
+        raise MrscoreError(problem(folder, None, None, reason, "give a folder you may write to"))
+    done: list[Path] = []
+    try:
+        for path, data_bytes in writes.items():
+            atomic_write_bytes(path, data_bytes)
+            done.append(path)
+    except OSError as exc:
+        for path in done:
+            path.unlink(missing_ok=True)
+        raise MrscoreError(
+            problem(exc.filename or folder, None, None, f"cannot be written ({exc.strerror})")
+        ) from None
+    return setup_file
+
+
 @functools.cache
 def default_registry() -> Registry:
     """The registry of the shipped reference setups (built once per process)."""
     return Registry()
 
 
-__all__ = ["Registry", "RegistryEntry", "default_registry", "split_version"]
+__all__ = [
+    "Registry",
+    "RegistryEntry",
+    "copy_setup",
+    "default_registry",
+    "portable_setup",
+    "split_version",
+]

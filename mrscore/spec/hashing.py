@@ -115,12 +115,13 @@ def ground_truth_files(setup: Setup) -> dict[str, Path]:
     Raises:
         GroundTruthError: a map_server YAML cannot be read or names no image.
     """
-    base = setup.base_dir if setup.base_dir is not None else Path.cwd()
+    from mrscore.resources import resolve_setup_path
+
     gt = setup.environment.ground_truth
     if isinstance(gt, GeometryGroundTruth):
-        return {"file": base / gt.file}
+        return {"file": resolve_setup_path(setup.base_dir, gt.file)}
     assert isinstance(gt, OccupancyMapGroundTruth)
-    yaml_path = base / gt.yaml
+    yaml_path = resolve_setup_path(setup.base_dir, gt.yaml)
     if not yaml_path.is_file():
         return {"yaml": yaml_path}
     return {"yaml": yaml_path, "image": map_image_path(yaml_path, setup.id)}

@@ -350,8 +350,7 @@ def ground_truth_lints(setup: Setup, file: str, prefix: str = "") -> list[Proble
         return out
     assert isinstance(gt, OccupancyMapGroundTruth)
     field = f"{prefix}environment.ground_truth.yaml"
-    base = setup.base_dir if setup.base_dir is not None else Path.cwd()
-    yaml_path = base / gt.yaml
+    yaml_path = ground_truth_files(setup)["yaml"]
     if not yaml_path.is_file():
         out.append(
             Problem(

@@ -568,3 +568,29 @@ def test_a_read_only_out_folder_is_one_line(world: Path, inside: str) -> None:
         "folder you may write to"
     )
     assert list(locked.iterdir()) == []
+
+
+def test_a_failed_write_leaves_nothing_half_written(
+    world: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # the RunLog is written, the ScoreCard cannot be (a folder of its name is made when the
+    # RunLog is done): neither stays
+    import mrscore.runlog.io as runlog_io
+
+    out_dir = world / "result"
+    real = runlog_io.write_runlog
+
+    def write_then_block(runlog: object, directory: Path, **kw: object) -> Path:
+        done = real(runlog, directory, **kw)  # type: ignore[arg-type]
+        (out_dir / "scorecard.json").mkdir()
+        return done
+
+    monkeypatch.setattr(runlog_io, "write_runlog", write_then_block)
+    code, _out, err = run_cli([*_base(world), "--out", str(out_dir)], monkeypatch, capsys)
+    assert code == 1
+    assert err.strip().splitlines() == [
+        f"mrscore: error: {out_dir / 'scorecard.json'}: cannot be written (Is a directory); "
+        f"nothing was written to {out_dir}: give an --out folder you may write to, on a disk "
+        "with room"
+    ]
+    assert not out_dir.exists()

@@ -77,7 +77,12 @@ def test_show_prints_the_resolved_setup_and_its_hash(registry: Registry) -> None
     setup = registry.get("test/hall-n2-v1")
     assert first == f"# setup_hash: {setup_hash(setup)}"
     shown = parse_document(yaml.safe_load(rest), "shown")
-    assert shown.model_dump() == setup.model_dump()
+    # the same setup but for its terrain's path: absolute (this database is not the shipped
+    # one, so no database reference names it)
+    terrain = registry.file_of("test/room-sweep-v1").parent / "terrains/hall.geometry.yaml"
+    expected = setup.model_dump()
+    expected["environment"]["ground_truth"]["file"] = str(terrain.resolve())
+    assert shown.model_dump() == expected
     sweep = runner.invoke(app, ["setups", "show", "test/room-sweep-v1"])
     assert sweep.exit_code == 0 and "id_template: test/{terrain}-n{n}-v1" in sweep.output
     by_path = runner.invoke(app, ["setups", "show", str(CORPUS / "room.setup.yaml")])
@@ -163,10 +168,191 @@ def test_import_houseexpo(tmp_path: Path) -> None:
     house.write_text('{"id": "house", "verts": [[0, 0], [0, 3], [4, 3], [4, 6], [10, 6], [10, 0]]}')
     result = runner.invoke(
         app,
-        ["setups", "import", "houseexpo", str(house), "--id", "lab/house-v1", "--out",
-         str(tmp_path / "h")],
+        [
+            "setups",
+            "import",
+            "houseexpo",
+            str(house),
+            "--id",
+            "lab/house-v1",
+            "--out",
+            str(tmp_path / "h"),
+        ],
     )
     assert result.exit_code == 0, result.output
     written = Path(result.output.strip().removeprefix("wrote "))
     assert load_setup(written).id == "lab/house-v1"
     assert validate_paths([tmp_path / "h"]).ok
+
+
+def _shown_text(output: str) -> str:
+    return "".join(line + "\n" for line in output.splitlines() if not line.startswith("#"))
+
+
+def test_a_shown_setup_is_valid_from_another_folder(
+    registry: Registry, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    result = runner.invoke(app, ["setups", "show", "test/hall-n2-v1"])
+    assert result.exit_code == 0, result.output
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "mine.yaml").write_text(_shown_text(result.output))
+    monkeypatch.chdir(elsewhere)
+    report = validate_paths([Path("mine.yaml")])
+    assert report.ok, report
+
+
+def test_a_shown_reference_setup_names_its_terrain_in_the_database(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from mrscore.resources import data_dir
+    from mrscore.setups.registry import default_registry
+
+    setup_id = default_registry().ids()[0]
+    setup = default_registry().get(setup_id)
+    result = runner.invoke(app, ["setups", "show", setup_id])
+    assert result.exit_code == 0, result.output
+    (tmp_path / "shown.yaml").write_text(_shown_text(result.output))
+    monkeypatch.chdir(tmp_path)
+    shown = load_setup(Path("shown.yaml"))
+    ref = shown.environment.ground_truth.model_dump()["file"]
+    assert ref.startswith("mrscore:")
+    database_file = data_dir("reference_setups") / ref.removeprefix("mrscore:")
+    original = setup.base_dir / setup.environment.ground_truth.model_dump()["file"]
+    assert database_file.resolve() == original.resolve()
+    assert validate_paths([Path("shown.yaml")]).ok
+    assert (
+        load_ground_truth(shown).grid(1.0).data.shape
+        == load_ground_truth(setup).grid(1.0).data.shape
+    )
+
+
+def test_copy_writes_an_editable_setup_that_is_the_reference_until_edited(
+    registry: Registry, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import mrscore.cli.score  # noqa: F401  (registers the score verb)
+
+    folder = tmp_path / "variant"
+    result = runner.invoke(app, ["setups", "copy", "test/hall-n2-v1", str(folder)])
+    assert result.exit_code == 0, result.output
+    copied = folder / "hall-n2-v1.yaml"
+    assert result.output == f"wrote {copied}\n"
+    assert (folder / "terrains" / "hall.geometry.yaml").read_bytes() == (
+        CORPUS / "terrains" / "hall.geometry.yaml"
+    ).read_bytes()
+    reference = registry.get("test/hall-n2-v1")
+    # not edited: the same setup, the same hash, wherever it is
+    assert setup_hash(load_setup(copied)) == setup_hash(reference)
+    assert validate_paths([folder]).ok
+    # edited: another setup, still valid, and it scores
+    doc = yaml.safe_load(copied.read_text())
+    doc["id"] = "mine/hall-n2-v1"
+    doc["protocol"]["timeout_s"] = 300.0
+    copied.write_text(yaml.safe_dump(doc, sort_keys=False))
+    variant = load_setup(copied)
+    assert setup_hash(variant) != setup_hash(reference)
+    assert validate_paths([folder]).ok
+    # its own ground truth as the map, and a robot that drives 1 m along y inside the hall
+    exported = runner.invoke(app, ["setups", "export-map", str(copied), "--out", str(tmp_path)])
+    assert exported.exit_code == 0, exported.output
+    (tmp_path / "robot_0.tum").write_text("0 -4 3 0 0 0 0 1\n1 -4 4 0 0 0 0 1\n")
+    monkeypatch.chdir(tmp_path)
+    scored = runner.invoke(
+        app,
+        [
+            "score",
+            "--setup",
+            str(copied),
+            "--map",
+            "mine_hall-n2-v1.yaml",
+            "--trajectory",
+            "robot_0.tum",
+            "--json",
+        ],
+    )
+    assert scored.exit_code == 0, scored.output
+    doc = json.loads(scored.output)
+    assert doc["setup_hash"] == setup_hash(variant)
+    assert doc["metrics"]["exploration_cost"] == pytest.approx(1.0)
+    assert doc["metrics"]["map_quality"] == pytest.approx(1.0)
+
+
+def test_copy_with_a_new_id_and_never_over_files(registry: Registry, tmp_path: Path) -> None:
+    folder = tmp_path / "variant"
+    result = runner.invoke(
+        app, ["setups", "copy", "test/room-n1-v1", str(folder), "--id", "lab/room-v3"]
+    )
+    assert result.exit_code == 0, result.output
+    assert load_setup(folder / "room-v3.yaml").id == "lab/room-v3"
+    before = {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+    again = runner.invoke(
+        app, ["setups", "copy", "test/room-n1-v1", str(folder), "--id", "lab/room-v3"]
+    )
+    assert again.exit_code != 0
+    assert isinstance(again.exception, MrscoreError)
+    assert "exists already and is never overwritten" in str(again.exception)
+    assert {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()} == before
+    bad = runner.invoke(
+        app, ["setups", "copy", "test/room-n1-v1", str(tmp_path / "x"), "--id", "no"]
+    )
+    assert isinstance(bad.exception, MrscoreError) and "--id" in str(bad.exception)
+    assert not (tmp_path / "x").exists()
+
+
+def test_export_map_into_a_read_only_folder_is_one_line(tmp_path: Path) -> None:
+    # Run as a child that honours mode bits (as root: without the capabilities that override
+    # them); see the permission tests of the score command.
+    import ctypes
+    import os
+    import subprocess
+    import sys
+
+    import mrscore
+
+    def drop_override() -> None:
+        if os.geteuid() == 0:
+            libc = ctypes.CDLL(None, use_errno=True)
+            for cap in (1, 2):  # CAP_DAC_OVERRIDE, CAP_DAC_READ_SEARCH
+                if libc.prctl(24, cap, 0, 0, 0) != 0:  # PR_CAPBSET_DROP
+                    raise OSError(ctypes.get_errno(), "prctl")
+
+    tree = str(Path(mrscore.__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([tree, os.environ.get("PYTHONPATH", "")])}
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o555)
+    probe = subprocess.run(
+        [sys.executable, "-c", f"open({str(locked / 'x')!r}, 'w')"],
+        preexec_fn=drop_override,
+        capture_output=True,
+        check=False,
+    )
+    if probe.returncode == 0:
+        pytest.skip("file permissions are not enforced for this user (root that keeps them)")
+    setup = CORPUS / "room.setup.yaml"
+    done = subprocess.run(
+        [sys.executable, "-m", "mrscore", "setups", "export-map", str(setup), "--out", str(locked)],
+        preexec_fn=drop_override,
+        capture_output=True,
+        text=True,
+        env=env,
+        check=False,
+    )
+    assert done.returncode == 1, done.stdout + done.stderr
+    assert done.stderr == (
+        f"mrscore: error: {locked}: --out: it cannot be written (no write permission, or a "
+        "read-only file system); give a folder you may write to\n"
+    )
+    assert list(locked.iterdir()) == []
+
+
+def test_write_map_writes_both_files_or_neither(tmp_path: Path) -> None:
+    from mrscore.adapters.map_server import write_map
+    from mrscore.errors import AdapterError
+    from mrscore.maps.grid import OccupancyGrid
+
+    grid = OccupancyGrid(np.zeros((2, 2), np.int8), 1.0)
+    (tmp_path / "m.yaml").mkdir()  # the YAML cannot be written: a folder is in its place
+    with pytest.raises(AdapterError, match=r"m\.yaml: cannot be written \(Is a directory\)"):
+        write_map(grid, tmp_path / "m.yaml")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.yaml"]
