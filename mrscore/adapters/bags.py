@@ -559,7 +559,7 @@ def _match_topics(p: Path, profile: AdapterProfile, topics: dict[str, str]) -> d
         for topic in hits:
             m = rx.match(topic)
             assert m is not None
-            robot = m.group("robot") if src.role == "per_robot" else MERGED
+            robot = src.robot_of(m) if src.role == "per_robot" else MERGED
             claim(topic, _Handler("map", robot, 0), MAP_MSGTYPE)
             if src.updates_topic is not None:
                 up = src.updates_topic.replace("{robot}", robot).lstrip("/")
@@ -580,7 +580,7 @@ def _match_topics(p: Path, profile: AdapterProfile, topics: dict[str, str]) -> d
                 if static in topics:
                     claim(static, _Handler("tf_static", "", i), POSE_MSGTYPES["tf"])
                 continue
-            robot = m.group("robot")
+            robot = pose_src.robot_of(m)
             claim(
                 topic,
                 _Handler("pose", robot, i, pose_src.source, pose_src.type),
@@ -812,7 +812,7 @@ def _trajectories(
                 m = rx.match(frame)
                 if m is None:
                     continue
-                robot = m.group("robot")
+                robot = src.robot_of(m)
                 if src.source in out.get(robot, {}):
                     continue
                 parent = src.parent_frame.replace("{robot}", robot).lstrip("/")

@@ -3,8 +3,10 @@ the clock (kind ``adapter_profile``, spec v1).
 
 A profile is declarative. Topic and frame patterns may contain ``{robot}``, which matches
 :attr:`AdapterProfile.robot_pattern` and names the robot: with ``/{robot}/map``, the topic
-``/tb3_0/map`` is the map of robot ``tb3_0``. Shipped profiles live in the top-level
-``adapters/`` folder and are found by name with :func:`load_profile`.
+``/tb3_0/map`` is the map of robot ``tb3_0``. A topic of one robot that is not namespaced
+(a single robot's ``/odom``) names the robot in the source's ``robot`` field instead.
+Shipped profiles live in the top-level ``adapters/`` folder and are found by name with
+:func:`load_profile`.
 """
 
 from __future__ import annotations
@@ -37,15 +39,33 @@ MAP_UPDATE_MSGTYPE = "map_msgs/msg/OccupancyGridUpdate"
 _PLACEHOLDER = "{robot}"
 
 
-def _check_pattern(value: str, field: str, *, need_robot: bool = False) -> str:
+def _check_pattern(
+    value: str, field: str, *, need_robot: bool = False, robot: str | None = None
+) -> str:
+    """Check a topic or frame pattern; ``need_robot``: it must tell the robot, by
+    ``{robot}`` or, when the source names its ``robot``, by being that robot's alone."""
     stripped = value.replace(_PLACEHOLDER, "")
     if "{" in stripped or "}" in stripped:
         msg = f"{field} = {value!r}: the only placeholder allowed is {{robot}}"
         raise ValueError(msg)
-    if need_robot and _PLACEHOLDER not in value:
-        msg = f"{field} = {value!r}: must contain {{robot}} to tell the robots apart"
+    if need_robot and robot is not None and _PLACEHOLDER in value:
+        msg = (
+            f"{field} = {value!r}: a source with robot = {robot!r} has one fixed topic; "
+            "drop {robot} from the pattern, or drop robot"
+        )
+        raise ValueError(msg)
+    if need_robot and robot is None and _PLACEHOLDER not in value:
+        msg = (
+            f"{field} = {value!r}: must contain {{robot}} to tell the robots apart, or name "
+            "the robot it belongs to (robot: NAME)"
+        )
         raise ValueError(msg)
     return value
+
+
+#: A robot name given in a profile (the names ``{robot}`` captures are checked against
+#: :attr:`AdapterProfile.robot_pattern` instead).
+RobotName = Annotated[str, Field(pattern=r"^[A-Za-z][A-Za-z0-9_\-]*$", max_length=64)]
 
 
 class MapTopic(SpecModel):
@@ -59,16 +79,26 @@ class MapTopic(SpecModel):
     updates_topic: str | None = None
     #: When False, a bag without a matching topic is not an error.
     required: bool = True
+    #: The robot a fixed topic (without ``{robot}``, e.g. ``/map`` of a single robot's SLAM)
+    #: belongs to; per_robot maps only.
+    robot: RobotName | None = None
 
     @model_validator(mode="after")
     def _patterns(self) -> MapTopic:
-        _check_pattern(self.topic, "topic", need_robot=self.role == "per_robot")
+        _check_pattern(self.topic, "topic", need_robot=self.role == "per_robot", robot=self.robot)
         if self.role == "merged" and _PLACEHOLDER in self.topic:
             msg = f"topic = {self.topic!r}: a merged map has no {{robot}} in its topic"
+            raise ValueError(msg)
+        if self.role == "merged" and self.robot is not None:
+            msg = f"robot = {self.robot!r}: a merged map is the fleet's, not one robot's"
             raise ValueError(msg)
         if self.updates_topic is not None:
             _check_pattern(self.updates_topic, "updates_topic")
         return self
+
+    def robot_of(self, match: re.Match[str]) -> str:
+        """The robot of a per_robot map topic this source matched."""
+        return self.robot if self.robot is not None else match.group("robot")
 
 
 class PoseTopic(SpecModel):
@@ -83,6 +113,9 @@ class PoseTopic(SpecModel):
     child_frame: str | None = None
     source: PoseSourceName = "estimate"
     required: bool = True
+    #: The robot a fixed topic (without ``{robot}``, e.g. a single robot's ``/odom``) belongs
+    #: to; for TF, the robot whose fixed ``child_frame`` (e.g. ``base_link``) it is.
+    robot: RobotName | None = None
 
     @model_validator(mode="after")
     def _frames(self) -> PoseTopic:
@@ -94,14 +127,24 @@ class PoseTopic(SpecModel):
                 )
                 raise ValueError(msg)
             _check_pattern(self.parent_frame, "parent_frame")
-            _check_pattern(self.child_frame, "child_frame", need_robot=True)
+            _check_pattern(self.child_frame, "child_frame", need_robot=True, robot=self.robot)
+            if self.robot is not None and _PLACEHOLDER in self.parent_frame:
+                msg = (
+                    f"parent_frame = {self.parent_frame!r}: a source with robot = "
+                    f"{self.robot!r} names fixed frames; drop {{robot}}"
+                )
+                raise ValueError(msg)
             _check_pattern(self.topic, "topic")
         else:
             if self.parent_frame is not None or self.child_frame is not None:
                 msg = f"parent_frame and child_frame are for tf sources only, not {self.type}"
                 raise ValueError(msg)
-            _check_pattern(self.topic, "topic", need_robot=True)
+            _check_pattern(self.topic, "topic", need_robot=True, robot=self.robot)
         return self
+
+    def robot_of(self, match: re.Match[str]) -> str:
+        """The robot of a topic (or, for TF, a child frame) this source matched."""
+        return self.robot if self.robot is not None else match.group("robot")
 
 
 class FilePatterns(SpecModel):

@@ -347,3 +347,60 @@ def test_a_map_with_a_corrupt_origin_is_refused(
     assert msg.startswith(f"{bag}: map of robot_1: info.origin = ")
     assert re.search(shown, msg), msg
     assert "needs a finite origin" in msg and "\n" not in msg
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_a_single_robots_fixed_topics(tmp_path: Path, kind: str) -> None:
+    from bag_factory import grid_msg, tf_msg
+
+    # one robot, no namespace: /map, /odom and /tf odom -> base_link (x = 0.1 i), static
+    # map -> odom at (1, 2)
+    scene = Scene()
+    for i in range(5):
+        t = 1.0 + 0.1 * i
+        scene.add(
+            "/odom",
+            "nav_msgs/msg/Odometry",
+            RECORD_START_NS + i * 10**8,
+            odom_msg(0.1 * i, 0.0, 0.0, t, "odom"),
+        )
+        scene.add(
+            "/tf",
+            "tf2_msgs/msg/TFMessage",
+            RECORD_START_NS + i * 10**8 + 1,
+            tf_msg([("odom", "base_link", 0.1 * i, 0.0, 0.0)], t),
+        )
+    scene.add(
+        "/tf_static",
+        "tf2_msgs/msg/TFMessage",
+        RECORD_START_NS,
+        tf_msg([("map", "odom", 1.0, 2.0, 0.0)], 1.0),
+    )
+    data = np.zeros((2, 3), dtype=np.int8)
+    scene.add(
+        "/map",
+        "nav_msgs/msg/OccupancyGrid",
+        RECORD_START_NS + 5,
+        grid_msg(data, 0.5, (0, 0, 0), 1.0, "map"),
+    )
+    bag = _bag(tmp_path, kind, scene)
+    profile = _profile(
+        maps=[{"topic": "/map", "robot": "tb3"}],
+        poses=[
+            {"topic": "/odom", "type": "odometry", "robot": "tb3", "source": "ground_truth"},
+            {
+                "topic": "/tf",
+                "type": "tf",
+                "parent_frame": "map",
+                "child_frame": "base_link",
+                "robot": "tb3",
+            },
+        ],
+    )
+    out = read_bag(bag, profile)
+    assert out.robots == ("tb3",)
+    assert [s.robot for s in out.maps] == ["tb3"]
+    gt = out.trajectories["tb3"]["ground_truth"]
+    np.testing.assert_allclose(gt.xy_m[:, 0], [0.0, 0.1, 0.2, 0.3, 0.4], atol=1e-12)
+    est = out.trajectories["tb3"]["estimate"]
+    np.testing.assert_allclose(est.xy_m[-1], [1.4, 2.0], atol=1e-12)

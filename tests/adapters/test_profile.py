@@ -57,8 +57,23 @@ def test_load_by_path(tmp_path: Path) -> None:
     [
         (
             "maps:\n  - {topic: /map, role: per_robot}\n",
-            r"maps\.0 = .*topic = '/map': must contain \{robot\} to tell the robots apart",
+            r"maps\.0 = .*topic = '/map': must contain \{robot\} to tell the robots apart, or "
+            r"name the robot it belongs to \(robot: NAME\)",
         ),
+        (
+            "poses:\n  - {topic: '/{robot}/odom', type: odometry, robot: tb3}\n",
+            r"topic = '/\{robot\}/odom': a source with robot = 'tb3' has one fixed topic",
+        ),
+        (
+            "maps:\n  - {topic: /map, role: merged, robot: tb3}\n",
+            r"robot = 'tb3': a merged map is the fleet's",
+        ),
+        (
+            "poses:\n  - {topic: /tf, type: tf, parent_frame: '{robot}/map', child_frame: "
+            "base_link, robot: tb3}\n",
+            r"parent_frame = '\{robot\}/map': a source with robot = 'tb3' names fixed frames",
+        ),
+        ("poses:\n  - {topic: /odom, type: odometry, robot: 'no name'}\n", r"robot"),
         (
             "maps:\n  - {topic: '/{robot}/map', role: merged}\n",
             r"a merged map has no \{robot\} in its topic",
@@ -112,3 +127,22 @@ def test_the_examples_in_the_adapter_docs_are_valid(tmp_path: Path) -> None:
         path = tmp_path / f"example_{i}.yaml"
         path.write_text(block)
         assert isinstance(load_profile(path), AdapterProfile)
+
+
+def test_a_fixed_topic_names_its_robot(tmp_path: Path) -> None:
+    path = tmp_path / "single.yaml"
+    path.write_text(
+        "kind: adapter_profile\nspec_version: 1\nname: single\ndescription: d\nstack: s\n"
+        "maps:\n  - {topic: /map, role: per_robot, robot: tb3}\n"
+        "poses:\n  - {topic: /odom, type: odometry, robot: tb3}\n"
+        "  - {topic: /tf, type: tf, parent_frame: map, child_frame: base_link, robot: tb3}\n"
+    )
+    profile = load_profile(path)
+    assert [p.robot for p in profile.poses] == ["tb3", "tb3"]
+    m = profile.topic_regex(profile.poses[0].topic).match("/odom")
+    assert m is not None and profile.poses[0].robot_of(m) == "tb3"
+    # a namespaced source still takes the robot from the topic
+    generic = load_profile("generic")
+    m = generic.topic_regex(generic.poses[0].topic).match("/robot_7/odom")
+    assert m is not None and generic.poses[0].robot is None
+    assert generic.poses[0].robot_of(m) == "robot_7"
