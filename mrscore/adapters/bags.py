@@ -22,6 +22,7 @@ counted); ``record`` uses the time the message was written to the bag.
 from __future__ import annotations
 
 import math
+import warnings
 from array import array
 from collections import deque
 from collections.abc import Callable, Iterator
@@ -39,7 +40,7 @@ from mrscore.adapters.profile import (
     POSE_MSGTYPES,
     AdapterProfile,
 )
-from mrscore.adapters.trajectory_files import make_trajectory
+from mrscore.adapters.trajectory_files import AdapterWarning, make_trajectory
 from mrscore.errors import AdapterError
 from mrscore.maps.grid import OccupancyGrid
 from mrscore.runlog.model import MERGED, MapSnapshot, natural_key
@@ -81,6 +82,7 @@ class BagContents:
     notes: dict[str, Any] = field(default_factory=dict)
     path: Path | None = None
     ros: int | None = None
+    topics: dict[str, str] = field(default_factory=dict)
 
     @property
     def robots(self) -> tuple[str, ...]:
@@ -513,6 +515,17 @@ class _Handler:
     pose_type: str = ""
 
 
+def robot_sources(profile: AdapterProfile) -> str:
+    """The topics (and TF frames) where ``profile`` looks for robots, for messages."""
+    parts = [f"{m.topic} (map)" for m in profile.maps if m.role == "per_robot"]
+    for pose in profile.poses:
+        if pose.type == "tf":
+            parts.append(f"{pose.topic} ({pose.parent_frame} -> {pose.child_frame})")
+        else:
+            parts.append(f"{pose.topic} ({pose.type})")
+    return ", ".join(parts) or "no topic"
+
+
 def list_topics(path: str | Path) -> dict[str, str]:
     """Topics of a bag and their message types (ROS 2 spelling).
 
@@ -654,6 +667,14 @@ def read_bag(
             f"sampling_rate_hz = {sampling_rate_hz!r}: must be a positive number of hertz"
         )
     paths, ros = _bag_paths(p)
+    if profile.ros != "any" and profile.ros != ros:
+        warnings.warn(
+            f"{p}: a ROS {ros} bag read with profile {profile.name!r}, which is written for "
+            f"ROS {profile.ros} (ros: {profile.ros}); check that its topics, frames and clock "
+            f"fit the bag, or use a profile for ROS {ros}",
+            AdapterWarning,
+            stacklevel=2,
+        )
     show = sys.stderr.isatty() if progress is None else progress
     min_period = 1.0 / sampling_rate_hz
     tracks: dict[str, _MapTrack] = {}
@@ -789,6 +810,7 @@ def read_bag(
         notes=notes,
         path=p,
         ros=ros,
+        topics=topics,
     )
 
 
@@ -875,4 +897,4 @@ def _to_trajectory(
     )
 
 
-__all__ = ["BagContents", "Clock", "list_topics", "natural_key", "read_bag"]
+__all__ = ["BagContents", "Clock", "list_topics", "natural_key", "read_bag", "robot_sources"]

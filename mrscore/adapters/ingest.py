@@ -352,6 +352,9 @@ def ingest(
         notes["alignment"] = {"mode": "none"}
 
     robots = sorted({s.robot for s in snapshots if s.robot != MERGED} | set(trajs), key=natural_key)
+    if contents and not robots:
+        assert profile is not None
+        _no_robot(contents[0], profile)
     if len(robots) != setup.fleet.size:
         notes["fleet_size_mismatch"] = {"found": len(robots), "setup": setup.fleet.size}
     times = [s.t_s for s in snapshots]
@@ -433,6 +436,20 @@ def _pose_jumps(
                 stacklevel=3,
             )
     return found
+
+
+def _no_robot(bag: BagContents, profile: AdapterProfile) -> None:
+    """Raise: bags were read and no robot was found (a score without robots measures no
+    exploration, whatever its map)."""
+    from mrscore.adapters.bags import robot_sources
+
+    listing = ", ".join(f"{n} ({t})" for n, t in sorted(bag.topics.items())) or "none"
+    raise AdapterError(
+        f"{bag.path}: no robot found: profile {profile.name!r} looks for robots on "
+        f"{robot_sources(profile)}; the bag has: {listing}; write a profile that names the "
+        "bag's pose topics (a tf source with parent_frame and child_frame, or robot: NAME for a "
+        "topic without {robot}), or give the robots' trajectories (--trajectory)"
+    )
 
 
 def _run_id(digest: str, inputs: list[str]) -> str:

@@ -17,6 +17,12 @@ from mrscore.runlog.model import MERGED
 
 KINDS = ["ros1", "sqlite3", "mcap"]
 
+# The scene is read with a ROS 1 profile in every format; the warning that says so is tested
+# on its own.
+pytestmark = pytest.mark.filterwarnings(
+    "ignore:.*bag read with profile:mrscore.adapters.trajectory_files.AdapterWarning"
+)
+
 
 def _bag(tmp_path: Path, kind: str, scene: Scene | None = None) -> Path:
     name = "run.bag" if kind == "ros1" else f"run_{kind}"
@@ -404,3 +410,27 @@ def test_a_single_robots_fixed_topics(tmp_path: Path, kind: str) -> None:
     np.testing.assert_allclose(gt.xy_m[:, 0], [0.0, 0.1, 0.2, 0.3, 0.4], atol=1e-12)
     est = out.trajectories["tb3"]["estimate"]
     np.testing.assert_allclose(est.xy_m[-1], [1.4, 2.0], atol=1e-12)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_a_profile_of_the_other_ros_generation_warns(tmp_path: Path, kind: str) -> None:
+    import warnings
+
+    from mrscore.adapters.trajectory_files import AdapterWarning
+
+    bag = _bag(tmp_path, kind)
+    ros1 = load_profile("explore_lite_multirobot_map_merge")
+    assert ros1.ros == 1
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        out = read_bag(bag, ros1)
+    found = [str(w.message) for w in caught if issubclass(w.category, AdapterWarning)]
+    if kind == "ros1":
+        assert found == []
+    else:
+        assert found == [
+            f"{bag}: a ROS 2 bag read with profile 'explore_lite_multirobot_map_merge', which is "
+            "written for ROS 1 (ros: 1); check that its topics, frames and clock fit the bag, "
+            "or use a profile for ROS 2"
+        ]
+    assert out.robots == ("robot_1", "robot_2")  # read all the same

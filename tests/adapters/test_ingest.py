@@ -51,6 +51,7 @@ def test_bag_to_runlog(tmp_path: Path, setup_file: Path) -> None:
     assert meta.start_time_s == pytest.approx(-0.25, abs=1e-3)
 
 
+@pytest.mark.filterwarnings("ignore:.*bag read with profile")
 def test_bag_run_is_scored(tmp_path: Path, setup_file: Path) -> None:
     from mrscore.scoring.score import score_run
 
@@ -156,3 +157,49 @@ def test_same_robot_twice(tmp_path: Path, setup_file: Path) -> None:
     write_tum(Trajectory(np.arange(3.0), np.zeros((3, 2)), np.zeros(3)), path)
     with pytest.raises(AdapterError, match="robot 'robot_0' already has estimate poses"):
         ingest(setup, trajectories=[(None, path), ("robot_0", path)])
+
+
+def test_a_pose_jump_in_a_bag_is_a_warning_and_a_note(tmp_path: Path, setup_file: Path) -> None:
+    from bag_factory import RECORD_START_NS, Scene, odom_msg
+
+    from mrscore.adapters.trajectory_files import AdapterWarning
+
+    # robot_1 at 10 Hz along x at 0.5 m/s, but the pose at t = 100.3 s is at x = 1e300
+    scene = Scene()
+    for i in range(6):
+        x = 1e300 if i == 3 else 0.05 * i
+        scene.add(
+            "/robot_1/odom",
+            "nav_msgs/msg/Odometry",
+            RECORD_START_NS + i * 10**8,
+            odom_msg(x, 1.25, 0.0, 100.0 + 0.1 * i, "robot_1/odom"),
+        )
+    bag = write_bag(tmp_path / "run.bag", scene, "ros1")
+    setup = load_setup(setup_file)
+    with pytest.warns(AdapterWarning) as record:
+        run = ingest(setup, bags=[bag], profile=load_profile("generic"))
+    (message,) = [str(w.message) for w in record]
+    # the setup's robot drives 1 m/s: the bound is 10 m/s
+    assert message.startswith(
+        f"{bag}: robot 'robot_1' (estimate poses): 2 jumps, the first at t = 100.300000 s "
+        "(0.300 s into the run) of 1e+300 m in 0.1 s"
+    ), message
+    assert "bound 10 m/s" in message
+    jump = run.meta.notes["pose_jumps"]["robot_1"]["estimate"]
+    assert jump["count"] == 2
+    assert jump["t_s"] == pytest.approx(0.3, abs=1e-6)
+
+
+def test_find_jumps_by_hand() -> None:
+    from mrscore.trajectories.jumps import find_jumps
+
+    # steps: 1 m in 1 s, 30 m in 1 s, 0.5 m in 0.001 s, 2 m in 0.01 s
+    t = np.array([0.0, 1.0, 2.0, 2.001, 2.011])
+    x = np.array([0.0, 1.0, 31.0, 31.5, 33.5])
+    tr = Trajectory(t, np.column_stack([x, np.zeros(5)]), np.zeros(5))
+    # bound 10 m/s, tolerance 1 m: 30 m in 1 s and 2 m in 0.01 s are jumps, the 0.5 m is not
+    j = find_jumps(tr, 10.0, 1.0)
+    assert (j.count, j.first, j.length_m, j.dt_s) == (2, 2, 30.0, 1.0)
+    assert j.speed_m_s == 30.0
+    assert find_jumps(tr, 300.0, 1.0).count == 0
+    assert find_jumps(Trajectory(t[:1], np.zeros((1, 2)), np.zeros(1)), 1.0, 0.0).count == 0

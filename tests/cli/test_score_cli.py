@@ -594,3 +594,72 @@ def test_a_failed_write_leaves_nothing_half_written(
         "with room"
     ]
     assert not out_dir.exists()
+
+
+def test_a_bag_without_robots_is_an_error(
+    world: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # a merged map and poses on /tf only: the generic profile finds the map and no robot
+    from rosbags.rosbag2 import Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    g = ts.types
+    bag = world / "tf_only"
+    stamp = g["builtin_interfaces/msg/Time"](sec=1, nanosec=0)
+    header = g["std_msgs/msg/Header"](stamp=stamp, frame_id="map")
+    origin = g["geometry_msgs/msg/Pose"](
+        position=g["geometry_msgs/msg/Point"](x=0.0, y=0.0, z=0.0),
+        orientation=g["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+    )
+    grid = g["nav_msgs/msg/OccupancyGrid"](
+        header=header,
+        info=g["nav_msgs/msg/MapMetaData"](
+            map_load_time=stamp, resolution=1.0, width=10, height=10, origin=origin
+        ),
+        data=_room().ravel(),
+    )
+    tf = g["tf2_msgs/msg/TFMessage"](
+        transforms=[
+            g["geometry_msgs/msg/TransformStamped"](
+                header=header,
+                child_frame_id="base_link",
+                transform=g["geometry_msgs/msg/Transform"](
+                    translation=g["geometry_msgs/msg/Vector3"](x=2.5, y=2.5, z=0.0),
+                    rotation=g["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+                ),
+            )
+        ]
+    )
+    with Writer(bag, version=9) as writer:
+        c_map = writer.add_connection("/map", "nav_msgs/msg/OccupancyGrid", typestore=ts)
+        c_tf = writer.add_connection("/tf", "tf2_msgs/msg/TFMessage", typestore=ts)
+        writer.write(c_tf, 10**9, ts.serialize_cdr(tf, "tf2_msgs/msg/TFMessage"))
+        writer.write(c_map, 2 * 10**9, ts.serialize_cdr(grid, "nav_msgs/msg/OccupancyGrid"))
+    args = ["score", "--setup", str(world / "setup.yaml"), "--bag", str(bag), "--json"]
+    code, out, err = run_cli([*args, "--profile", "generic"], monkeypatch, capsys)
+    assert code == 1, out
+    lines = err.strip().splitlines()
+    assert len(lines) == 1
+    assert lines[0].startswith(
+        f"mrscore: error: {bag}: no robot found: profile 'generic' looks for robots on "
+        "/{robot}/map (map), /{robot}/odom (odometry), /{robot}/pose (pose_stamped), "
+        "/{robot}/ground_truth (odometry); the bag has: /map (nav_msgs/msg/OccupancyGrid), "
+        "/tf (tf2_msgs/msg/TFMessage); write a profile"
+    ), lines[0]
+    # a profile that names the robot of the fixed frames reads it
+    profile = world / "single.yaml"
+    profile.write_text(
+        "kind: adapter_profile\nspec_version: 1\nname: single\ndescription: one robot\n"
+        "stack: s\nros: 1\nmaps:\n  - {topic: /map, role: merged}\nposes:\n"
+        "  - {topic: /tf, type: tf, parent_frame: map, child_frame: base_link, robot: bot}\n"
+    )
+    code, out, err = run_cli([*args, "--profile", str(profile)], monkeypatch, capsys)
+    assert code == 0, err
+    assert json.loads(out)["robots"] == ["bot"]
+    # the profile says ROS 1, the bag is ROS 2: one warning line
+    assert err.strip().splitlines() == [
+        f"mrscore: warning: {bag}: a ROS 2 bag read with profile 'single', which is written for "
+        "ROS 1 (ros: 1); check that its topics, frames and clock fit the bag, or use a profile "
+        "for ROS 2"
+    ]
