@@ -258,7 +258,9 @@ class _MapTrack:
         info = msg.info
         rows, cols = int(info.height), int(info.width)
         raw = np.asarray(msg.data, dtype=np.int8)
-        where = f"{self.bag}: map of {self.name}"
+        where = f"{self.bag}: " + (
+            "the merged map" if self.name == MERGED else f"map of {self.name}"
+        )
         if raw.size != rows * cols or rows == 0 or cols == 0:
             raise AdapterError(
                 f"{where}: a map message has {raw.size} cells for "

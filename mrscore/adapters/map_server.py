@@ -198,22 +198,36 @@ def read_image(
 #: A decimal number as C's ``strtod`` (and so yaml-cpp, which both map_servers use) reads it
 #: in full: ``2e-1``, ``1E5``, ``.05``, ``+3``, ``-0.5``.
 _DECIMAL = re.compile(r"^[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?$")
+_INT_TAG = "tag:yaml.org,2002:int"
+_FLOAT_TAG = "tag:yaml.org,2002:float"
 
 
 class _MapYamlLoader(yaml.SafeLoader):
-    """PyYAML's safe loader, reading numbers as the map servers do.
+    """PyYAML's safe loader, reading plain scalars as numbers the way the map servers do.
 
-    YAML 1.1 (PyYAML) needs a dot in a float, so ``resolution: 2e-1`` would be the string
-    ``'2e-1'``; yaml-cpp converts any scalar that reads as a number in full, so ROS tools write
-    and accept such values. Plain scalars in exponent form are floats here too.
+    Both map servers read the YAML with yaml-cpp, which converts a scalar to a number when
+    the whole text is a decimal number (C's ``strtod``). YAML 1.1 (PyYAML) differs: it
+    needs a dot in a float (``resolution: 2e-1`` would be the string ``'2e-1'``), reads
+    ``010`` as octal 8, ``0x10`` as 16, ``1_000`` as 1000 and ``1:30`` as 90. Here a plain
+    scalar is an int when it is decimal digits, a float when it is any other decimal
+    number, and a string otherwise (which the number fields then refuse).
     """
 
 
-_MapYamlLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)[eE][-+]?[0-9]+$"),
-    list("-+0123456789."),
-)
+_MapYamlLoader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers if tag not in (_INT_TAG, _FLOAT_TAG)]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+_MapYamlLoader.add_implicit_resolver(_INT_TAG, re.compile(r"^[-+]?[0-9]+$"), list("-+0123456789"))
+_MapYamlLoader.add_implicit_resolver(_FLOAT_TAG, _DECIMAL, list("-+0123456789."))
+
+
+def _decimal_int(loader: yaml.SafeLoader, node: yaml.Node) -> int:
+    assert isinstance(node, yaml.ScalarNode)
+    return int(loader.construct_scalar(node), 10)  # "010" is ten, not octal eight
+
+
+_MapYamlLoader.add_constructor(_INT_TAG, _decimal_int)
 
 
 def _as_number(value: object) -> float | None:

@@ -288,3 +288,43 @@ def test_lint_unreadable_yaml(tmp_path: Path) -> None:
     (tmp_path / "m.yaml").write_text("image: [x\n")
     (line,) = lint_map_yaml(tmp_path / "m.yaml")
     assert line.startswith("error: ") and "not valid YAML" in line
+
+
+def test_numbers_as_map_server_reads_them(tmp_path: Path) -> None:
+    # ROS tools (yaml-cpp) write and read exponents without a dot; YAML 1.1 would make them
+    # strings. Expected values: Python's own reading of the same decimal text.
+    write_pgm(tmp_path / "m.pgm", np.full((2, 3), 254, dtype=np.uint8))
+    (tmp_path / "m.yaml").write_text(
+        "image: m.pgm\n"
+        "resolution: 2e-1\n"
+        "origin: [-1e+1, 2.5E0, .5]\n"
+        "negate: 0\n"
+        "occupied_thresh: 6.5e-1\n"
+        "free_thresh: '1.96e-1'\n"
+    )
+    grid = read_map(tmp_path / "m.yaml")
+    assert grid.resolution_m == float("2e-1")
+    assert grid.origin == (float("-1e+1"), float("2.5E0"), float(".5"))
+    assert lint_map_problems(tmp_path / "m.yaml") == []
+    for text, expected in (("1e-1", 0.1), (".05", 0.05), ("5E-2", 0.05), ("'0.05'", 0.05)):
+        y = write_yaml(tmp_path / "n.yaml", "m.pgm", resolution=text)
+        assert read_map(y).resolution_m == expected
+
+
+@pytest.mark.parametrize(
+    ("keys", "message"),
+    [
+        ({"resolution": "1e"}, r"resolution = '1e': must be a finite number"),
+        ({"resolution": "0x10"}, r"resolution = '0x10': must be a finite number"),
+        ({"resolution": ".inf"}, r"resolution = '.inf': must be a finite number"),
+        ({"resolution": "1_0"}, r"resolution = '1_0': must be a finite number"),
+        ({"origin": "[.nan, 0, 0]"}, r"origin = \['\.nan', 0, 0\]: must be a list"),
+        ({"origin": "[0x10, 010, 0]"}, r"origin = \['0x10', 10, 0\]: must be a list"),
+        ({"origin": "[1e300, 0, 0]"}, r"origin = \[1e\+300, 0, 0\]: lies more than 1e\+08 m"),
+    ],
+)
+def test_numbers_map_server_refuses(tmp_path: Path, keys: dict[str, object], message: str) -> None:
+    write_pgm(tmp_path / "m.pgm", np.zeros((1, 1), dtype=np.uint8))
+    y = write_yaml(tmp_path / "m.yaml", "m.pgm", **keys)
+    with pytest.raises(AdapterError, match=r"m\.yaml: " + message):
+        read_map(y)

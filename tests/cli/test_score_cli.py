@@ -596,20 +596,18 @@ def test_a_failed_write_leaves_nothing_half_written(
     assert not out_dir.exists()
 
 
-def test_a_bag_without_robots_is_an_error(
-    world: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
-) -> None:
-    # a merged map and poses on /tf only: the generic profile finds the map and no robot
+def _map_and_tf_bag(bag: Path, origin_x: float = 0.0) -> Path:
+    """A ROS 2 bag: /tf map -> base_link at (2.5, 2.5), then the room as the map on /map,
+    its origin at (origin_x, 0)."""
     from rosbags.rosbag2 import Writer
     from rosbags.typesys import Stores, get_typestore
 
     ts = get_typestore(Stores.ROS2_HUMBLE)
     g = ts.types
-    bag = world / "tf_only"
     stamp = g["builtin_interfaces/msg/Time"](sec=1, nanosec=0)
     header = g["std_msgs/msg/Header"](stamp=stamp, frame_id="map")
     origin = g["geometry_msgs/msg/Pose"](
-        position=g["geometry_msgs/msg/Point"](x=0.0, y=0.0, z=0.0),
+        position=g["geometry_msgs/msg/Point"](x=origin_x, y=0.0, z=0.0),
         orientation=g["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
     )
     grid = g["nav_msgs/msg/OccupancyGrid"](
@@ -636,6 +634,14 @@ def test_a_bag_without_robots_is_an_error(
         c_tf = writer.add_connection("/tf", "tf2_msgs/msg/TFMessage", typestore=ts)
         writer.write(c_tf, 10**9, ts.serialize_cdr(tf, "tf2_msgs/msg/TFMessage"))
         writer.write(c_map, 2 * 10**9, ts.serialize_cdr(grid, "nav_msgs/msg/OccupancyGrid"))
+    return bag
+
+
+def test_a_bag_without_robots_is_an_error(
+    world: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # a merged map and poses on /tf only: the generic profile finds the map and no robot
+    bag = _map_and_tf_bag(world / "tf_only")
     args = ["score", "--setup", str(world / "setup.yaml"), "--bag", str(bag), "--json"]
     code, out, err = run_cli([*args, "--profile", "generic"], monkeypatch, capsys)
     assert code == 1, out
@@ -663,3 +669,28 @@ def test_a_bag_without_robots_is_an_error(
         "ROS 1 (ros: 1); check that its topics, frames and clock fit the bag, or use a profile "
         "for ROS 2"
     ]
+
+
+@pytest.mark.parametrize(("origin_x", "shown"), [(math.nan, "nan"), (1e300, "1e+300")])
+def test_a_bag_map_with_a_corrupt_origin_is_one_line(
+    world: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    origin_x: float,
+    shown: str,
+) -> None:
+    bag = _map_and_tf_bag(world / "bad_origin", origin_x)
+    profile = world / "single.yaml"
+    profile.write_text(
+        "kind: adapter_profile\nspec_version: 1\nname: single\ndescription: one robot\n"
+        "stack: s\nmaps:\n  - {topic: /map, role: merged}\nposes:\n"
+        "  - {topic: /tf, type: tf, parent_frame: map, child_frame: base_link, robot: bot}\n"
+    )
+    args = ["score", "--setup", str(world / "setup.yaml"), "--bag", str(bag)]
+    code, _out, err = run_cli([*args, "--profile", str(profile)], monkeypatch, capsys)
+    assert code == 1
+    lines = err.strip().splitlines()
+    assert len(lines) == 1
+    assert lines[0].startswith(
+        f"mrscore: error: {bag}: the merged map: info.origin = position ({shown}, 0.0)"
+    ), lines[0]
