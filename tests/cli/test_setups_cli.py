@@ -356,3 +356,30 @@ def test_write_map_writes_both_files_or_neither(tmp_path: Path) -> None:
     with pytest.raises(AdapterError, match=r"m\.yaml: cannot be written \(Is a directory\)"):
         write_map(grid, tmp_path / "m.yaml")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.yaml"]
+
+
+def test_copy_takes_a_map_server_terrain_and_its_image(tmp_path: Path) -> None:
+    from map_setup import write_map_setup
+
+    from mrscore.maps.grid import OccupancyGrid
+
+    room = np.zeros((6, 6), np.int8)
+    room[0, :] = room[-1, :] = room[:, 0] = room[:, -1] = 100
+    source = tmp_path / "source"
+    setup_file = write_map_setup(
+        source, "lab/box-v1", OccupancyGrid(room, 1.0), [(2.5, 2.5)], {"scoring_resolution_m": 1}
+    )
+    folder = tmp_path / "copy"
+    result = runner.invoke(app, ["setups", "copy", str(setup_file), str(folder)])
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in folder.iterdir()) == ["box-v1.yaml", "gt.pgm", "gt.yaml"]
+    for name in ("gt.pgm", "gt.yaml"):
+        assert (folder / name).read_bytes() == (source / name).read_bytes()
+    copied = load_setup(folder / "box-v1.yaml")
+    assert setup_hash(copied) == setup_hash(load_setup(setup_file))
+    # the walls of the room are where they were
+    assert np.array_equal(
+        load_ground_truth(copied).grid(1.0).trinary(),
+        load_ground_truth(load_setup(setup_file)).grid(1.0).trinary(),
+    )
+    assert validate_paths([folder]).ok
