@@ -177,3 +177,27 @@ def test_every_reference_setup_loads_and_validates(setup_id: str) -> None:
     assert setup.id == setup_id
     errors = [p.line() for p in validate_setup(setup, setup_id) if p.severity == "error"]
     assert errors == []
+
+
+def test_every_database_setup_names_its_terrain_portably(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from mrscore.resources import data_dir
+    from mrscore.setups.registry import portable_setup
+    from mrscore.spec.hashing import ground_truth_files
+
+    database = data_dir("reference_setups").resolve()
+    registry = default_registry()
+    monkeypatch.chdir(tmp_path)  # nowhere near the database
+    for setup_id in registry.ids():
+        setup = registry.get(setup_id)
+        portable = portable_setup(setup).with_base_dir(None)
+        ref = portable.environment.ground_truth.model_dump()
+        name = ref.get("file") or ref["yaml"]
+        assert name.startswith("mrscore:"), (setup_id, name)
+        original = ground_truth_files(setup)
+        found = ground_truth_files(portable)
+        assert sorted(found) == sorted(original)
+        for role, path in found.items():
+            assert path.resolve() == original[role].resolve()
+            assert path.resolve().is_relative_to(database)
