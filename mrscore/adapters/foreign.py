@@ -27,11 +27,13 @@ _ROBOT_PREFIX = re.compile(r"^(?P<robot>[A-Za-z][A-Za-z0-9_\-]*)=(?P<path>.+)$")
 
 @dataclass(frozen=True)
 class ForeignScore:
-    """A foreign run and its scores; ``out_dir`` is where they were written (or None)."""
+    """A foreign run and its scores; ``out_dir`` is where they were written (or None), and
+    ``written`` what was written there."""
 
     runlog: RunLog
     card: ScoreCard
     out_dir: Path | None = None
+    written: tuple[Path, ...] = ()
 
 
 def split_robot(arg: str) -> tuple[str | None, Path]:
@@ -166,9 +168,10 @@ def score_foreign(
     if strict and found:
         more = f" (and {len(found) - 1} more warning(s))" if len(found) > 1 else ""
         raise AdapterError(f"{found[0].message}{more}; --strict treats warnings as errors")
+    written: tuple[Path, ...] = ()
     if out is not None:
-        _write_out(out, runlog if runlog_dir is None else None, card, write_scorecard)
-    return ForeignScore(runlog=runlog, card=card, out_dir=out)
+        written = _write_out(out, runlog if runlog_dir is None else None, card, write_scorecard)
+    return ForeignScore(runlog=runlog, card=card, out_dir=out, written=written)
 
 
 #: What ``score --out DIR`` writes into ``DIR``.
@@ -202,8 +205,11 @@ def check_out_dir(out: Path, *, scoring_runlog: Path | None = None) -> None:
         raise AdapterError(f"{out}: --out folder: {reason}; give a folder you may write to")
 
 
-def _write_out(out: Path, runlog: RunLog | None, card: ScoreCard, write_scorecard: Any) -> None:
-    """Write the RunLog (when given) and the ScoreCard into ``out``: both or neither."""
+def _write_out(
+    out: Path, runlog: RunLog | None, card: ScoreCard, write_scorecard: Any
+) -> tuple[Path, ...]:
+    """Write the RunLog (when given) and the ScoreCard into ``out``, both or neither; returns
+    what was written."""
     import shutil
 
     written: list[Path] = []
@@ -217,7 +223,7 @@ def _write_out(out: Path, runlog: RunLog | None, card: ScoreCard, write_scorecar
             target = out / "runlog"
             written.append(write_runlog(runlog, target))
         target = out / "scorecard.json"
-        write_scorecard(card, target)
+        written.append(write_scorecard(card, target))
     except BaseException as exc:
         for path in written:
             shutil.rmtree(path, ignore_errors=True)
@@ -230,6 +236,7 @@ def _write_out(out: Path, runlog: RunLog | None, card: ScoreCard, write_scorecar
             f"{target}: cannot be written ({what}); nothing was written to {out}: give an --out "
             "folder you may write to, on a disk with room"
         ) from None
+    return tuple(written)
 
 
 def summary_json(result: ForeignScore) -> dict[str, Any]:

@@ -63,8 +63,13 @@ def _print_table(result: ForeignScore) -> None:
             markup=False,
             highlight=False,
         )
-    if result.out_dir is not None:
-        console.print(f"wrote {result.out_dir}/runlog and {result.out_dir}/scorecard.json")
+    if result.written:
+        console.print(
+            "wrote " + " and ".join(str(p) for p in result.written),
+            markup=False,
+            highlight=False,
+            soft_wrap=True,
+        )
 
 
 @contextlib.contextmanager

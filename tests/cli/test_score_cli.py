@@ -108,6 +108,7 @@ def test_table_and_out_dir(
     assert code == 0, err
     for name in ("exploration_time", "exploration_cost", "map_quality", "m2/m"):
         assert name in out
+    assert f"wrote {out_dir / 'runlog'} and {out_dir / 'scorecard.json'}" in out
     card = json.loads((out_dir / "scorecard.json").read_text())
     assert card["metrics"]["map_quality"]["value"] == pytest.approx(0.48)
     assert (out_dir / "runlog" / "runlog.json").is_file()
