@@ -597,10 +597,10 @@ def test_a_failed_write_leaves_nothing_half_written(
     assert not out_dir.exists()
 
 
-def _map_and_tf_bag(bag: Path, origin_x: float = 0.0) -> Path:
-    """A ROS 2 bag: /tf map -> base_link at (2.5, 2.5), then the room as the map on /map,
-    its origin at (origin_x, 0)."""
-    from rosbags.rosbag2 import Writer
+def _map_and_tf_bag(bag: Path, origin_x: float = 0.0, storage: str = "sqlite3") -> Path:
+    """A ROS 2 bag (``storage`` sqlite3 or mcap): /tf map -> base_link at (2.5, 2.5), then the
+    room as the map on /map, its origin at (origin_x, 0)."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
     ts = get_typestore(Stores.ROS2_HUMBLE)
@@ -630,7 +630,8 @@ def _map_and_tf_bag(bag: Path, origin_x: float = 0.0) -> Path:
             )
         ]
     )
-    with Writer(bag, version=9) as writer:
+    plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
+    with Writer(bag, version=9, storage_plugin=plugin) as writer:
         c_map = writer.add_connection("/map", "nav_msgs/msg/OccupancyGrid", typestore=ts)
         c_tf = writer.add_connection("/tf", "tf2_msgs/msg/TFMessage", typestore=ts)
         writer.write(c_tf, 10**9, ts.serialize_cdr(tf, "tf2_msgs/msg/TFMessage"))
@@ -695,3 +696,45 @@ def test_a_bag_map_with_a_corrupt_origin_is_one_line(
     assert lines[0].startswith(
         f"mrscore: error: {bag}: the merged map: info.origin = position ({shown}, 0.0)"
     ), lines[0]
+
+
+_SINGLE_PROFILE = (
+    "kind: adapter_profile\nspec_version: 1\nname: single\ndescription: one robot\n"
+    "stack: s\nros: 2\nmaps:\n  - {topic: /map, role: merged}\nposes:\n"
+    "  - {topic: /tf, type: tf, parent_frame: map, child_frame: base_link, robot: bot}\n"
+)
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_a_lone_ros2_storage_file_is_scored(
+    world: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], storage: str
+) -> None:
+    folder = _map_and_tf_bag(world / "shared", storage=storage)
+    (folder / "metadata.yaml").unlink()
+    (lone,) = list(folder.iterdir())
+    shared = world / f"recording{lone.suffix}"
+    lone.rename(shared)  # a single file as it is shared, nothing beside it
+    (world / "single.yaml").write_text(_SINGLE_PROFILE)
+    args = ["score", "--setup", str(world / "setup.yaml"), "--bag", str(shared), "--json"]
+    code, out, err = run_cli([*args, "--profile", str(world / "single.yaml")], monkeypatch, capsys)
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["robots"] == ["bot"]
+    # the bag's map is the whole room: every cell of the ground truth known and right
+    assert doc["metrics"]["map_quality"] == pytest.approx(1.0)
+
+
+def test_a_map_yaml_as_ros_tools_write_it(
+    world: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    text = (world / "explored.yaml").read_text()
+    assert "resolution: 1.0\n" in text and "origin: [0.0, 0.0, 0.0]" in text
+    text = text.replace("resolution: 1.0", "resolution: 1e0").replace(
+        "origin: [0.0, 0.0, 0.0]", "origin: [0e0, -0E-1, 0]"
+    )
+    (world / "explored.yaml").write_text(text.replace("free_thresh: 0.196", "free_thresh: 1.96e-1"))
+    code, out, err = run_cli([*_base(world), "--json"], monkeypatch, capsys)
+    assert code == 0, err
+    m = json.loads(out)["metrics"]
+    assert m["map_completeness"] == pytest.approx(0.5)  # the hand values of the fixture
+    assert m["map_quality"] == pytest.approx(0.48)
