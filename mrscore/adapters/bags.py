@@ -17,6 +17,13 @@ Times are seconds relative to :attr:`BagContents.time_origin_s`, the first stamp
 chosen clock seen in the bag (float32 first-known times stay precise that way). ``header``
 uses each message's ``header.stamp`` (a zero stamp falls back to the record time and is
 counted); ``record`` uses the time the message was written to the bag.
+
+Poses follow the rules of trajectory files: stamps must increase strictly per robot and
+source (``allow_unsorted`` sorts them and drops repeats), and an all-zero quaternion is an
+error. Map messages must have a positive resolution and a finite origin within
+:data:`~mrscore.adapters.map_server.MAX_ORIGIN_M` of their frame. A profile written for the
+other ROS generation (``ros``) than the bag's gives an
+:class:`~mrscore.adapters.trajectory_files.AdapterWarning`.
 """
 
 from __future__ import annotations

@@ -9,6 +9,14 @@ value of which is kept in ``meta.notes["time_origin_s"]``: the first bag's origi
 are given (trajectory files are then taken to use the same clock), else the earliest stamp of
 the trajectory files.
 
+Pose jumps. A step between two poses faster than any robot of the setup moves
+(:data:`JUMP_SPEED_FACTOR` times its fastest robot type, steps up to :data:`JUMP_TOLERANCE_M`
+excepted) is an :class:`~mrscore.adapters.trajectory_files.AdapterWarning` naming the input,
+the robot and the time, and is recorded in ``meta.notes["pose_jumps"]``; the poses are kept.
+
+A bag in which the profile finds no robot is an error: a score without robots measures no
+exploration.
+
 A map_server map carries no time. Given without a bag, it is one final snapshot placed at
 the last trajectory stamp (or at 0 without trajectories), and ``meta.notes["map_time_known"]``
 is False: the scorer then scores the final map but gives no exploration time.
@@ -18,6 +26,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
 import re
 import warnings
 from collections.abc import Sequence
@@ -224,6 +233,11 @@ def ingest(
         folder = Path(files_dir)
         if not folder.is_dir():
             raise AdapterError(f"{folder}: no such folder; give the folder holding the logs")
+        if not os.access(folder, os.R_OK | os.X_OK):  # else its files would seem missing
+            raise AdapterError(
+                f"{folder}: the folder cannot be read (Permission denied); give read "
+                "permission to it"
+            )
         if profile.files is None:
             raise AdapterError(
                 f"profile = {profile.name!r}: has no files section, so it cannot read a folder; "

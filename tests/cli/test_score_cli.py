@@ -552,6 +552,21 @@ def test_an_unreadable_input_is_one_line(world: Path, locked: str) -> None:
 
 
 @pytest.mark.usefixtures("permissions_enforced")
+def test_an_unreadable_log_folder_is_one_line(world: Path) -> None:
+    logs = world / "logs"
+    (logs / "poses").mkdir(parents=True)
+    (logs / "poses" / "robot_0.tum").write_text((world / "robot_0.tum").read_text())
+    logs.chmod(0o311)  # may be entered, not listed
+    args = ["score", "--setup", str(world / "setup.yaml"), "--dir", str(logs)]
+    code, out, err = run_honouring_permissions([*args, "--profile", "generic"])
+    assert code == 1, out
+    assert err == (
+        f"mrscore: error: {logs}: the folder cannot be read (Permission denied); give read "
+        "permission to it\n"
+    )
+
+
+@pytest.mark.usefixtures("permissions_enforced")
 @pytest.mark.parametrize("inside", ["", "new/deeper"])
 def test_a_read_only_out_folder_is_one_line(world: Path, inside: str) -> None:
     locked = world / "locked"
