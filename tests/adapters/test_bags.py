@@ -434,3 +434,55 @@ def test_a_profile_of_the_other_ros_generation_warns(tmp_path: Path, kind: str) 
             "or use a profile for ROS 2"
         ]
     assert out.robots == ("robot_1", "robot_2")  # read all the same
+
+
+TF_POSES = {
+    "poses": [
+        {
+            "topic": "/tf",
+            "type": "tf",
+            "parent_frame": "{robot}/odom",
+            "child_frame": "{robot}/base_link",
+        }
+    ]
+}
+
+
+def test_tf_stamps_going_back_and_zero_rotations(tmp_path: Path) -> None:
+    from bag_factory import tf_msg
+
+    scene = Scene()
+    for i, t in enumerate((5.0, 5.2, 5.1)):
+        scene.add(
+            "/tf",
+            "tf2_msgs/msg/TFMessage",
+            RECORD_START_NS + i * 10**8,
+            tf_msg([("robot_1/odom", "robot_1/base_link", 0.1 * i, 0.0, 0.0)], t),
+        )
+    (tmp_path / "a").mkdir()
+    bag = _bag(tmp_path / "a", "mcap", scene)
+    with pytest.raises(
+        AdapterError,
+        match=r"/tf robot_1/odom -> robot_1/base_link: transform 3: time stamp 5\.100000000 s "
+        r"does not come after 5\.200000000 s",
+    ):
+        read_bag(bag, _profile(**TF_POSES))
+    tr = read_bag(bag, _profile(**TF_POSES), allow_unsorted=True).trajectories["robot_1"]
+    np.testing.assert_allclose(tr["estimate"].xy_m[:, 0], [0.0, 0.2, 0.1], atol=1e-12)
+
+    def zero(ts: object) -> object:
+        msg = tf_msg([("robot_1/odom", "robot_1/base_link", 0.0, 0.0, 0.0)], 7.0)(ts)
+        q = msg.transforms[0].transform.rotation
+        q.x = q.y = q.z = q.w = 0.0
+        return msg
+
+    scene = Scene()
+    scene.add("/tf", "tf2_msgs/msg/TFMessage", RECORD_START_NS, zero)
+    (tmp_path / "b").mkdir()
+    bag = _bag(tmp_path / "b", "ros1", scene)
+    with pytest.raises(
+        AdapterError,
+        match=r"run\.bag: /tf robot_1/odom -> robot_1/base_link at record time "
+        r"1700000000\.000000000 s: the orientation quaternion x y z w is all zeros",
+    ):
+        read_bag(bag, _profile(**TF_POSES))
