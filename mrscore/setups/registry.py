@@ -416,6 +416,8 @@ def copy_setup(setup: Setup, folder: Path, *, setup_id: str | None = None) -> Pa
         else _with_ground_truth_ref(setup, target_rel.as_posix())
     )
     setup_file = folder / f"{setup.id.rsplit('/', 1)[-1]}.yaml"
+    if setup_file in writes:  # the terrain has that name already
+        setup_file = setup_file.with_suffix(".setup.yaml")
     writes = {setup_file: dump_yaml(copied).encode("utf-8"), **writes}
     taken = [p for p in writes if p.exists()]
     if taken:
