@@ -363,9 +363,10 @@ def copy_setup(setup: Setup, folder: Path, *, setup_id: str | None = None) -> Pa
     way to start a variant of a reference setup; returns the setup file written.
 
     The setup file is ``folder/<name>.yaml`` (the last part of the id; ``<name>.setup.yaml``
-    when the terrain has that name), every field written out. The terrain keeps its path when that path stays inside ``folder`` (so a copy that is
-    not edited has the reference's content hash), else it goes to ``folder/terrains/``. A
-    map_server terrain takes its image along. ``setup_id`` gives the copy a new id. Nothing
+    when the terrain has that name), every field written out. The terrain keeps its path
+    when that path stays inside ``folder`` (so a copy that is not edited has the reference's
+    content hash), else it goes to ``folder/terrains/``. A map_server terrain takes its image
+    along. ``setup_id`` gives the copy a new id. Nothing
     is overwritten: a file that exists already is an error, before anything is written.
 
     Raises:
