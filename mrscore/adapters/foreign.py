@@ -5,13 +5,14 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 from mrscore.adapters.ingest import AlignMode, MapInput, TrajectoryInput, ingest
-from mrscore.adapters.trajectory_files import TrajectoryFormat
+from mrscore.adapters.trajectory_files import AdapterWarning, TrajectoryFormat
 from mrscore.errors import AdapterError, RegistryError
 from mrscore.runlog.model import RunLog
 from mrscore.scoring.scorecard import ScoreCard
@@ -26,11 +27,13 @@ _ROBOT_PREFIX = re.compile(r"^(?P<robot>[A-Za-z][A-Za-z0-9_\-]*)=(?P<path>.+)$")
 
 @dataclass(frozen=True)
 class ForeignScore:
-    """A foreign run and its scores; ``out_dir`` is where they were written (or None)."""
+    """A foreign run and its scores; ``out_dir`` is where they were written (or None), and
+    ``written`` what was written there."""
 
     runlog: RunLog
     card: ScoreCard
     out_dir: Path | None = None
+    written: tuple[Path, ...] = ()
 
 
 def split_robot(arg: str) -> tuple[str | None, Path]:
@@ -97,6 +100,7 @@ def score_foreign(
     kitti_rate_hz: float | None = None,
     out_dir: Path | str | None = None,
     progress: bool = False,
+    strict: bool = False,
 ) -> ForeignScore:
     """Read foreign logs (or a native RunLog folder), score them against the setup, and write
     the RunLog and ScoreCard to ``out_dir`` when given.
@@ -104,12 +108,19 @@ def score_foreign(
     Args: as :func:`mrscore.adapters.ingest.ingest`; ``setup`` is a setup, a reference id or a
     setup file; ``profile`` a profile, a shipped profile's name or a profile file;
     ``runlog_dir`` a RunLog folder scored as it is (nothing else may be given then).
+    Findings about the logs (pose jumps, poses out of the plane) are
+    :class:`~mrscore.adapters.trajectory_files.AdapterWarning` warnings; ``strict`` makes
+    the first of them an error, raised before anything is written.
 
     Raises:
-        MrscoreError: any input cannot be read or scored (one line).
+        MrscoreError: any input cannot be read or scored (one line); with ``strict``, a
+            warning about the logs.
     """
     from mrscore.scoring.score import score_run, write_scorecard
 
+    out = None if out_dir is None else Path(out_dir)
+    if out is not None:
+        check_out_dir(out, scoring_runlog=None if runlog_dir is None else Path(runlog_dir))
     the_setup = resolve_setup(setup) if isinstance(setup, str) else setup
     prof: AdapterProfile | None
     if isinstance(profile, str | Path):
@@ -118,43 +129,114 @@ def score_foreign(
         prof = load_profile(profile)
     else:
         prof = profile  # None, or already a profile
-    if runlog_dir is not None:
-        if maps or trajectories or bags or files_dir is not None:
-            raise AdapterError(
-                "--runlog: a RunLog is scored as it is; do not give maps, trajectories, bags or "
-                "a folder with it"
-            )
-        # The on-disk RunLog (and pyarrow) only when one is read or written.
-        from mrscore.runlog.io import read_runlog
-
-        runlog = read_runlog(Path(runlog_dir))
-    else:
-        runlog = ingest(
-            the_setup,
-            maps=maps,
-            trajectories=trajectories,
-            bags=bags,
-            profile=prof,
-            align=align,
-            clock=clock,
-            progress=progress,
-            files_dir=files_dir,
-            trajectory_format=trajectory_format,
-            trajectory_source=trajectory_source,
-            allow_unsorted=allow_unsorted,
-            kitti_rate_hz=kitti_rate_hz,
+    if runlog_dir is not None and (maps or trajectories or bags or files_dir is not None):
+        raise AdapterError(
+            "--runlog: a RunLog is scored as it is; do not give maps, trajectories, bags or "
+            "a folder with it"
         )
-    card = score_run(runlog, the_setup)
-    written: Path | None = None
-    if out_dir is not None:
-        written = Path(out_dir)
-        written.mkdir(parents=True, exist_ok=True)
-        if runlog_dir is None:
+    caught: list[warnings.WarningMessage] = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", AdapterWarning)
+            if runlog_dir is not None:
+                # The on-disk RunLog (and pyarrow) only when one is read or written.
+                from mrscore.runlog.io import read_runlog
+
+                runlog = read_runlog(Path(runlog_dir))
+            else:
+                runlog = ingest(
+                    the_setup,
+                    maps=maps,
+                    trajectories=trajectories,
+                    bags=bags,
+                    profile=prof,
+                    align=align,
+                    clock=clock,
+                    progress=progress,
+                    files_dir=files_dir,
+                    trajectory_format=trajectory_format,
+                    trajectory_source=trajectory_source,
+                    allow_unsorted=allow_unsorted,
+                    kitti_rate_hz=kitti_rate_hz,
+                )
+            card = score_run(runlog, the_setup)
+    finally:
+        if not strict:  # passed on to the caller as they were raised
+            for w in caught:
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    found = [w for w in caught if issubclass(w.category, AdapterWarning)]
+    if strict and found:
+        more = f" (and {len(found) - 1} more warning(s))" if len(found) > 1 else ""
+        raise AdapterError(f"{found[0].message}{more}; --strict treats warnings as errors")
+    written: tuple[Path, ...] = ()
+    if out is not None:
+        written = _write_out(out, runlog if runlog_dir is None else None, card, write_scorecard)
+    return ForeignScore(runlog=runlog, card=card, out_dir=out, written=written)
+
+
+#: What ``score --out DIR`` writes into ``DIR``.
+OUT_ENTRIES = ("runlog", "scorecard.json")
+
+
+def check_out_dir(out: Path, *, scoring_runlog: Path | None = None) -> None:
+    """Refuse an ``--out`` folder that holds a scored run already or cannot be written,
+    before anything is read or written (a scored run is never overwritten, as ``mrscore
+    run`` never overwrites its results). ``scoring_runlog``: the RunLog folder scored as it
+    is, which may be ``out/runlog`` itself (only the ScoreCard is written then).
+
+    Raises:
+        AdapterError: one line naming the folder and what to do.
+    """
+    from mrscore._atomic import unwritable_reason
+
+    if out.exists() and not out.is_dir():
+        raise AdapterError(f"--out = {str(out)!r}: is a file, not a folder; give a folder path")
+    entries = list(OUT_ENTRIES)
+    if scoring_runlog is not None and (out / "runlog").resolve() == scoring_runlog.resolve():
+        entries.remove("runlog")
+    taken = [name for name in entries if (out / name).exists() or (out / name).is_symlink()]
+    if taken:
+        raise AdapterError(
+            f"{out}: already holds {' and '.join(taken)} of a scored run and is never "
+            "overwritten; give another --out folder (or remove them first)"
+        )
+    reason = unwritable_reason(out)
+    if reason is not None:
+        raise AdapterError(f"{out}: --out folder: {reason}; give a folder you may write to")
+
+
+def _write_out(
+    out: Path, runlog: RunLog | None, card: ScoreCard, write_scorecard: Any
+) -> tuple[Path, ...]:
+    """Write the RunLog (when given) and the ScoreCard into ``out``, both or neither; returns
+    what was written."""
+    import shutil
+
+    written: list[Path] = []
+    made = not out.exists()
+    target = out
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        if runlog is not None:
             from mrscore.runlog.io import write_runlog
 
-            write_runlog(runlog, written / "runlog", overwrite=True)
-        write_scorecard(card, written / "scorecard.json")
-    return ForeignScore(runlog=runlog, card=card, out_dir=written)
+            target = out / "runlog"
+            written.append(write_runlog(runlog, target))
+        target = out / "scorecard.json"
+        written.append(write_scorecard(card, target))
+    except BaseException as exc:
+        for path in written:
+            shutil.rmtree(path, ignore_errors=True)
+        if made:
+            shutil.rmtree(out, ignore_errors=True)
+        if not isinstance(exc, OSError):
+            raise
+        what = exc.strerror or type(exc).__name__
+        raise AdapterError(
+            f"{target}: cannot be written ({what}); nothing was written to {out}: give an --out "
+            "folder you may write to, on a disk with room"
+        ) from None
+    return tuple(written)
 
 
 def summary_json(result: ForeignScore) -> dict[str, Any]:

@@ -9,6 +9,14 @@ value of which is kept in ``meta.notes["time_origin_s"]``: the first bag's origi
 are given (trajectory files are then taken to use the same clock), else the earliest stamp of
 the trajectory files.
 
+Pose jumps. A step between two poses faster than any robot of the setup moves
+(:data:`JUMP_SPEED_FACTOR` times its fastest robot type, steps up to :data:`JUMP_TOLERANCE_M`
+excepted) is an :class:`~mrscore.adapters.trajectory_files.AdapterWarning` naming the input,
+the robot and the time, and is recorded in ``meta.notes["pose_jumps"]``; the poses are kept.
+
+A bag in which the profile finds no robot is an error: a score without robots measures no
+exploration.
+
 A map_server map carries no time. Given without a bag, it is one final snapshot placed at
 the last trajectory stamp (or at 0 without trajectories), and ``meta.notes["map_time_known"]``
 is False: the scorer then scores the final map but gives no exploration time.
@@ -18,7 +26,9 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
 import re
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
@@ -26,7 +36,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from mrscore import __version__
-from mrscore.adapters.trajectory_files import TrajectoryFormat, read_trajectory
+from mrscore.adapters.trajectory_files import AdapterWarning, TrajectoryFormat, read_trajectory
 from mrscore.errors import AdapterError
 from mrscore.runlog.model import (
     MERGED,
@@ -188,7 +198,7 @@ def ingest(
         trajectory_format: the format of the trajectory files (``auto`` guesses).
         trajectory_source: ``ground_truth`` or ``estimate`` for trajectory files (default: the
             profile's ``files.trajectory_source``, else ``estimate``).
-        allow_unsorted: sort trajectory files by time instead of raising.
+        allow_unsorted: sort the poses of trajectory files and bags by time instead of raising.
         map_semantics: how map_server images are read (``ros1`` or ``nav2``).
         kitti_rate_hz: pose rate of KITTI files, which carry no stamps.
 
@@ -223,6 +233,11 @@ def ingest(
         folder = Path(files_dir)
         if not folder.is_dir():
             raise AdapterError(f"{folder}: no such folder; give the folder holding the logs")
+        if not os.access(folder, os.R_OK | os.X_OK):  # else its files would seem missing
+            raise AdapterError(
+                f"{folder}: the folder cannot be read (Permission denied); give read "
+                "permission to it"
+            )
         if profile.files is None:
             raise AdapterError(
                 f"profile = {profile.name!r}: has no files section, so it cannot read a folder; "
@@ -252,6 +267,7 @@ def ingest(
     # ---- bags: their own time origin; the first bag's origin is the run's
     origin: float | None = None
     contents: list[BagContents] = []
+    where: dict[tuple[str, PoseSource], str] = {}  # the input each trajectory came from
     if bags:
         from mrscore.adapters.bags import read_bag
     for bag in bags:
@@ -262,6 +278,7 @@ def ingest(
             sampling_rate_hz=setup.protocol.sampling_rate_hz,
             clock=clock,
             progress=progress,
+            allow_unsorted=allow_unsorted,
         )
         contents.append(c)
     if contents:
@@ -280,6 +297,7 @@ def ingest(
                             "robot's poses once"
                         )
                     trajs.setdefault(robot, {})[src] = _shift_trajectory(tr, dt)
+                    where[(robot, src)] = str(c.path) if c.path is not None else "bag"
 
     # ---- trajectory files
     files_read: list[str] = []
@@ -300,6 +318,7 @@ def ingest(
                     "poses once (name files ROBOT=FILE)"
                 )
             trajs.setdefault(robot, {})[source] = _shift_trajectory(tr, -origin)
+            where[(robot, source)] = str(path)
         notes["inputs"]["trajectories"] = files_read
     if origin is None:
         origin = 0.0
@@ -318,6 +337,10 @@ def ingest(
                 )
             snapshots.append(MapSnapshot(t_s=t_map, robot=robot, grid=grid))
         notes["inputs"]["maps"] = {robot: str(path) for robot, path in map_inputs}
+
+    jumps = _pose_jumps(setup, trajs, where, origin)
+    if jumps:
+        notes["pose_jumps"] = jumps
 
     # ---- frames: profile's known transform, a given one, or an estimate per map
     if profile is not None and profile.frame_transform is not None and mode == "none":
@@ -343,6 +366,9 @@ def ingest(
         notes["alignment"] = {"mode": "none"}
 
     robots = sorted({s.robot for s in snapshots if s.robot != MERGED} | set(trajs), key=natural_key)
+    if contents and not robots:
+        assert profile is not None
+        _no_robot(contents[0], profile)
     if len(robots) != setup.fleet.size:
         notes["fleet_size_mismatch"] = {"found": len(robots), "setup": setup.fleet.size}
     times = [s.t_s for s in snapshots]
@@ -371,6 +397,73 @@ def ingest(
         notes={**notes, "profile": profile.name if profile is not None else None},
     )
     return RunLog(meta=meta, trajectories=trajs, maps=InMemoryMaps(snapshots))
+
+
+#: A step between two poses faster than this many times the setup's fastest robot type is a
+#: jump (a corrupt pose or a relocalisation), not driving.
+JUMP_SPEED_FACTOR = 10.0
+#: Steps up to this length (metres) are never jumps, however short their time step: pose
+#: noise between messages stamped milliseconds apart.
+JUMP_TOLERANCE_M = 1.0
+
+
+def jump_speed_bound_m_s(setup: Setup) -> float:
+    """The fastest believable speed of any robot of ``setup`` (m/s):
+    :data:`JUMP_SPEED_FACTOR` times the fastest robot type's ``max_linear_speed_m_s``."""
+    fastest = max(rt.locomotion.max_linear_speed_m_s for rt in setup.robot_types)
+    return JUMP_SPEED_FACTOR * fastest
+
+
+def _pose_jumps(
+    setup: Setup,
+    trajs: dict[str, dict[PoseSource, Trajectory]],
+    where: dict[tuple[str, PoseSource], str],
+    origin: float,
+) -> dict[str, dict[str, dict[str, float | int]]]:
+    """Warn (:class:`AdapterWarning`, one per trajectory) about steps faster than any robot
+    of the setup moves, and return them for the RunLog's notes."""
+    from mrscore.trajectories.jumps import find_jumps
+
+    bound = jump_speed_bound_m_s(setup)
+    found: dict[str, dict[str, dict[str, float | int]]] = {}
+    for robot in sorted(trajs, key=natural_key):
+        for src, tr in sorted(trajs[robot].items()):
+            j = find_jumps(tr, bound, JUMP_TOLERANCE_M)
+            if j.count == 0:
+                continue
+            t_rel = float(tr.t_s[j.first])
+            found.setdefault(robot, {})[src] = {
+                "count": j.count,
+                "t_s": t_rel,
+                "length_m": j.length_m,
+                "dt_s": j.dt_s,
+            }
+            more = f"{j.count} jumps, the first" if j.count > 1 else "a jump"
+            warnings.warn(
+                f"{where.get((robot, src), 'input')}: robot {robot!r} ({src} poses): {more} at "
+                f"t = {t_rel + origin:.6f} s ({t_rel:.3f} s into the run) of {j.length_m:.3g} m "
+                f"in {j.dt_s:.3g} s ({j.speed_m_s:.3g} m/s), faster than any robot of the setup "
+                f"moves (bound {bound:g} m/s: {JUMP_SPEED_FACTOR:g} x the fastest robot type); "
+                "the path length counts it: check the log for a corrupt pose (--strict refuses "
+                "such logs)",
+                AdapterWarning,
+                stacklevel=3,
+            )
+    return found
+
+
+def _no_robot(bag: BagContents, profile: AdapterProfile) -> None:
+    """Raise: bags were read and no robot was found (a score without robots measures no
+    exploration, whatever its map)."""
+    from mrscore.adapters.bags import robot_sources
+
+    listing = ", ".join(f"{n} ({t})" for n, t in sorted(bag.topics.items())) or "none"
+    raise AdapterError(
+        f"{bag.path}: no robot found: profile {profile.name!r} looks for robots on "
+        f"{robot_sources(profile)}; the bag has: {listing}; write a profile that names the "
+        "bag's pose topics (a tf source with parent_frame and child_frame, or robot: NAME for a "
+        "topic without {robot}), or give the robots' trajectories (--trajectory)"
+    )
 
 
 def _run_id(digest: str, inputs: list[str]) -> str:
@@ -423,4 +516,10 @@ def _auto_align(
     return out_snaps, out_trajs, note
 
 
-__all__ = ["AlignMode", "ingest"]
+__all__ = [
+    "JUMP_SPEED_FACTOR",
+    "JUMP_TOLERANCE_M",
+    "AlignMode",
+    "ingest",
+    "jump_speed_bound_m_s",
+]

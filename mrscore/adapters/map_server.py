@@ -33,6 +33,7 @@ writing.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal
@@ -69,14 +70,27 @@ PGM_UNKNOWN = 205
 
 #: Plausible map resolutions in metres per pixel; outside this a unit mistake is likely.
 PLAUSIBLE_RESOLUTION_M = (0.001, 5.0)
+#: A map origin farther than this from its frame's origin (metres, |x| or |y|) is a corrupt
+#: value: 100 000 km is beyond any place on Earth (UTM coordinates stay below 10 000 km).
+MAX_ORIGIN_M = 1e8
 
 
 # --------------------------------------------------------------------------- images
 
 
+def _unreadable(path: Path, exc: OSError, what: str) -> str:
+    reason = exc.strerror or type(exc).__name__
+    return problem(
+        path, None, None, f"the {what} cannot be read ({reason})", "give read permission to it"
+    )
+
+
 def _read_pnm(path: Path) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64] | None]:
     """Grey values in 0..255 of a binary (P5) or ASCII (P2) PGM, 8- or 16-bit."""
-    raw = path.read_bytes()
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise AdapterError(_unreadable(path, exc, "map image")) from None
     tokens: list[bytes] = []
     pos = 0
     # Header: magic, width, height, maxval, separated by whitespace, '#' comments allowed.
@@ -144,8 +158,11 @@ def read_image(
     """
     if not path.is_file():
         raise AdapterError(problem(path, None, None, "image file does not exist"))
-    with path.open("rb") as fh:
-        magic = fh.read(2)
+    try:
+        with path.open("rb") as fh:
+            magic = fh.read(2)
+    except OSError as exc:
+        raise AdapterError(_unreadable(path, exc, "map image")) from None
     if magic in (b"P5", b"P2"):
         return _read_pnm(path)
     try:
@@ -178,12 +195,64 @@ def read_image(
 
 # --------------------------------------------------------------------------- YAML
 
+#: A decimal number as C's ``strtod`` (and so yaml-cpp, which both map_servers use) reads it
+#: in full: ``2e-1``, ``1E5``, ``.05``, ``+3``, ``-0.5``.
+_DECIMAL = re.compile(r"^[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?$")
+_INT_TAG = "tag:yaml.org,2002:int"
+_FLOAT_TAG = "tag:yaml.org,2002:float"
+
+
+class _MapYamlLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, reading plain scalars as numbers the way the map servers do.
+
+    Both map servers read the YAML with yaml-cpp, which converts a scalar to a number when
+    the whole text is a decimal number (C's ``strtod``). YAML 1.1 (PyYAML) differs: it
+    needs a dot in a float (``resolution: 2e-1`` would be the string ``'2e-1'``), reads
+    ``010`` as octal 8, ``0x10`` as 16, ``1_000`` as 1000 and ``1:30`` as 90. Here a plain
+    scalar is an int when it is decimal digits, a float when it is any other decimal
+    number, and a string otherwise (which the number fields then refuse).
+    """
+
+
+_MapYamlLoader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers if tag not in (_INT_TAG, _FLOAT_TAG)]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+_MapYamlLoader.add_implicit_resolver(_INT_TAG, re.compile(r"^[-+]?[0-9]+$"), list("-+0123456789"))
+_MapYamlLoader.add_implicit_resolver(_FLOAT_TAG, _DECIMAL, list("-+0123456789."))
+
+
+def _decimal_int(loader: yaml.SafeLoader, node: yaml.Node) -> int:
+    assert isinstance(node, yaml.ScalarNode)
+    return int(loader.construct_scalar(node), 10)  # "010" is ten, not octal eight
+
+
+_MapYamlLoader.add_constructor(_INT_TAG, _decimal_int)
+
+
+def _as_number(value: object) -> float | None:
+    """``value`` as a finite float the way map_server converts a scalar, or None: numbers,
+    and strings that are a decimal number in full (yaml-cpp converts quoted scalars too)."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, int | float):
+        number = float(value)
+    elif isinstance(value, str) and _DECIMAL.match(value.strip()):
+        number = float(value.strip())
+    else:
+        return None
+    return number if math.isfinite(number) else None
+
 
 def _load_yaml(yaml_path: Path) -> dict[str, Any]:
     if not yaml_path.is_file():
         raise AdapterError(problem(yaml_path, None, None, "map YAML file does not exist"))
     try:
-        doc = yaml.safe_load(yaml_path.read_text(encoding="utf-8"))
+        text = yaml_path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise AdapterError(_unreadable(yaml_path, exc, "map YAML")) from None
+    try:
+        doc = yaml.load(text, Loader=_MapYamlLoader)
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise AdapterError(problem(yaml_path, None, None, f"not valid YAML ({first})")) from None
@@ -200,9 +269,10 @@ def _number(yaml_path: Path, doc: Mapping[str, Any], key: str, default: float | 
             )
         return default
     value = doc[key]
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+    number = _as_number(value)
+    if number is None:
         raise AdapterError(problem(yaml_path, key, value, "must be a finite number"))
-    return float(value)
+    return number
 
 
 class MapYaml:
@@ -221,18 +291,23 @@ class MapYaml:
                 problem(yaml_path, "resolution", doc["resolution"], "must be > 0 metres per pixel")
             )
         origin = doc.get("origin")
-        if (
-            not isinstance(origin, list | tuple)
-            or len(origin) != 3
-            or not all(
-                isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-                for v in origin
-            )
-        ):
+        values = [_as_number(v) for v in origin] if isinstance(origin, list | tuple) else [None]
+        if len(values) != 3 or any(v is None for v in values):
             raise AdapterError(
                 problem(yaml_path, "origin", origin, "must be a list [x, y, yaw] of 3 numbers")
             )
-        self.origin = (float(origin[0]), float(origin[1]), float(origin[2]))
+        x, y, yaw = (float(v) for v in values if v is not None)
+        if max(abs(x), abs(y)) > MAX_ORIGIN_M:
+            raise AdapterError(
+                problem(
+                    yaml_path,
+                    "origin",
+                    origin,
+                    f"lies more than {MAX_ORIGIN_M:g} m from the frame's origin",
+                    "give the origin in metres (the pose of the lower-left pixel)",
+                )
+            )
+        self.origin = (x, y, yaw)
         negate = doc.get("negate", 0)
         if negate not in (0, 1, True, False):
             raise AdapterError(problem(yaml_path, "negate", negate, "must be 0 or 1"))
@@ -384,14 +459,14 @@ def write_map(
         ``yaml_path``.
 
     Raises:
-        AdapterError: ``image_format`` is not ``pgm`` or ``png``.
+        AdapterError: ``image_format`` is not ``pgm`` or ``png``, or the files cannot be
+            written (then neither is).
     """
     yaml_path = Path(yaml_path)
     if image_format not in ("pgm", "png"):
         raise AdapterError(
             problem(yaml_path, "image_format", image_format, "must be 'pgm' or 'png'")
         )
-    yaml_path.parent.mkdir(parents=True, exist_ok=True)
     image_path = yaml_path.with_suffix(f".{image_format}")
     pixels = map_image_pixels(grid)
     if image_format == "pgm":
@@ -403,7 +478,6 @@ def write_map(
         buf = io.BytesIO()
         Image.fromarray(pixels, mode="L").save(buf, format="PNG")
         payload = buf.getvalue()
-    atomic_write_bytes(image_path, payload)
     x, y, yaw = grid.origin
     doc = {
         "image": image_path.name,
@@ -415,7 +489,30 @@ def write_map(
         "free_thresh": FREE_THRESHOLD,
     }
     text = yaml.safe_dump(doc, sort_keys=False, default_flow_style=None)
-    atomic_write_text(yaml_path, text)
+    image_existed = image_path.exists()
+    target = yaml_path.parent
+    try:
+        yaml_path.parent.mkdir(parents=True, exist_ok=True)
+        target = image_path
+        atomic_write_bytes(image_path, payload)
+        try:
+            target = yaml_path
+            atomic_write_text(yaml_path, text)
+        except BaseException:
+            if not image_existed:  # the pair is written whole or not at all
+                image_path.unlink(missing_ok=True)
+            raise
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise AdapterError(
+            problem(
+                target,
+                None,
+                None,
+                f"cannot be written ({reason})",
+                "give a folder you may write to, on a disk with room",
+            )
+        ) from None
     return yaml_path
 
 
@@ -537,14 +634,15 @@ def lint_map_problems(yaml_path: Path) -> list[Problem]:
     for key in ("occupied_thresh", "free_thresh"):
         if key in doc:
             value = doc[key]
-            if isinstance(value, bool) or not isinstance(value, int | float):
+            number = _as_number(value)
+            if number is None:
                 out.append(Problem(file, key, value, "must be a number in [0, 1]"))
-            elif not 0.0 <= value <= 1.0:
+            elif not 0.0 <= number <= 1.0:
                 out.append(
                     Problem(file, key, value, "lies outside [0, 1]", "thresholds are probabilities")
                 )
             else:
-                thresholds[key] = float(value)
+                thresholds[key] = number
     if len(thresholds) == 2 and thresholds["free_thresh"] >= thresholds["occupied_thresh"]:
         out.append(
             Problem(
@@ -558,9 +656,10 @@ def lint_map_problems(yaml_path: Path) -> list[Problem]:
         )
     if "resolution" in doc:
         res = doc["resolution"]
-        if isinstance(res, bool) or not isinstance(res, int | float) or not res > 0:
+        res_m = _as_number(res)
+        if res_m is None or not res_m > 0:
             out.append(Problem(file, "resolution", res, "must be a positive number of metres"))
-        elif not PLAUSIBLE_RESOLUTION_M[0] <= res <= PLAUSIBLE_RESOLUTION_M[1]:
+        elif not PLAUSIBLE_RESOLUTION_M[0] <= res_m <= PLAUSIBLE_RESOLUTION_M[1]:
             lo, hi = PLAUSIBLE_RESOLUTION_M
             out.append(
                 Problem(
