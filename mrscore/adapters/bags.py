@@ -213,8 +213,10 @@ def _ns_text(t_ns: int) -> str:
     return f"{t_ns // 10**9}.{t_ns % 10**9:09d}"
 
 
-def _stamp(header: Any) -> float:
-    return float(header.stamp.sec) + float(header.stamp.nanosec) * 1e-9
+def _stamp_ns(header: Any) -> int:
+    """A header stamp in integer nanoseconds: times stay exact until they are made relative
+    to the bag's first stamp (a float of 1.7e9 s resolves only 2.4e-7 s)."""
+    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
 
 def _msgtype_matches(found: str | None, expected: str) -> bool:
@@ -239,7 +241,7 @@ class _MapTrack:
         self.first_known: npt.NDArray[np.float32] | None = None
         self.t_last = -math.inf
         self.last_decoded_record = -math.inf
-        self.pending: tuple[bytes, str, float] | None = None
+        self.pending: tuple[bytes, str, int] | None = None
         self.decoded = 0
         self.skipped = 0
         self.patches = 0
@@ -417,12 +419,11 @@ class _TfBuffer:
         msg: Any,
         t_record_ns: int,
         clock: Clock,
-        origin: Callable[[float], float],
+        origin: Callable[[int], float],
         static: bool,
     ) -> int:
         zero = 0
         topic = "/tf_static" if static else "/tf"
-        t_record = t_record_ns * 1e-9
         for tr in msg.transforms:
             parent = str(tr.header.frame_id).lstrip("/")
             child = str(tr.child_frame_id).lstrip("/")
@@ -437,10 +438,10 @@ class _TfBuffer:
             if static:
                 self.static[(parent, child)] = (x, y, yaw)
                 continue
-            t = t_record
+            t = t_record_ns
             if clock == "header":
-                stamp = _stamp(tr.header)
-                if stamp == 0.0:
+                stamp = _stamp_ns(tr.header)
+                if stamp == 0:
                     zero += 1
                 else:
                     t = stamp
@@ -689,14 +690,14 @@ def read_bag(
     tracks: dict[str, _MapTrack] = {}
     series: dict[tuple[str, int], _Series] = {}
     tf = _TfBuffer(str(p), allow_unsorted)
-    origin_holder: list[float] = []
+    origin_holder: list[int] = []  # the first stamp, ns
     zero_stamps = 0
     decoded_total = 0
 
-    def rel(t: float) -> float:
+    def rel(t_ns: int) -> float:
         if not origin_holder:
-            origin_holder.append(t)
-        return t - origin_holder[0]
+            origin_holder.append(t_ns)
+        return (t_ns - origin_holder[0]) / 1e9  # exact to the nanosecond
 
     try:
         with AnyReader(paths, default_typestore=_typestore(ros)) as reader:
@@ -719,23 +720,23 @@ def read_bag(
                 decoded_total += 1
                 return reader.deserialize(raw, msgtype)
 
-            def stamp_of(msg: Any, t_rec: float) -> float:
+            def stamp_of(msg: Any, t_rec_ns: int) -> int:
                 nonlocal zero_stamps
                 if use_clock == "record":
-                    return t_rec
-                stamp = _stamp(msg.header)
-                if stamp == 0.0:
+                    return t_rec_ns
+                stamp = _stamp_ns(msg.header)
+                if stamp == 0:
                     zero_stamps += 1
-                    return t_rec
+                    return t_rec_ns
                 return stamp
 
             def flush(track: _MapTrack) -> None:
                 if track.pending is None:
                     return
-                raw, msgtype, t_rec = track.pending
+                raw, msgtype, pending_ns = track.pending
                 track.pending = None
                 msg = decode(raw, msgtype)
-                track.full_map(msg, rel(stamp_of(msg, t_rec)))
+                track.full_map(msg, rel(stamp_of(msg, pending_ns)))
 
             messages: Iterator[tuple[Any, int, bytes]] = reader.messages(connections=conns)
             for conn, t_ns, raw in messages:
@@ -749,25 +750,25 @@ def read_bag(
                     if t_rec - track.last_decoded_record < min_period:
                         if track.pending is not None:
                             track.skipped += 1
-                        track.pending = (bytes(raw), conn.msgtype, t_rec)
+                        track.pending = (bytes(raw), conn.msgtype, t_ns)
                         continue
                     if track.pending is not None:
                         track.skipped += 1
                     track.pending = None
                     track.last_decoded_record = t_rec
                     msg = decode(raw, conn.msgtype)
-                    track.full_map(msg, rel(stamp_of(msg, t_rec)))
+                    track.full_map(msg, rel(stamp_of(msg, t_ns)))
                 elif h.kind == "patch":
                     track = tracks.setdefault(h.robot, _MapTrack(h.robot, min_period, str(p)))
                     flush(track)
                     msg = decode(raw, conn.msgtype)
-                    track.patch(msg, rel(stamp_of(msg, t_rec)))
+                    track.patch(msg, rel(stamp_of(msg, t_ns)))
                 elif h.kind in ("tf", "tf_static"):
                     msg = decode(raw, conn.msgtype)
                     zero_stamps += tf.add(msg, t_ns, use_clock, rel, h.kind == "tf_static")
                 else:
                     msg = decode(raw, conn.msgtype)
-                    t = rel(stamp_of(msg, t_rec))
+                    t = rel(stamp_of(msg, t_ns))
                     pose = msg.pose if h.pose_type == "pose_stamped" else msg.pose.pose
                     if _zero_quaternion(pose.orientation):
                         raise _zero_quaternion_error(
@@ -791,9 +792,8 @@ def read_bag(
         for name, tr in tracks.items()
         if tr.data is not None
     ]
-    trajectories = _trajectories(
-        p, profile, series, tf, allow_unsorted, origin_holder[0] if origin_holder else 0.0
-    )
+    origin_s = origin_holder[0] / 1e9 if origin_holder else 0.0
+    trajectories = _trajectories(p, profile, series, tf, allow_unsorted, origin_s)
     if not maps and not trajectories:
         raise AdapterError(
             f"{p}: the topics of profile {profile.name!r} hold no map and no pose; check the "
@@ -815,7 +815,7 @@ def read_bag(
         maps=maps,
         trajectories=trajectories,
         clock=use_clock,
-        time_origin_s=origin_holder[0] if origin_holder else 0.0,
+        time_origin_s=origin_s,
         notes=notes,
         path=p,
         ros=ros,
