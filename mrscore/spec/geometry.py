@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import Literal
 
 import shapely
-from pydantic import Field, model_validator
+from pydantic import Field, StrictBool, model_validator
 from shapely.geometry import Polygon
 
 from mrscore.spec.base import SpecModel
@@ -35,7 +35,7 @@ class Obstacle(SpecModel):
     polygon: tuple[Point, ...] = Field(min_length=3)
     description: str | None = None
     #: Doors only: open at t = 0 (otherwise a door starts closed).
-    initially_open: bool = False
+    initially_open: StrictBool = False
 
     @model_validator(mode="after")
     def _valid_polygon(self) -> Obstacle:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import difflib
 import importlib
 import json
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
@@ -24,6 +25,7 @@ from mrscore.spec.problems import (
     DocumentError,
     DocumentVersionError,
     Problem,
+    segment,
     validation_problems,
 )
 from mrscore.spec.setup import Setup
@@ -38,8 +40,25 @@ MAX_NODES = 2_000_000
 
 M = TypeVar("M", bound=BaseModel)
 
+#: Integers with more digits than this are refused where they are read (no field needs more).
+MAX_INT_DIGITS = 100
+
 # libyaml's loader when present: the same safe subset of YAML, many times faster.
-_SAFE_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+_BASE_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+#: Plain scalars in exponent notation without a decimal point (``1e-9``, ``2E6``): numbers in
+#: YAML 1.2 and JSON, but strings under YAML 1.1's float rule, which needs a ``.``.
+_EXPONENT_FLOAT = re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$")
+
+_INT_TAG = "tag:yaml.org,2002:int"
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+
+
+class _SpecLoader(_BASE_LOADER):  # type: ignore[misc]
+    """The safe loader, reading ``1e-9`` as the number YAML 1.2 and JSON make of it."""
+
+
+_SpecLoader.add_implicit_resolver("tag:yaml.org,2002:float", _EXPONENT_FLOAT, list("-+0123456789"))
 
 #: kind -> "module:Class" of its model. Models of kinds defined elsewhere are imported lazily.
 KINDS: dict[str, str] = {
@@ -138,12 +157,148 @@ def read_mapping(path: str | Path) -> dict[str, Any]:
     return parse_text(text, source, as_json=p.suffix.lower() == ".json")
 
 
+def _dotted(path: list[object]) -> str | None:
+    return ".".join(segment(p) for p in path) or None
+
+
+def _huge_int(digits: str, source: str, path: list[object], line: int | None) -> DocumentError:
+    where = f" (line {line})" if line is not None else ""
+    n = sum(ch.isdigit() for ch in digits)
+    return _fail(
+        source,
+        _dotted(path),
+        None,
+        f"an integer of {n} digits{where} is too large; mrscore reads integers of at most "
+        f"{MAX_INT_DIGITS} digits",
+        "give a value in the field's range",
+    )
+
+
+def _duplicate(source: str, path: list[object], lines: tuple[int, int] | None) -> DocumentError:
+    if lines is None:
+        where = " more than once"
+    elif lines[0] == lines[1]:
+        where = f" twice on line {lines[0]}"
+    else:
+        where = f" on lines {lines[0]} and {lines[1]}"
+    return _fail(
+        source,
+        _dotted(path),
+        None,
+        f"duplicate key: given{where}; only one value can count",
+        "keep one of them",
+    )
+
+
+def _check_nodes(loader: Any, root: yaml.Node, source: str) -> None:
+    """Refuse duplicate keys and oversized integers in a composed YAML document (each node is
+    visited once, however often aliases name it)."""
+    seen: set[int] = set()
+    stack: list[tuple[yaml.Node, list[object]]] = [(root, [])]
+    while stack:
+        node, path = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        if isinstance(node, yaml.ScalarNode):
+            if node.tag == _INT_TAG and len(node.value) > MAX_INT_DIGITS:
+                digits = node.value.replace("_", "")
+                if sum(ch.isdigit() for ch in digits) > MAX_INT_DIGITS:
+                    raise _huge_int(digits, source, path, node.start_mark.line + 1)
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend((child, [*path, i]) for i, child in enumerate(node.value))
+        elif isinstance(node, yaml.MappingNode):
+            lines: dict[object, int] = {}
+            for key_node, value_node in node.value:
+                if key_node.tag == _MERGE_TAG:
+                    stack.append((value_node, path))  # merged mappings may be overridden
+                    continue
+                key: object = None
+                if isinstance(key_node, yaml.ScalarNode):
+                    stack.append((key_node, path))
+                    if not (key_node.tag == _INT_TAG and len(key_node.value) > MAX_INT_DIGITS):
+                        try:
+                            key = loader.construct_object(key_node)
+                            hash(key)
+                        except (ValueError, TypeError, yaml.YAMLError):
+                            key = None
+                line = key_node.start_mark.line + 1
+                if key is not None:
+                    if key in lines:
+                        raise _duplicate(source, [*path, key], (lines[key], line))
+                    lines[key] = line
+                stack.append((value_node, [*path, key if key is not None else "?"]))
+
+
+def _load_yaml(text: str, source: str) -> object:
+    loader = _SpecLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _check_nodes(loader, node, source)
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
+class _DuplicateKeys(dict[str, Any]):
+    """A JSON object that gave some key more than once (``duplicates``)."""
+
+    duplicates: list[str]
+
+
+class _HugeInt(str):
+    """A JSON integer with more than :data:`MAX_INT_DIGITS` digits, kept as its text."""
+
+
+def _load_json(text: str, source: str) -> object:
+    flagged = False
+
+    def pairs(items: list[tuple[str, Any]]) -> dict[str, Any]:
+        nonlocal flagged
+        out: dict[str, Any] = {}
+        dups: list[str] = []
+        for k, v in items:
+            if k in out:
+                dups.append(k)
+            out[k] = v
+        if not dups:
+            return out
+        flagged = True
+        marked = _DuplicateKeys(out)
+        marked.duplicates = dups
+        return marked
+
+    def integer(digits: str) -> int | str:
+        nonlocal flagged
+        if len(digits.lstrip("-")) > MAX_INT_DIGITS:
+            flagged = True
+            return _HugeInt(digits)
+        return int(digits)
+
+    data = json.loads(text, object_pairs_hook=pairs, parse_int=integer)
+    if flagged:
+        stack: list[tuple[object, list[object]]] = [(data, [])]
+        while stack:
+            value, path = stack.pop()
+            if isinstance(value, _HugeInt):
+                raise _huge_int(value, source, path, None)
+            if isinstance(value, _DuplicateKeys):
+                raise _duplicate(source, [*path, value.duplicates[0]], None)
+            if isinstance(value, dict):
+                stack.extend((v, [*path, k]) for k, v in reversed(value.items()))
+            elif isinstance(value, list):
+                stack.extend((v, [*path, i]) for i, v in reversed(list(enumerate(value))))
+    return data
+
+
 def parse_text(text: str, source: str, *, as_json: bool = False) -> dict[str, Any]:
     """Parse YAML (or JSON) text whose top level must be a mapping; see :func:`read_mapping`."""
     data: object
     if as_json:
         try:
-            data = json.loads(text)
+            data = _load_json(text, source)
         except json.JSONDecodeError as exc:
             raise _fail(
                 source,
@@ -156,7 +311,7 @@ def parse_text(text: str, source: str, *, as_json: bool = False) -> dict[str, An
             raise _fail(source, None, None, "JSON nested too deeply", "flatten it") from None
     else:
         try:
-            data = yaml.load(text, Loader=_SAFE_LOADER)
+            data = _load_yaml(text, source)
         except yaml.MarkedYAMLError as exc:
             mark = exc.problem_mark or exc.context_mark
             where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
@@ -458,6 +613,7 @@ __all__ = [
     "CURRENT_VERSIONS",
     "KINDS",
     "MAX_FILE_BYTES",
+    "MAX_INT_DIGITS",
     "MAX_NODES",
     "dump_yaml",
     "identify",

@@ -227,7 +227,8 @@ def _data_path(data: object, loc: Sequence[object]) -> tuple[list[object], bool]
     return path, True
 
 
-def _segment(seg: object) -> str:
+def segment(seg: object) -> str:
+    """One segment of a dotted field path as problems show it."""
     # A key that would make the dotted path ambiguous or unprintable is shown quoted.
     if isinstance(seg, str) and seg and seg.isprintable() and "." not in seg and " " not in seg:
         return seg
@@ -280,6 +281,27 @@ def _fix_for(err_type: str, field: str, ctx: Mapping[str, Any]) -> str | None:
     return None
 
 
+_NUMBER_TYPES = frozenset(
+    {"int_type", "int_parsing", "float_type", "float_parsing", "int_from_float"}
+)
+
+
+def _number_type_problem(err_type: str, value: object, field: str) -> tuple[str, str]:
+    """Message and fix for a value of the wrong type where a number is expected."""
+    unit = _unit_of(field)
+    number = "an integer" if err_type.startswith("int") else "a number"
+    plain = f"write {number}{unit and ' of' + unit} without quotes"
+    if isinstance(value, bool):
+        return f"must be {number}, not the boolean {str(value).lower()}", f"write {number}{unit}"
+    if isinstance(value, str):
+        return f"must be {number}, not a string", plain
+    if isinstance(value, float) and number == "an integer":
+        return "must be an integer, not a number with a fraction or exponent", (
+            "write it without a decimal point"
+        )
+    return f"must be {number}, not {type(value).__name__}", plain
+
+
 def validation_problems(
     exc: ValidationError,
     data: object,
@@ -297,6 +319,7 @@ def validation_problems(
         field_prefix: prepended to every field path (e.g. where ``data`` sits in a file).
     """
     out: list[Problem] = []
+    typed: set[str] = set()
     for err in exc.errors(include_url=False):
         err_type = str(err["type"])
         ctx: Mapping[str, Any] = err.get("ctx") or {}
@@ -308,7 +331,7 @@ def validation_problems(
         ):
             continue  # pydantic's echo of errors inside the items; those are reported
         path, _ = _data_path(data, err["loc"])
-        field = ".".join(_segment(p) for p in path)
+        field = ".".join(segment(p) for p in path)
         if field_prefix:
             field = f"{field_prefix}.{field}" if field else field_prefix
         message = str(err["msg"])
@@ -321,6 +344,18 @@ def validation_problems(
         if isinstance(value, Mapping | list | tuple) and len(repr(value)) > 60:
             value = None  # a whole section; the field path says which
         fix = _fix_for(err_type, field, ctx)
+        if "field_path" in ctx:
+            # A check across fields names the field to change (see Setup's grid bound).
+            where = str(ctx["field_path"])
+            field = f"{field}.{where}" if field else where
+            value = ctx.get("field_value")
+            if "; " in message:
+                message, fix = message.split("; ", 1)
+        if err_type in _NUMBER_TYPES:
+            if field in typed:
+                continue  # the same value refused by another member of a union of numbers
+            typed.add(field)
+            message, fix = _number_type_problem(err_type, raw_input, field)
         if err_type == "extra_forbidden":
             message = "unknown field"
             known: list[str] = []
@@ -348,5 +383,6 @@ __all__ = [
     "json_safe",
     "one_line",
     "problems_of",
+    "segment",
     "validation_problems",
 ]

@@ -11,15 +11,27 @@ import math
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import Field, PrivateAttr, model_validator
+from pydantic import Field, PrivateAttr, Strict, model_validator
+from pydantic_core import PydanticCustomError
 
 from mrscore.spec.base import SpecModel
 
-PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-Fraction = Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)]
+# Numbers are strict: a boolean (``count: true``) or a string (``count: "3"``) is an error,
+# not 1 or 3. A float field accepts integers (``max_range_m: 30``); an integer field refuses
+# floats (``count: 2.0``).
+StrictFloat = Annotated[float, Strict()]
+StrictInt = Annotated[int, Strict()]
+PositiveFloat = Annotated[float, Strict(), Field(gt=0, allow_inf_nan=False)]
+NonNegativeFloat = Annotated[float, Strict(), Field(ge=0, allow_inf_nan=False)]
+Finite = Annotated[float, Strict(), Field(allow_inf_nan=False)]
+Fraction = Annotated[float, Strict(), Field(gt=0, le=1, allow_inf_nan=False)]
 Identifier = Annotated[str, Field(pattern=r"^[A-Za-z][A-Za-z0-9_\-]*$", max_length=64)]
+
+#: Most cells a setup's scoring grid may have: the extent at ``protocol.scoring_resolution_m``.
+#: The ground truth, the explorable region and every robot's map are grids of this size (the
+#: simulator maps at the scoring resolution), so a setup above it is refused when it is loaded,
+#: before anything is allocated. 100 million cells is a 2 km square at 0.2 m.
+MAX_GRID_CELLS = 100_000_000
 
 #: ``namespace/name-vN`` (Gymnasium-style): namespace and name in lowercase, N >= 1.
 SETUP_ID_PATTERN = r"^[a-z0-9][a-z0-9_\-]*/[a-z0-9][a-z0-9_.\-]*-v[1-9][0-9]*$"
@@ -41,7 +53,7 @@ class Locomotion(SpecModel):
 class Computing(SpecModel):
     """Computing capability on board (the paper's 'robot computing capability')."""
 
-    cpus: Annotated[int, Field(ge=1)]
+    cpus: Annotated[int, Strict(), Field(ge=1, le=100_000)]
     ram_gb: PositiveFloat
     clock_ghz: PositiveFloat | None = None
 
@@ -50,8 +62,8 @@ class Laser(SpecModel):
     """A planar laser range finder; beams are spread evenly over the field of view."""
 
     model_name: str | None = None
-    beams: Annotated[int, Field(ge=1, le=100_000)]
-    field_of_view_deg: Annotated[float, Field(gt=0, le=360)]
+    beams: Annotated[int, Strict(), Field(ge=1, le=100_000)]
+    field_of_view_deg: Annotated[float, Strict(), Field(gt=0, le=360, allow_inf_nan=False)]
     min_range_m: NonNegativeFloat = 0.0
     max_range_m: PositiveFloat
     rate_hz: PositiveFloat
@@ -115,7 +127,7 @@ class LineStarts(SpecModel):
     first: Pose2D
     step_x_m: Finite = 0.0
     step_y_m: Finite = -2.0
-    max_robots: Annotated[int, Field(ge=1)] | None = None
+    max_robots: Annotated[int, Strict(), Field(ge=1)] | None = None
 
 
 StartPoses = Annotated[ExplicitStarts | LineStarts, Field(discriminator="kind")]
@@ -154,7 +166,7 @@ class FleetGroup(SpecModel):
     """``count`` robots of the robot type named ``robot_type``."""
 
     robot_type: Identifier
-    count: Annotated[int, Field(ge=1, le=1000)]
+    count: Annotated[int, Strict(), Field(ge=1, le=1000)]
 
 
 class Fleet(SpecModel):
@@ -262,12 +274,12 @@ class Protocol(SpecModel):
 
     target_explored_fraction: Fraction = 0.99
     timeout_s: PositiveFloat = 2000.0
-    runs: Annotated[int, Field(ge=1, le=10_000)] = 5
+    runs: Annotated[int, Strict(), Field(ge=1, le=10_000)] = 5
     sampling_rate_hz: PositiveFloat = 5.0
-    confidence_level: Annotated[float, Field(gt=0, lt=1)] = 0.95
+    confidence_level: Annotated[float, Strict(), Field(gt=0, lt=1, allow_inf_nan=False)] = 0.95
     scoring_resolution_m: PositiveFloat = 0.2
     area_basis: Literal["explorable", "free"] = "explorable"
-    seeds: tuple[int, ...] | None = None
+    seeds: tuple[Annotated[int, Strict(), Field(ge=0, le=2**64 - 1)], ...] | None = None
 
     @model_validator(mode="after")
     def _seeds_cover_runs(self) -> Protocol:
@@ -334,6 +346,29 @@ class Setup(SpecModel):
                 raise ValueError(msg)
         return self
 
+    @model_validator(mode="after")
+    def _grid_bounded(self) -> Setup:
+        extent, res = self.environment.extent, self.protocol.scoring_resolution_m
+        if grid_cells(extent, res) <= MAX_GRID_CELLS:
+            return self
+        cols = math.ceil(extent.width_m / res - 1e-9)
+        rows = math.ceil(extent.height_m / res - 1e-9)
+        # The finest resolution whose grid fits, rounded up to two significant digits.
+        finest = math.sqrt(extent.width_m * extent.height_m / MAX_GRID_CELLS)
+        digits = 1 - math.floor(math.log10(finest))
+        finest = math.ceil(finest * 10**digits) / 10**digits
+        msg = (
+            f"the scoring grid of the {extent.width_m:g} m x {extent.height_m:g} m extent at "
+            f"{res:g} m per cell is {cols:g} x {rows:g} = {float(cols) * rows:.3g} cells, more "
+            f"than the limit of {MAX_GRID_CELLS:,} cells; set scoring_resolution_m to at least "
+            f"{finest:g} m, or make the extent smaller"
+        )
+        raise PydanticCustomError(
+            "grid_too_large",
+            msg,
+            {"field_path": "protocol.scoring_resolution_m", "field_value": res},
+        )
+
     def robot_type(self, name: str) -> RobotType:
         """The robot type called ``name``."""
         for robot in self.robot_types:
@@ -372,6 +407,13 @@ class Setup(SpecModel):
             )
             for i in range(n)
         ]
+
+
+def grid_cells(extent: Extent, resolution_m: float) -> int:
+    """Cells of the grid covering ``extent`` at ``resolution_m`` (partial cells count)."""
+    cols = max(1, math.ceil(extent.width_m / resolution_m - 1e-9))
+    rows = max(1, math.ceil(extent.height_m / resolution_m - 1e-9))
+    return cols * rows
 
 
 def wrap_angle(a: float) -> float:

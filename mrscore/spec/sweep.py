@@ -18,11 +18,11 @@ from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, PrivateAttr, ValidationError, model_validator
+from pydantic import Field, PrivateAttr, Strict, ValidationError, model_validator
 
 from mrscore.spec.base import SpecModel
 from mrscore.spec.problems import DocumentError, Problem, validation_problems
-from mrscore.spec.setup import Identifier, Setup, SetupId
+from mrscore.spec.setup import Finite, Identifier, PositiveFloat, Setup, SetupId, StrictInt
 
 #: Fields of a setup that a sweep's base (or an axis patch) may give.
 BASE_FIELDS = ("description", "environment", "fleet", "protocol", "robot_types")
@@ -37,9 +37,9 @@ Scalar = int | float | str | bool
 class ValueRange(SpecModel):
     """``start, start + step, ...`` up to and including ``stop``."""
 
-    start: Annotated[float, Field(allow_inf_nan=False)] | int
-    stop: Annotated[float, Field(allow_inf_nan=False)] | int
-    step: Annotated[float, Field(gt=0, allow_inf_nan=False)] | Annotated[int, Field(gt=0)] = 1
+    start: StrictInt | Finite
+    stop: StrictInt | Finite
+    step: Annotated[int, Strict(), Field(gt=0)] | PositiveFloat = 1
 
     @model_validator(mode="after")
     def _not_empty(self) -> ValueRange:

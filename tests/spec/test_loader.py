@@ -114,8 +114,8 @@ def test_wrong_type_names_the_unit() -> None:
     data["protocol"]["timeout_s"] = "lots"
     with pytest.raises(
         DocumentError,
-        match=r"^s\.yaml: protocol\.timeout_s = 'lots': input should be a valid number.*; "
-        r"write a plain number of seconds$",
+        match=r"^s\.yaml: protocol\.timeout_s = 'lots': must be a number, not a string; "
+        r"write a number of seconds without quotes$",
     ):
         parse_document(data, "s.yaml")
 

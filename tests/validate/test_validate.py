@@ -133,8 +133,8 @@ def test_start_poses_in_obstacles_and_outside_the_extent_are_warnings(world: Pat
         ("protocol__scoring_resolution_m", 5, "or centimetres (0.05 metres?)"),
         (
             "protocol__scoring_resolution_m",
-            0.001,
-            "0.001 is implausibly small for metres (below 0.005)",
+            0.002,
+            "0.002 is implausibly small for metres (below 0.005)",
         ),
         ("protocol__timeout_s", 5, "it looks like minutes (300 seconds?)"),
         ("protocol__sampling_rate_hz", 2000, "2000 is implausibly large for Hz"),
