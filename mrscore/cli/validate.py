@@ -41,8 +41,11 @@ def validate_command(
     paths: Annotated[
         list[Path],
         typer.Argument(
-            help="Setup, sweep, geometry, adapter profile files; RunLog and bundle "
-            "folders; or folders to search recursively."
+            help="Setup, sweep, geometry, adapter profile and map_server map files; RunLog "
+            "folders; bundle folders, .zip and .tar.gz files; or folders to search "
+            "recursively.",
+            # Unreadable paths are problems of the report (one line, exit 1), not usage errors.
+            readable=False,
         ),
     ],
     as_json: Annotated[

@@ -114,6 +114,10 @@ def _count_nodes(root: object, source: str) -> None:
             stack.extend(node)
 
 
+def _read_fix(exc: OSError) -> str:
+    return "check its permissions" if isinstance(exc, PermissionError) else "check the path"
+
+
 def read_mapping(path: str | Path) -> dict[str, Any]:
     """Read a YAML or JSON file whose top level is a mapping.
 
@@ -130,7 +134,7 @@ def read_mapping(path: str | Path) -> dict[str, Any]:
         size = p.stat().st_size
     except OSError as exc:
         raise _fail(
-            source, None, None, f"cannot read the file ({exc.strerror})", "check the path"
+            source, None, None, f"cannot read the file ({exc.strerror})", _read_fix(exc)
         ) from None
     if not p.is_file():
         raise _fail(source, None, None, "is not a file", "give the path of a .yaml or .json file")
@@ -148,7 +152,7 @@ def read_mapping(path: str | Path) -> dict[str, Any]:
         text = raw.decode("utf-8")
     except OSError as exc:
         raise _fail(
-            source, None, None, f"cannot read the file ({exc.strerror})", "check the path"
+            source, None, None, f"cannot read the file ({exc.strerror})", _read_fix(exc)
         ) from None
     except UnicodeDecodeError as exc:
         raise _fail(

@@ -18,7 +18,15 @@ from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, PrivateAttr, Strict, ValidationError, model_validator
+from pydantic import (
+    Field,
+    PrivateAttr,
+    Strict,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
 from mrscore.spec.base import SpecModel
 from mrscore.spec.problems import DocumentError, Problem, validation_problems
@@ -119,10 +127,26 @@ def _name(value: Scalar) -> str:
 
 
 class SweepAlgorithms(SpecModel):
-    """Baselines ``mrscore run`` runs on every concrete setup (plugin names)."""
+    """Baselines ``mrscore run`` runs on every concrete setup (plugin names). A list left out
+    means the default baselines; a list given must name at least one, each once."""
 
     explorers: tuple[Identifier, ...] = ()
     mergers: tuple[Identifier, ...] = ()
+
+    @field_validator("explorers", "mergers")
+    @classmethod
+    def _named(cls, names: tuple[str, ...], info: ValidationInfo) -> tuple[str, ...]:
+        if not names:
+            msg = (
+                f"is empty, so the run would fall back to the default {info.field_name}; name "
+                f"at least one, or leave {info.field_name} out for the defaults"
+            )
+            raise ValueError(msg)
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:
+            msg = f"names {repeated} more than once; list each once"
+            raise ValueError(msg)
+        return names
 
 
 class Sweep(SpecModel):

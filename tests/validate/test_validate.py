@@ -222,9 +222,17 @@ def test_map_yaml_naming_a_missing_image(world: Path) -> None:
     )
     direct = validate_paths([world / "m.yaml"])
     assert not direct.ok and "names a missing file" in direct.errors[0].message
-    # In a folder, a kindless map YAML is data of the setups, not a document on its own.
+    # In a folder, a map YAML that a setup there names is linted through it, once.
+    in_folder = validate_paths([world])
+    assert len(in_folder.errors) == 1, lines(in_folder)
+    assert "names a missing file" in in_folder.errors[0].message
+    assert str(world / "m.yaml") not in in_folder.files
+    # A map no setup names is linted on its own.
     (world / "s.yaml").unlink()
-    assert validate_paths([world]).ok
+    alone = validate_paths([world])
+    assert [p.file for p in alone.errors] == [str(world / "m.yaml")], lines(alone)
+    assert "names a missing file" in alone.errors[0].message
+    assert str(world / "m.yaml") in alone.files
 
 
 def test_grey_205_loaded_as_free_is_caught(world: Path) -> None:
