@@ -40,6 +40,8 @@ MAX_NODES = 2_000_000
 
 M = TypeVar("M", bound=BaseModel)
 
+#: A YAML document nesting mappings and lists deeper than this is refused.
+MAX_NESTING = 200
 #: Integers with more digits than this are refused where they are read (no field needs more).
 MAX_INT_DIGITS = 100
 
@@ -234,7 +236,42 @@ def _check_nodes(loader: Any, root: yaml.Node, source: str) -> None:
                 stack.append((value_node, [*path, key if key is not None else "?"]))
 
 
+def _nesting_bound(text: str) -> int:
+    """An upper bound of the nesting depth of a YAML text: every collection starts on a new
+    line or at one of ``[ { - ?``."""
+    return text.count("\n") + 1 + sum(text.count(c) for c in "[{-?")
+
+
+def _check_nesting(text: str, source: str) -> None:
+    # libyaml's composer recurses in C: a few ten thousand nested collections overflow the
+    # stack and kill the process. Its event parser does not recurse; count the depth there.
+    if _nesting_bound(text) <= MAX_NESTING:
+        return
+    loader = _SpecLoader(text)
+    depth = 0
+    try:
+        while loader.check_event():
+            event = loader.get_event()
+            if isinstance(event, yaml.CollectionStartEvent):
+                depth += 1
+                if depth > MAX_NESTING:
+                    line = event.start_mark.line + 1 if event.start_mark else None
+                    where = f"line {line}: " if line is not None else ""
+                    raise _fail(
+                        source,
+                        None,
+                        None,
+                        f"{where}the document nests collections more than {MAX_NESTING} deep",
+                        "flatten it",
+                    )
+            elif isinstance(event, yaml.CollectionEndEvent):
+                depth -= 1
+    finally:
+        loader.dispose()
+
+
 def _load_yaml(text: str, source: str) -> object:
+    _check_nesting(text, source)
     loader = _SpecLoader(text)
     try:
         node = loader.get_single_node()
@@ -618,6 +655,7 @@ __all__ = [
     "KINDS",
     "MAX_FILE_BYTES",
     "MAX_INT_DIGITS",
+    "MAX_NESTING",
     "MAX_NODES",
     "dump_yaml",
     "identify",
