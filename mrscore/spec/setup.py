@@ -30,7 +30,9 @@ Identifier = Annotated[str, Field(pattern=r"^[A-Za-z][A-Za-z0-9_\-]*$", max_leng
 #: Most cells a setup's scoring grid may have: the extent at ``protocol.scoring_resolution_m``.
 #: The ground truth, the explorable region and every robot's map are grids of this size (the
 #: simulator maps at the scoring resolution), so a setup above it is refused when it is loaded,
-#: before anything is allocated. 100 million cells is a 2 km square at 0.2 m.
+#: before anything is allocated. The square around a robot's footprint disc at that resolution
+#: (the simulator's planning kernel) has the same bound. 100 million cells is a 2 km square
+#: at 0.2 m.
 MAX_GRID_CELLS = 100_000_000
 
 #: ``namespace/name-vN`` (Gymnasium-style): namespace and name in lowercase, N >= 1.
@@ -344,6 +346,32 @@ class Setup(SpecModel):
                     f"robot_types {names}"
                 )
                 raise ValueError(msg)
+        return self
+
+    @model_validator(mode="after")
+    def _footprints_bounded(self) -> Setup:
+        # The simulator plans with a square kernel of the footprint disc at the scoring
+        # resolution; bound it like the scoring grid.
+        res = self.protocol.scoring_resolution_m
+        for i, robot in enumerate(self.robot_types):
+            radius = robot.locomotion.footprint_radius_m
+            side = 2 * math.ceil(radius / res + 1) + 1
+            if float(side) * side <= MAX_GRID_CELLS:
+                continue
+            msg = (
+                f"a footprint of radius {radius:g} m at {res:g} m per cell is a kernel of "
+                f"{side:g} x {side:g} = {float(side) * side:.3g} cells, more than the limit of "
+                f"{MAX_GRID_CELLS:,} cells; give the radius in metres, or use a coarser "
+                "protocol.scoring_resolution_m"
+            )
+            raise PydanticCustomError(
+                "grid_too_large",
+                msg,
+                {
+                    "field_path": f"robot_types.{i}.locomotion.footprint_radius_m",
+                    "field_value": radius,
+                },
+            )
         return self
 
     @model_validator(mode="after")

@@ -15,6 +15,7 @@ import itertools
 import math
 import re
 from collections.abc import Iterator, Mapping
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -294,6 +295,48 @@ def apply_axis_value(doc: Mapping[str, Any], axis: Axis, value: Any) -> dict[str
     return out
 
 
+def _patched(patch: object, segments: list[str]) -> bool:
+    """Whether a patch gives the field at ``segments`` (or a list or scalar above it, which
+    replaces everything below)."""
+    node = patch
+    for seg in segments:
+        if isinstance(node, dict):
+            if seg not in node:
+                return False
+            node = node[seg]
+        else:
+            return True
+    return True
+
+
+def origin(sweep: Sweep, combo: tuple[tuple[Axis, str, Any], ...], field: str | None) -> str | None:
+    """Where in the sweep file the value of a concrete setup's ``field`` comes from: the last
+    axis of ``combo`` that sets it (``axes.I.range``, ``axes.I.values.NAME...``), else the base
+    (``base.FIELD``); fields the templates make (id, labels, title) keep their name."""
+    if field is None:
+        return None
+    segments = field.split(".")
+    for axis, name, value in reversed(combo):
+        index = sweep.axes.index(axis)
+        if axis.path is None:
+            if _patched(value, segments):
+                return f"axes.{index}.values.{name}.{field}"
+            continue
+        own = axis.path.split(".")
+        if segments[: len(own)] != own:
+            continue
+        rest = "".join(f".{seg}" for seg in segments[len(own) :])
+        if axis.range is not None:
+            return f"axes.{index}.range{rest}"
+        if isinstance(axis.values, list):
+            names = [n for n, _ in axis.items()]
+            return f"axes.{index}.values.{names.index(name)}{rest}"
+        return f"axes.{index}.values.{name}{rest}"
+    if segments[0] in BASE_FIELDS:
+        return f"base.{field}"
+    return field
+
+
 def expand(sweep: Sweep, base_dir: Path | None = None, *, source: str | None = None) -> list[Setup]:
     """The concrete setups of ``sweep``, in a stable order (last axis fastest).
 
@@ -354,7 +397,8 @@ def expand(sweep: Sweep, base_dir: Path | None = None, *, source: str | None = N
         try:
             setup = Setup.model_validate(doc)
         except ValidationError as exc:
-            for p in validation_problems(exc, doc, where, Setup):
+            for found in validation_problems(exc, doc, where, Setup):
+                p = replace(found, field=origin(sweep, combo, found.field))
                 key = (p.field, repr(p.value), p.message)
                 failures.setdefault(key, []).append(f"{setup_id} ({context})")
                 first_problem.setdefault(key, p)
@@ -388,6 +432,7 @@ __all__ = [
     "apply_axis_value",
     "deep_merge",
     "expand",
+    "origin",
     "set_path",
     "substitute",
 ]

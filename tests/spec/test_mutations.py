@@ -93,6 +93,7 @@ OUT_OF_RANGE: list[tuple[str, str, Any, str]] = [
     ("setup", "protocol.scoring_resolution_m", 0, "scoring_resolution_m"),
     ("setup", "protocol.scoring_resolution_m", 1e-9, "scoring_resolution_m"),
     ("setup", "environment.extent.x_max_m", 2e6, "scoring_resolution_m"),
+    ("setup", "robot_types.0.locomotion.footprint_radius_m", 2500, "footprint_radius_m"),
     ("sweep", "axes.1.range.step", 0, "step"),
     ("sweep", "axes.1.range.stop", 0, "stop"),
     ("sweep", "axes.1.range.stop", 1e9, "range"),

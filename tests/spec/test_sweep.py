@@ -177,7 +177,21 @@ def test_invalid_concrete_setups_are_reported_once_with_a_count() -> None:
         expand(parse(data), source="sweep.yaml")
     (only,) = info.value.problems
     assert only.line() == (
-        "sweep.yaml: fleet.groups.0.count = 1001: input should be less than or equal to 1000 "
+        "sweep.yaml: axes.1.range = 1001: input should be less than or equal to 1000 "
         "(in expanded setup test/room-n1001-v1 (terrain=room, n=1001) and 1 more); "
         "give a value of at most 1000"
     )
+
+
+def test_problems_of_concrete_setups_name_where_the_sweep_gives_the_value() -> None:
+    data = sweep_dict()
+    data["base"]["robot_types"][0]["laser"]["beams"] = 0
+    data["axes"][0]["values"]["hall"]["environment"]["ground_truth"]["zz"] = 1
+    data["axes"][1] = {"name": "n", "path": "fleet.groups.0.count", "values": [1, True]}
+    with pytest.raises(DocumentError) as info:
+        expand(parse(data), source="sweep.yaml")
+    assert sorted(p.field or "" for p in info.value.problems) == [
+        "axes.0.values.hall.environment.ground_truth.zz",
+        "axes.1.values.1",
+        "base.robot_types.0.laser.beams",
+    ]
