@@ -349,6 +349,29 @@ class Setup(SpecModel):
         return self
 
     @model_validator(mode="after")
+    def _grid_bounded(self) -> Setup:
+        extent, res = self.environment.extent, self.protocol.scoring_resolution_m
+        if grid_cells(extent, res) <= MAX_GRID_CELLS:
+            return self
+        cols = math.ceil(extent.width_m / res - 1e-9)
+        rows = math.ceil(extent.height_m / res - 1e-9)
+        # The finest resolution whose grid fits, rounded up to two significant digits.
+        finest = math.sqrt(extent.width_m * extent.height_m / MAX_GRID_CELLS)
+        digits = 1 - math.floor(math.log10(finest))
+        finest = math.ceil(finest * 10**digits) / 10**digits
+        msg = (
+            f"the scoring grid of the {extent.width_m:g} m x {extent.height_m:g} m extent at "
+            f"{res:g} m per cell is {cols:g} x {rows:g} = {float(cols) * rows:.3g} cells, more "
+            f"than the limit of {MAX_GRID_CELLS:,} cells; set scoring_resolution_m to at least "
+            f"{finest:g} m, or make the extent smaller"
+        )
+        raise PydanticCustomError(
+            "grid_too_large",
+            msg,
+            {"field_path": "protocol.scoring_resolution_m", "field_value": res},
+        )
+
+    @model_validator(mode="after")
     def _footprints_bounded(self) -> Setup:
         # The simulator plans with a square kernel of the footprint disc at the scoring
         # resolution; bound it like the scoring grid.
@@ -373,29 +396,6 @@ class Setup(SpecModel):
                 },
             )
         return self
-
-    @model_validator(mode="after")
-    def _grid_bounded(self) -> Setup:
-        extent, res = self.environment.extent, self.protocol.scoring_resolution_m
-        if grid_cells(extent, res) <= MAX_GRID_CELLS:
-            return self
-        cols = math.ceil(extent.width_m / res - 1e-9)
-        rows = math.ceil(extent.height_m / res - 1e-9)
-        # The finest resolution whose grid fits, rounded up to two significant digits.
-        finest = math.sqrt(extent.width_m * extent.height_m / MAX_GRID_CELLS)
-        digits = 1 - math.floor(math.log10(finest))
-        finest = math.ceil(finest * 10**digits) / 10**digits
-        msg = (
-            f"the scoring grid of the {extent.width_m:g} m x {extent.height_m:g} m extent at "
-            f"{res:g} m per cell is {cols:g} x {rows:g} = {float(cols) * rows:.3g} cells, more "
-            f"than the limit of {MAX_GRID_CELLS:,} cells; set scoring_resolution_m to at least "
-            f"{finest:g} m, or make the extent smaller"
-        )
-        raise PydanticCustomError(
-            "grid_too_large",
-            msg,
-            {"field_path": "protocol.scoring_resolution_m", "field_value": res},
-        )
 
     def robot_type(self, name: str) -> RobotType:
         """The robot type called ``name``."""
