@@ -7,17 +7,15 @@ yaw 0, so every part of mrscore (scorer, simulator, descriptors) sees the same c
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
-import yaml
 from pydantic import ValidationError
 
 from mrscore.errors import AdapterError, GroundTruthError, problem
@@ -47,9 +45,6 @@ if TYPE_CHECKING:
 
 #: Two extents closer than this (metres) are the same.
 _EXTENT_TOLERANCE_M = 1e-6
-
-# The C parser when libyaml is there: terrain files are large and loaded for every setup.
-_SAFE_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 @dataclass(eq=False)
@@ -214,15 +209,20 @@ def _resolve(setup: Setup, rel: str) -> Path:
 @lru_cache(maxsize=64)
 def _read_geometry(path: Path, mtime_ns: int) -> Geometry:
     # ``mtime_ns`` is not read: it is part of the cache key, so an edited file is read again.
+    # The spec loader parses: it refuses repeated keys, runaway nesting and huge integers.
+    from mrscore.spec.loader import parse_text
+    from mrscore.spec.problems import DocumentError
+
     try:
         text = path.read_text(encoding="utf-8")
-        if path.suffix.lower() == ".json":
-            doc = json.loads(text)
-        else:
-            doc = yaml.load(text, Loader=_SAFE_LOADER)
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError, yaml.YAMLError) as exc:
+        doc = parse_text(text, str(path), as_json=path.suffix.lower() == ".json")
+    except (OSError, UnicodeDecodeError) as exc:
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise GroundTruthError(problem(path, None, None, f"cannot be parsed ({first})")) from None
+    except DocumentError as exc:
+        (p, *_) = exc.problems
+        what = p.message if p.field else f"cannot be parsed ({p.message})"
+        raise GroundTruthError(problem(path, p.field, p.value, what, p.fix)) from None
     if not isinstance(doc, dict):
         raise GroundTruthError(
             problem(path, None, None, "a geometry file must be a mapping with kind: geometry")

@@ -517,3 +517,33 @@ def test_an_unreadable_folder_is_one_line(private: Path) -> None:
         f"error: {folder / 'room.setup.yaml'}: cannot read the path (Permission denied); check "
         "its permissions"
     )
+
+
+def test_deeply_nested_yaml_is_one_line_not_a_crashed_process(world: Path) -> None:
+    # libyaml's composer recurses in C; run in a child so that a regression fails this test
+    # instead of killing the test session.
+    import subprocess
+
+    deep = _write(world, "deep.yaml", "[" * 100_000 + "]" * 100_000 + "\n")
+    geometry = world / "terrains" / "deep.geometry.yaml"
+    geometry.write_text("kind: geometry\nspec_version: 1\nextent: " + "[" * 50_000 + "\n")
+    setup = _write(
+        world,
+        "deep.setup.yaml",
+        _room_text().replace("terrains/room.geometry.yaml", "terrains/deep.geometry.yaml"),
+    )
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
+    result = subprocess.run(
+        [sys.executable, "-m", "mrscore", "validate", str(deep), str(setup)],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=False,
+    )
+    assert result.returncode == 1, result.stderr
+    assert result.stdout.splitlines() == [
+        f"error: {deep}: line 1: the document nests collections more than 200 deep; flatten it",
+        f"error: {setup}: {geometry}: cannot be parsed (line 3: the document nests collections "
+        "more than 200 deep); flatten it",
+        "2 files, 2 errors, 0 warnings",
+    ]
