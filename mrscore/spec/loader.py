@@ -1,6 +1,10 @@
 """Loading any mrscore document: read → identify kind and version → migrate → validate.
 
-Files are YAML (loaded safely) or JSON, at most :data:`MAX_FILE_BYTES`. Every kind names its
+Files are YAML (loaded safely) or JSON, at most :data:`MAX_FILE_BYTES`. Reading refuses what
+would be silently misread or exhaust the reader: a key given twice in one mapping, an integer
+of more than :data:`MAX_INT_DIGITS` digits, YAML nested more than :data:`MAX_NESTING` deep,
+aliases expanding to more than :data:`MAX_NODES` values. ``1e-3`` without a decimal point is
+read as a number (YAML 1.2 and JSON), not as the string of YAML 1.1. Every kind names its
 model in :data:`KINDS` as ``"module:Class"``; the module is imported only when a document of
 that kind is loaded, so kinds defined elsewhere in mrscore plug in without import cycles.
 """
