@@ -299,6 +299,12 @@ def _number_type_problem(err_type: str, value: object, field: str) -> tuple[str,
         return "must be an integer, not a number with a fraction or exponent", (
             "write it without a decimal point"
         )
+    if value is None:
+        return f"must be {number}, not empty (null)", f"write {number}{unit}"
+    if isinstance(value, Mapping):
+        return f"must be {number}, not a mapping", f"write {number}{unit}"
+    if isinstance(value, list | tuple):
+        return f"must be {number}, not a list", f"write {number}{unit}"
     return f"must be {number}, not {type(value).__name__}", plain
 
 
