@@ -149,7 +149,7 @@ def _validate_runlog_dir(folder: Path, name: str) -> list[Problem]:
 
 def _is_bundle(folder: Path) -> bool:
     manifest = folder / "manifest.json"
-    if not manifest.is_file():
+    if not _is_file(manifest):
         return False
     try:
         data = json.loads(manifest.read_text(encoding="utf-8"))

@@ -517,6 +517,15 @@ def test_an_unreadable_folder_is_one_line(private: Path) -> None:
         f"error: {folder / 'room.setup.yaml'}: cannot read the path (Permission denied); check "
         "its permissions"
     )
+    # A folder that can be listed but not entered: its entries cannot be read.
+    folder.chmod(0o444)
+    code, out = _run_validate(folder)
+    assert code == 1
+    assert out == [
+        f"error: {folder / 'room.setup.yaml'}: cannot read the file (Permission denied); check "
+        "its permissions",
+        "1 file, 1 error, 0 warnings",
+    ]
 
 
 def test_deeply_nested_yaml_is_one_line_not_a_crashed_process(world: Path) -> None:
