@@ -57,6 +57,7 @@ _BASE_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 _EXPONENT_FLOAT = re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$")
 
 _INT_TAG = "tag:yaml.org,2002:int"
+_FLOAT_TAG = "tag:yaml.org,2002:float"
 _MERGE_TAG = "tag:yaml.org,2002:merge"
 
 
@@ -200,6 +201,31 @@ def _duplicate(source: str, path: list[object], lines: tuple[int, int] | None) -
     )
 
 
+def _check_yaml11_number(
+    loader: Any, node: yaml.ScalarNode, source: str, path: list[object]
+) -> None:
+    """Refuse the plain numbers YAML 1.1 reads unlike anyone expects: ``0600`` (octal, 384)
+    and ``10:00`` (base 60, 600). YAML 1.2 and JSON read neither so."""
+    text = node.value.replace("_", "").lstrip("+-")
+    if ":" in text:
+        why = "a colon makes it a base-60 number in YAML 1.1"
+    elif node.tag == _INT_TAG and len(text) > 1 and text[0] == "0" and text[1].isdigit():
+        why = "a leading zero makes it an octal number in YAML 1.1"
+    else:
+        return
+    try:
+        read = f", read as {loader.construct_object(node)!r}"
+    except (ValueError, yaml.YAMLError):
+        read = ""
+    raise _fail(
+        source,
+        _dotted(path),
+        node.value,
+        f"{why}{read}",
+        "write the number without leading zeros or colons, or quote it for text",
+    )
+
+
 def _check_nodes(loader: Any, root: yaml.Node, source: str) -> None:
     """Refuse duplicate keys and oversized integers in a composed YAML document (each node is
     visited once, however often aliases name it)."""
@@ -215,6 +241,8 @@ def _check_nodes(loader: Any, root: yaml.Node, source: str) -> None:
                 digits = node.value.replace("_", "")
                 if sum(ch.isdigit() for ch in digits) > MAX_INT_DIGITS:
                     raise _huge_int(digits, source, path, node.start_mark.line + 1)
+            if node.tag in (_INT_TAG, _FLOAT_TAG) and not node.style:
+                _check_yaml11_number(loader, node, source, path)
         elif isinstance(node, yaml.SequenceNode):
             stack.extend((child, [*path, i]) for i, child in enumerate(node.value))
         elif isinstance(node, yaml.MappingNode):

@@ -231,6 +231,19 @@ def test_merge_keys_may_override_what_they_merge(world: Path) -> None:
             "protocol.scoring_resolution_m = '1e-1'",
             "must be a number, not a string",
         ),
+        (
+            "timeout_s: 600",
+            "timeout_s: 0600",
+            "protocol.timeout_s = '0600'",
+            "a leading zero makes it an octal number in YAML 1.1, read as 384; write the number "
+            "without leading zeros or colons, or quote it for text",
+        ),
+        (
+            "timeout_s: 600",
+            "timeout_s: 10:00",
+            "protocol.timeout_s = '10:00'",
+            "a colon makes it a base-60 number in YAML 1.1, read as 600",
+        ),
     ],
 )
 def test_numbers_are_typed(world: Path, old: str, new: str, field: str, message: str) -> None:
