@@ -298,6 +298,9 @@ def _mutants(kind: str, rel: str, fmt: str, data: Any) -> Iterator[Mutant]:
         yield mutant(f"word@{_dotted(p)}", _write(_set(data, p, "lots"), fmt), _word(p))
         long = _Raw("7" * 200)
         yield mutant(f"huge@{_dotted(p)}", _write(_set(data, p, long), fmt), _word(p))
+        if fmt == "yaml":
+            for tag, raw in (("octal", "017"), ("base60", "1:30")):
+                yield mutant(f"{tag}@{_dotted(p)}", _write(_set(data, p, _Raw(raw)), fmt), _word(p))
         if kind in STRICT_NUMBERS:
             yield mutant(f"bool@{_dotted(p)}", _write(_set(data, p, True), fmt), _word(p))
             yield mutant(
