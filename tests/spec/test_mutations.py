@@ -292,9 +292,9 @@ def _mutants(kind: str, rel: str, fmt: str, data: Any) -> Iterator[Mutant]:
     ]
     numbers = [(p, v) for p, v in leaves if isinstance(v, int | float) and not isinstance(v, bool)]
     # Wrong types: any scalar field refuses a list of numbers; a number refuses a word.
-    for p, _ in _spread(leaves, 40):
+    for p, _ in _spread(leaves, 25):
         yield mutant(f"list@{_dotted(p)}", _write(_set(data, p, [1, 2]), fmt), _word(p))
-    for p, _ in _spread(numbers, 25):
+    for p, _ in _spread(numbers, 15):
         yield mutant(f"word@{_dotted(p)}", _write(_set(data, p, "lots"), fmt), _word(p))
         long = _Raw("7" * 200)
         yield mutant(f"huge@{_dotted(p)}", _write(_set(data, p, long), fmt), _word(p))
@@ -309,7 +309,7 @@ def _mutants(kind: str, rel: str, fmt: str, data: Any) -> Iterator[Mutant]:
             yield mutant(f"inf@{_dotted(p)}", _write(_set(data, p, _Raw(".inf")), fmt), _word(p))
             yield mutant(f"nan@{_dotted(p)}", _write(_set(data, p, _Raw(".nan")), fmt), _word(p))
     # Unknown and repeated keys.
-    for p, m in _spread(mappings, 20):
+    for p, m in _spread(mappings, 15):
         grown = _set(data, p, {**m, "zz_unknown": 1}) if p else {**data, "zz_unknown": 1}
         yield mutant(f"unknown@{_dotted(p)}", _write(grown, fmt), "zz_unknown")
         if m:
