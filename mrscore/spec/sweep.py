@@ -15,14 +15,23 @@ import itertools
 import math
 import re
 from collections.abc import Iterator, Mapping
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, PrivateAttr, ValidationError, model_validator
+from pydantic import (
+    Field,
+    PrivateAttr,
+    Strict,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
 from mrscore.spec.base import SpecModel
 from mrscore.spec.problems import DocumentError, Problem, validation_problems
-from mrscore.spec.setup import Identifier, Setup, SetupId
+from mrscore.spec.setup import Finite, Identifier, PositiveFloat, Setup, SetupId, StrictInt
 
 #: Fields of a setup that a sweep's base (or an axis patch) may give.
 BASE_FIELDS = ("description", "environment", "fleet", "protocol", "robot_types")
@@ -37,9 +46,9 @@ Scalar = int | float | str | bool
 class ValueRange(SpecModel):
     """``start, start + step, ...`` up to and including ``stop``."""
 
-    start: Annotated[float, Field(allow_inf_nan=False)] | int
-    stop: Annotated[float, Field(allow_inf_nan=False)] | int
-    step: Annotated[float, Field(gt=0, allow_inf_nan=False)] | Annotated[int, Field(gt=0)] = 1
+    start: StrictInt | Finite
+    stop: StrictInt | Finite
+    step: Annotated[int, Strict(), Field(gt=0)] | PositiveFloat = 1
 
     @model_validator(mode="after")
     def _not_empty(self) -> ValueRange:
@@ -119,10 +128,26 @@ def _name(value: Scalar) -> str:
 
 
 class SweepAlgorithms(SpecModel):
-    """Baselines ``mrscore run`` runs on every concrete setup (plugin names)."""
+    """Baselines ``mrscore run`` runs on every concrete setup (plugin names). A list left out
+    means the default baselines; a list given must name at least one, each once."""
 
     explorers: tuple[Identifier, ...] = ()
     mergers: tuple[Identifier, ...] = ()
+
+    @field_validator("explorers", "mergers")
+    @classmethod
+    def _named(cls, names: tuple[str, ...], info: ValidationInfo) -> tuple[str, ...]:
+        if not names:
+            msg = (
+                f"is empty, so the run would fall back to the default {info.field_name}; name "
+                f"at least one, or leave {info.field_name} out for the defaults"
+            )
+            raise ValueError(msg)
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:
+            msg = f"names {repeated} more than once; list each once"
+            raise ValueError(msg)
+        return names
 
 
 class Sweep(SpecModel):
@@ -270,6 +295,48 @@ def apply_axis_value(doc: Mapping[str, Any], axis: Axis, value: Any) -> dict[str
     return out
 
 
+def _patched(patch: object, segments: list[str]) -> bool:
+    """Whether a patch gives the field at ``segments`` (or a list or scalar above it, which
+    replaces everything below)."""
+    node = patch
+    for seg in segments:
+        if isinstance(node, dict):
+            if seg not in node:
+                return False
+            node = node[seg]
+        else:
+            return True
+    return True
+
+
+def origin(sweep: Sweep, combo: tuple[tuple[Axis, str, Any], ...], field: str | None) -> str | None:
+    """Where in the sweep file the value of a concrete setup's ``field`` comes from: the last
+    axis of ``combo`` that sets it (``axes.I.range``, ``axes.I.values.NAME...``), else the base
+    (``base.FIELD``); fields the templates make (id, labels, title) keep their name."""
+    if field is None:
+        return None
+    segments = field.split(".")
+    for axis, name, value in reversed(combo):
+        index = sweep.axes.index(axis)
+        if axis.path is None:
+            if _patched(value, segments):
+                return f"axes.{index}.values.{name}.{field}"
+            continue
+        own = axis.path.split(".")
+        if segments[: len(own)] != own:
+            continue
+        rest = "".join(f".{seg}" for seg in segments[len(own) :])
+        if axis.range is not None:
+            return f"axes.{index}.range{rest}"
+        if isinstance(axis.values, list):
+            names = [n for n, _ in axis.items()]
+            return f"axes.{index}.values.{names.index(name)}{rest}"
+        return f"axes.{index}.values.{name}{rest}"
+    if segments[0] in BASE_FIELDS:
+        return f"base.{field}"
+    return field
+
+
 def expand(sweep: Sweep, base_dir: Path | None = None, *, source: str | None = None) -> list[Setup]:
     """The concrete setups of ``sweep``, in a stable order (last axis fastest).
 
@@ -330,7 +397,8 @@ def expand(sweep: Sweep, base_dir: Path | None = None, *, source: str | None = N
         try:
             setup = Setup.model_validate(doc)
         except ValidationError as exc:
-            for p in validation_problems(exc, doc, where, Setup):
+            for found in validation_problems(exc, doc, where, Setup):
+                p = replace(found, field=origin(sweep, combo, found.field))
                 key = (p.field, repr(p.value), p.message)
                 failures.setdefault(key, []).append(f"{setup_id} ({context})")
                 first_problem.setdefault(key, p)
@@ -364,6 +432,7 @@ __all__ = [
     "apply_axis_value",
     "deep_merge",
     "expand",
+    "origin",
     "set_path",
     "substitute",
 ]

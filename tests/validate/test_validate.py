@@ -133,8 +133,8 @@ def test_start_poses_in_obstacles_and_outside_the_extent_are_warnings(world: Pat
         ("protocol__scoring_resolution_m", 5, "or centimetres (0.05 metres?)"),
         (
             "protocol__scoring_resolution_m",
-            0.001,
-            "0.001 is implausibly small for metres (below 0.005)",
+            0.002,
+            "0.002 is implausibly small for metres (below 0.005)",
         ),
         ("protocol__timeout_s", 5, "it looks like minutes (300 seconds?)"),
         ("protocol__sampling_rate_hz", 2000, "2000 is implausibly large for Hz"),
@@ -222,9 +222,17 @@ def test_map_yaml_naming_a_missing_image(world: Path) -> None:
     )
     direct = validate_paths([world / "m.yaml"])
     assert not direct.ok and "names a missing file" in direct.errors[0].message
-    # In a folder, a kindless map YAML is data of the setups, not a document on its own.
+    # In a folder, a map YAML that a setup there names is linted through it, once.
+    in_folder = validate_paths([world])
+    assert len(in_folder.errors) == 1, lines(in_folder)
+    assert "names a missing file" in in_folder.errors[0].message
+    assert str(world / "m.yaml") not in in_folder.files
+    # A map no setup names is linted on its own.
     (world / "s.yaml").unlink()
-    assert validate_paths([world]).ok
+    alone = validate_paths([world])
+    assert [p.file for p in alone.errors] == [str(world / "m.yaml")], lines(alone)
+    assert "names a missing file" in alone.errors[0].message
+    assert str(world / "m.yaml") in alone.files
 
 
 def test_grey_205_loaded_as_free_is_caught(world: Path) -> None:
