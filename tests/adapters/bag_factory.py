@@ -61,8 +61,12 @@ class Scene:
 
 
 def _header(ts: Any, t_s: float, frame: str) -> Any:
-    sec = math.floor(t_s)
-    nanosec = min(round((t_s - sec) * 1e9), 999_999_999)
+    """A header stamped ``t_s`` seconds, or exactly ``t_s`` nanoseconds when it is an int."""
+    if isinstance(t_s, int):
+        sec, nanosec = divmod(t_s, 1_000_000_000)
+    else:
+        sec = math.floor(t_s)
+        nanosec = min(round((t_s - sec) * 1e9), 999_999_999)
     header = ts.types["std_msgs/msg/Header"]
     stamp = ts.types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec)
     if "seq" in header.__dataclass_fields__:  # ROS 1 headers carry a sequence number

@@ -40,7 +40,9 @@ def write_map(folder: Path, name: str, classes: np.ndarray, resolution_m: float)
     return path
 
 
-def write_setup(folder: Path, ground_truth: str, extent: tuple[float, float], **protocol: Any) -> Path:
+def write_setup(
+    folder: Path, ground_truth: str, extent: tuple[float, float], **protocol: Any
+) -> Path:
     body = {
         "kind": "setup",
         "spec_version": 1,
@@ -53,7 +55,12 @@ def write_setup(folder: Path, ground_truth: str, extent: tuple[float, float], **
                     "max_angular_speed_rad_s": 3.0,
                     "footprint_radius_m": 0.2,
                 },
-                "laser": {"beams": 90, "field_of_view_deg": 180, "max_range_m": 4.0, "rate_hz": 5.0},
+                "laser": {
+                    "beams": 90,
+                    "field_of_view_deg": 180,
+                    "max_range_m": 4.0,
+                    "rate_hz": 5.0,
+                },
             }
         ],
         "fleet": {
@@ -162,7 +169,9 @@ def test_a_failed_run_stops_at_the_timeout(tmp_path: Path) -> None:
         leg = t % 14.0  # 7 m east, then 7 m west
         x = 1.5 + (leg if leg <= 7.0 else 14.0 - leg)
         ns = RECORD_START_NS + round(t * 1e9)
-        scene.add("/robot_0/odom", "nav_msgs/msg/Odometry", ns, odom_msg(x, 1.5, 0.0, base_s + t, "map"))
+        scene.add(
+            "/robot_0/odom", "nav_msgs/msg/Odometry", ns, odom_msg(x, 1.5, 0.0, base_s + t, "map")
+        )
     for t, n in ((20.0, 23), (30.0, 33)):
         ns = RECORD_START_NS + round(t * 1e9) + 7
         msg = grid_msg(_known_first(truth, n), 1.0, origin, base_s + t, "map")
@@ -182,7 +191,8 @@ def test_a_failed_run_stops_at_the_timeout(tmp_path: Path) -> None:
 
 def test_times_print_at_the_clock_s_precision(tmp_path: Path) -> None:
     # The corridor explored fully at 2.7 s (a map at 0.1 s steps): the exploration time is
-    # 2.7 - 0.2 = 2.5 s exactly, not a float32 or float64 neighbour.
+    # 2.7 - 0.2 = 2.5 s exactly, not a float32 or float64 neighbour. Header stamps are exact
+    # integer nanoseconds of a real epoch (1.7e9 s, where a float second resolves 2.4e-7 s).
     truth = _corridor()
     gt = write_map(tmp_path, "truth", truth, 1.0)
     setup = write_setup(tmp_path, gt.name, (10.0, 4.0))
@@ -190,16 +200,15 @@ def test_times_print_at_the_clock_s_precision(tmp_path: Path) -> None:
     body["fleet"]["start"]["poses"] = [{"x_m": 1.5, "y_m": 1.5}]
     setup.write_text(yaml.safe_dump(body))
     scene = Scene()
-    base_s = RECORD_START_NS * 1e-9
     for i in range(40):
         t = i * 0.1
         x = 1.5 + max(0.0, t - 0.2)
         ns = RECORD_START_NS + round(t * 1e9)
-        scene.add("/robot_0/odom", "nav_msgs/msg/Odometry", ns, odom_msg(x, 1.5, 0.0, base_s + t, "map"))
+        scene.add("/robot_0/odom", "nav_msgs/msg/Odometry", ns, odom_msg(x, 1.5, 0.0, ns, "map"))
     for t, n in ((1.3, 20), (2.7, 40)):
-        ns = RECORD_START_NS + round(t * 1e9) + 7
-        msg = grid_msg(_known_first(truth, n), 1.0, (0.0, 0.0, 0.0), base_s + t, "map")
-        scene.add("/map", "nav_msgs/msg/OccupancyGrid", ns, msg)
+        ns = RECORD_START_NS + round(t * 1e9)
+        msg = grid_msg(_known_first(truth, n), 1.0, (0.0, 0.0, 0.0), ns, "map")
+        scene.add("/map", "nav_msgs/msg/OccupancyGrid", ns + 7, msg)
     bag = write_bag(tmp_path / "run", scene, "mcap")
     doc, _ = score(
         "--setup", str(setup), "--bag", str(bag), "--profile", "explore_lite_multirobot_map_merge"
