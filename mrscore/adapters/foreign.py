@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from mrscore.adapters.ingest import AlignMode, MapInput, TrajectoryInput, ingest
 from mrscore.adapters.trajectory_files import AdapterWarning, TrajectoryFormat
-from mrscore.errors import AdapterError, RegistryError
+from mrscore.errors import AdapterError, MrscoreError, RegistryError
 from mrscore.runlog.model import RunLog
 from mrscore.scoring.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
@@ -160,6 +160,7 @@ def score_foreign(
                     kitti_rate_hz=kitti_rate_hz,
                 )
             card = score_run(runlog, the_setup)
+            _warn_about_card(card, None if runlog_dir is None else Path(runlog_dir))
     finally:
         if not strict:  # passed on to the caller as they were raised
             for w in caught:
@@ -172,6 +173,47 @@ def score_foreign(
     if out is not None:
         written = _write_out(out, runlog if runlog_dir is None else None, card, write_scorecard)
     return ForeignScore(runlog=runlog, card=card, out_dir=out, written=written)
+
+
+def _warn_about_card(card: ScoreCard, runlog_dir: Path | None) -> None:
+    """Warnings a user should read beside the scores: what the inputs did not define, a map
+    that is probably in the wrong frame, and a stored ScoreCard of the run computed under an
+    older metric definition."""
+    from mrscore.scoring.scorecard import outdated_note
+
+    if card.status == "unknown":
+        warnings.warn(
+            AdapterWarning(
+                "the run has no map: only the exploration cost and the per-robot distances are "
+                "scored, every map metric is null; give --map, or a bag with the map topics"
+            ),
+            stacklevel=2,
+        )
+    error = card.metrics.get("map_error")
+    explored = card.metrics.get("explored_area")
+    outside = None if error is None else error.provenance.get("outside_cells")
+    if explored is not None and explored.value == 0 and outside:
+        warnings.warn(
+            AdapterWarning(
+                f"the map lies entirely outside the ground truth ({outside} known cells, every "
+                "one an error): check its frame and origin, or give --align auto"
+            ),
+            stacklevel=2,
+        )
+    if runlog_dir is None:
+        return
+    from mrscore.scoring.score import read_scorecard
+
+    for stored in (runlog_dir / "scorecard.json", runlog_dir.parent / "scorecard.json"):
+        if not stored.is_file():
+            continue
+        try:
+            note = outdated_note(read_scorecard(stored))
+        except MrscoreError:
+            continue  # an unreadable old card changes nothing about the new scores
+        if note is not None:
+            warnings.warn(AdapterWarning(f"{stored}: {note}"), stacklevel=2)
+        return
 
 
 #: What ``score --out DIR`` writes into ``DIR``.

@@ -16,6 +16,7 @@ import pytest
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "adapters"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scoring"))
 from bag_factory import RECORD_START_NS, Scene, grid_msg, odom_msg, write_bag
 
 
@@ -41,7 +42,11 @@ def write_map(folder: Path, name: str, classes: np.ndarray, resolution_m: float)
 
 
 def write_setup(
-    folder: Path, ground_truth: str, extent: tuple[float, float], **protocol: Any
+    folder: Path,
+    ground_truth: str,
+    extent: tuple[float, float],
+    start: tuple[float, float] = (0.5, 0.5),
+    **protocol: Any,
 ) -> Path:
     body = {
         "kind": "setup",
@@ -65,7 +70,7 @@ def write_setup(
         ],
         "fleet": {
             "groups": [{"robot_type": "bot", "count": 1}],
-            "start": {"kind": "explicit", "poses": [{"x_m": 0.5, "y_m": 0.5}]},
+            "start": {"kind": "explicit", "poses": [{"x_m": start[0], "y_m": start[1]}]},
         },
         "environment": {
             "extent": {"x_min_m": 0.0, "y_min_m": 0.0, "x_max_m": extent[0], "y_max_m": extent[1]},
@@ -156,10 +161,7 @@ def test_a_failed_run_stops_at_the_timeout(tmp_path: Path) -> None:
     # 30 m and 33/40 = 0.825 from the part of the log after the timeout).
     truth = _corridor()
     gt = write_map(tmp_path, "truth", truth, 1.0)
-    setup = write_setup(tmp_path, gt.name, (10.0, 4.0), timeout_s=20.0)
-    body = yaml.safe_load(setup.read_text())
-    body["fleet"]["start"]["poses"] = [{"x_m": 1.5, "y_m": 1.5}]
-    setup.write_text(yaml.safe_dump(body))
+    setup = write_setup(tmp_path, gt.name, (10.0, 4.0), (1.5, 1.5), timeout_s=20.0)
 
     scene = Scene()
     origin = (0.0, 0.0, 0.0)
@@ -195,10 +197,7 @@ def test_times_print_at_the_clock_s_precision(tmp_path: Path) -> None:
     # integer nanoseconds of a real epoch (1.7e9 s, where a float second resolves 2.4e-7 s).
     truth = _corridor()
     gt = write_map(tmp_path, "truth", truth, 1.0)
-    setup = write_setup(tmp_path, gt.name, (10.0, 4.0))
-    body = yaml.safe_load(setup.read_text())
-    body["fleet"]["start"]["poses"] = [{"x_m": 1.5, "y_m": 1.5}]
-    setup.write_text(yaml.safe_dump(body))
+    setup = write_setup(tmp_path, gt.name, (10.0, 4.0), (1.5, 1.5))
     scene = Scene()
     for i in range(40):
         t = i * 0.1
@@ -249,3 +248,40 @@ def test_doors_the_schedule_opens_are_part_of_the_region(tmp_path: Path) -> None
     start_room_m2 = float(np.isin(closed, [closed[r, c] for r, c in starts]).sum()) * res * res
     assert described == pytest.approx(expected_m2)
     assert described > 2 * start_room_m2
+
+
+def test_trajectories_alone_score_the_cost_with_a_warning(tmp_path: Path) -> None:
+    # A robot walks 2 m in the corridor; no map is given: cost 2 m, map metrics null, exit 0,
+    # and one warning line says what is missing.
+    truth = _corridor()
+    gt = write_map(tmp_path, "truth", truth, 1.0)
+    setup = write_setup(tmp_path, gt.name, (10.0, 4.0), (1.5, 1.5))
+    tum = tmp_path / "robot_0.tum"
+    tum.write_text("0 1.5 1.5 0 0 0 0 1\n1 2.5 1.5 0 0 0 0 1\n2 3.5 1.5 0 0 0 0 1\n")
+    doc, stderr = score("--setup", str(setup), "--trajectory", str(tum))
+    assert doc["status"] == "unknown"
+    assert doc["metrics"]["exploration_cost"] == pytest.approx(2.0)
+    assert doc["metrics"]["map_quality"] is None
+    assert doc["reasons"]["map_quality"] == "the run has no map"
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("mrscore: warning: the run has no map")
+
+
+def test_a_stored_scorecard_of_an_older_definition_is_named(tmp_path: Path) -> None:
+    # A RunLog folder whose scorecard.json holds version-1 values: rescoring it says so.
+    from scoring_world import box_run, write_box
+
+    from mrscore.adapters.foreign import score_foreign
+    from mrscore.adapters.trajectory_files import AdapterWarning
+    from mrscore.runlog.io import write_runlog
+    from mrscore.scoring.score import score_run, write_scorecard
+
+    setup = write_box(tmp_path / "box")
+    run = box_run(setup)
+    folder = tmp_path / "run"
+    write_runlog(run, folder)
+    card = score_run(run, setup)
+    old = {k: v.model_copy(update={"version": 1}) for k, v in card.metrics.items()}
+    write_scorecard(card.model_copy(update={"metrics": old}), folder / "scorecard.json")
+    with pytest.warns(AdapterWarning, match=r"computed under an older metric definition"):
+        score_foreign(setup, runlog_dir=folder)
