@@ -192,14 +192,16 @@ def _warn_about_card(card: ScoreCard, runlog_dir: Path | None) -> None:
     error = card.metrics.get("map_error")
     explored = card.metrics.get("explored_area")
     outside = None if error is None else error.provenance.get("outside_cells")
-    if explored is not None and explored.value == 0 and outside:
-        warnings.warn(
-            AdapterWarning(
-                f"the map lies entirely outside the ground truth ({outside} known cells, every "
-                "one an error): check its frame and origin, or give --align auto"
-            ),
-            stacklevel=2,
+    if explored is not None and explored.value == 0:
+        end = explored.provenance.get("end_map", "the end map")
+        message = (
+            f"the map ({end}) lies entirely outside the ground truth ({outside} known cells, "
+            "every one an error): check its frame and origin, or give --align auto"
+            if outside
+            else f"the map ({end}) knows no cell of the terrain: check that it is the explored "
+            "map and how its cells are read (mode, negate, free_thresh, occupied_thresh)"
         )
+        warnings.warn(AdapterWarning(message), stacklevel=2)
     if runlog_dir is None:
         return
     from mrscore.scoring.score import read_scorecard

@@ -774,12 +774,15 @@ def _rescore(
         field_name = f"entries[{entry.run_id}].claimed.{name}"
         if got is None:
             found.add("score_missing", where, problem(
-                MANIFEST_FILE, field_name, claim.value, "is not a metric the scorer computes",
-                "claim only metrics of this mrscore version"))
+                MANIFEST_FILE, field_name, claim.value,
+                "is not a metric the scorer computes (retired or renamed since the claim was "
+                "made, or unknown)", "claim only metrics of this mrscore version"))
         elif got.version != claim.version:
+            older = claim.version < got.version
+            why = "was computed under an older definition; " if older else ""
             found.add("metric_version_mismatch", where, problem(
                 MANIFEST_FILE, f"{field_name}.version", claim.version,
-                f"but this mrscore computes version {got.version}",
+                f"{why}this mrscore computes version {got.version}",
                 "rescore the run with the current mrscore and repack"))
         elif not _same(claim.value, got.value):
             found.add("score_mismatch", where, problem(

@@ -192,14 +192,15 @@ def test_allow_unsorted(
     assert json.loads(out)["metrics"]["exploration_cost"] == pytest.approx(7.0)
 
 
-def test_empty_map_gives_one_line(
+def test_empty_map_is_scored_with_one_warning_line(
     world: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    # The definitions give an all-unknown map values (M = 0); a user is told it is empty.
     write_map(OccupancyGrid(np.full((10, 10), -1, np.int8), 1.0), world / "explored.yaml")
     code, _out, err = run_cli(_base(world), monkeypatch, capsys)
-    assert code == 1
+    assert code == 0
     assert len(err.strip().splitlines()) == 1
-    assert "the final map has no known cell" in err
+    assert "mrscore: warning: the map (merged) knows no cell of the terrain" in err
 
 
 @pytest.mark.parametrize(

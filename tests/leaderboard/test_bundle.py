@@ -172,6 +172,15 @@ def test_metric_version_and_status_claims(
     report = check_bundle(bundle, registry=sweep.registry)
     assert sorted(_codes(report)) == ["metric_version_mismatch", "status_mismatch"]
 
+    def first_definition(d: dict) -> None:  # type: ignore[type-arg]
+        d["entries"][0]["claimed"]["map_quality"]["version"] = 1
+        d["entries"][0]["status"] = "success"
+
+    _edit_manifest(bundle, first_definition)
+    report = check_bundle(bundle, registry=sweep.registry)
+    assert _codes(report) == ["metric_version_mismatch"]
+    assert "was computed under an older definition" in report.problems[0].message
+
 
 def test_bad_manifest_and_unsafe_archive_are_reported(
     sweep: Sweep, tmp_path: Path, metadata: BundleMetadata
