@@ -29,7 +29,7 @@ from mrscore.report.sweep import (
     summary_rows,
 )
 from mrscore.runlog.model import RunLog
-from mrscore.scoring.scorecard import PAPER_METRICS, ScoreCard
+from mrscore.scoring.scorecard import PAPER_METRICS, ScoreCard, outdated_note
 from mrscore.spec.setup import Setup
 
 if TYPE_CHECKING:
@@ -362,6 +362,25 @@ def build_report(
         raise _write_error(exc, Path(out_dir)) from None
 
 
+def _outdated_rows_note(rows: Sequence[Mapping[str, Any]]) -> str | None:
+    """One sentence when results-table rows hold values of an older metric definition."""
+    from mrscore.metrics.registry import registered_metrics
+
+    current = {name: spec.version for name, spec in registered_metrics().items()}
+    def outdated(row: Mapping[str, Any]) -> bool:
+        name = re.split(r"[/@]", str(row["metric"]))[0]  # robot_distance/r1, map_quality@0.4m
+        return name not in current or current[name] > int(row["metric_version"])
+
+    old = [r for r in rows if outdated(r)]
+    if not old:
+        return None
+    n_runs = len({r["run_id"] for r in old})
+    return (
+        f"{len(old)} values of {n_runs} runs were computed under an older metric definition; "
+        "rescore the runs (mrscore score --runlog) before comparing them with current results"
+    )
+
+
 def _build(
     results: Path,
     kind: InputKind,
@@ -378,6 +397,10 @@ def _build(
         runs.append(run)
         title = f"mrscore report: run {run.run_id}"
         subtitle = f"{run.setup_id} · {run.algorithm}"
+        card = _read_card(results)
+        note = None if card is None else outdated_note(card)
+        if note is not None:
+            facts.append(("older definitions", note))
     else:
         from mrscore.scoring.results import read_results
 
@@ -403,6 +426,9 @@ def _build(
             ("algorithms", ", ".join(algorithms_of(rows))),
             ("terrains", ", ".join(sorted({str(r["terrain"]) for r in rows}))),
         ]
+        note = _outdated_rows_note(rows)
+        if note is not None:
+            facts.append(("older definitions", note))
         name = results.name if kind == "sweep" else table_path.name
         title = "mrscore report: " + (", ".join(sweep_ids) or name)
         subtitle = f"{n_runs} runs"

@@ -125,6 +125,21 @@ def test_results_table_input_and_default_out_dir(sweep: Sweep, tmp_path: Path) -
     assert 'id="fig-exploration_time"' in out.read_text()
 
 
+def test_values_of_an_older_definition_are_named(sweep: Sweep, tmp_path: Path) -> None:
+    table = read_results(sweep.out / "results.parquet")
+    html = build_report(sweep.out / "results.parquet", tmp_path, registry=sweep.registry)
+    assert "older metric definition" not in html.read_text()
+    versions = table.column("metric_version").to_pylist()
+    metrics = table.column("metric").to_pylist()
+    old = [1 if m == "map_quality" else v for m, v in zip(metrics, versions, strict=True)]
+    i = table.schema.get_field_index("metric_version")
+    t = table.set_column(i, "metric_version", pa.array(old, pa.int64()))
+    path = write_results(t, tmp_path / "old.parquet")
+    n_runs = len(set(table.column("run_id").to_pylist()))
+    html = build_report(path, tmp_path / "old", registry=sweep.registry).read_text()
+    assert f"{n_runs} values of {n_runs} runs were computed under an older metric definition" in html
+
+
 def test_text_from_results_is_escaped(sweep: Sweep, tmp_path: Path) -> None:
     t = read_results(sweep.out / "results.parquet")
     evil = "<script>alert(1)</script>"
