@@ -137,7 +137,8 @@ def test_values_of_an_older_definition_are_named(sweep: Sweep, tmp_path: Path) -
     path = write_results(t, tmp_path / "old.parquet")
     n_runs = len(set(table.column("run_id").to_pylist()))
     html = build_report(path, tmp_path / "old", registry=sweep.registry).read_text()
-    assert f"{n_runs} values of {n_runs} runs were computed under an older metric definition" in html
+    said = f"{n_runs} values of {n_runs} runs were computed under an older metric definition"
+    assert said in html
 
 
 def test_text_from_results_is_escaped(sweep: Sweep, tmp_path: Path) -> None:
