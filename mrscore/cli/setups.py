@@ -140,9 +140,8 @@ def show_command(
 
     A setup of the database is printed so that it is valid from any folder: its terrain is
     named by a database reference (mrscore:FAMILY/terrains/FILE), which every installation
-    resolves. That name is part of the content hash, so the printed text hashes differently
-    from the reference (whose hash is the first line): run the reference by its id, and
-    start a variant with `mrscore setups copy`.
+    resolves; the printed setup has the reference's content hash (the first line). Start a
+    variant with `mrscore setups copy`.
     """
     from rich.console import Console
 
@@ -171,8 +170,8 @@ def show_command(
             model = portable_setup(model)
             _plain(
                 console,
-                "# the terrain is named so that this text is valid from any folder (which gives "
-                "it another hash); to edit a variant: mrscore setups copy ID DIR",
+                "# valid from any folder, with the reference's hash; to edit a variant: "
+                "mrscore setups copy ID DIR",
             )
     _plain(console, dump_yaml(model).rstrip("\n"))
 

@@ -15,7 +15,7 @@ import functools
 import re
 from collections.abc import Iterator
 from dataclasses import dataclass
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 from typing import TYPE_CHECKING
 
 from mrscore.errors import MrscoreError, RegistryError, problem
@@ -339,8 +339,8 @@ def portable_setup(setup: Setup) -> Setup:
     (``mrscore:paper2015/terrains/maze.geometry.yaml``), which every installation of mrscore
     resolves; a file elsewhere by its absolute path (valid on this machine). A path that is
     already a database reference or absolute is kept. The result differs from ``setup`` in
-    that one string, which is part of the setup's content hash: to run the reference setup
-    itself, name it by its id.
+    that one string; a database reference keeps the setup's content hash
+    (:func:`mrscore.spec.hashing.setup_hash`), an absolute path does not.
     """
     from mrscore.resources import DATABASE_PREFIX
     from mrscore.spec.hashing import ground_truth_files
@@ -351,7 +351,12 @@ def portable_setup(setup: Setup) -> Setup:
     role = "file" if isinstance(setup.environment.ground_truth, GeometryGroundTruth) else "yaml"
     path = ground_truth_files(setup)[role].resolve()
     database = data_dir("reference_setups").resolve()
-    if path.is_relative_to(database):
+    base = setup.base_dir.resolve() if setup.base_dir is not None else None
+    if base is not None and base.parent == database and path.is_relative_to(database):
+        # The family's folder, then the path as the family's setup file wrote it (possibly
+        # into another family, ../paper2015/...): the setup hash takes it back to that path.
+        new = f"{DATABASE_PREFIX}{base.name}/{PurePosixPath(ref).as_posix()}"
+    elif path.is_relative_to(database):
         new = DATABASE_PREFIX + path.relative_to(database).as_posix()
     else:
         new = str(path)

@@ -5,7 +5,9 @@ excluded) with sorted keys, no whitespace, floats written as Python's shortest r
 repr and non-ASCII characters kept as UTF-8. The setup hash is the SHA-256 of the canonical
 JSON of the setup in which the ground-truth reference also carries the SHA-256 of the files it
 names, so that editing a terrain changes the hash. Nothing machine-specific (absolute folders,
-modification times) enters it.
+modification times) enters it. A database reference (``mrscore:FAMILY/terrains/FILE``) enters
+it as the family's own setup files name the file (``terrains/FILE``), so a reference setup
+printed by ``mrscore setups show`` has the reference's hash.
 """
 
 from __future__ import annotations
@@ -127,6 +129,18 @@ def ground_truth_files(setup: Setup) -> dict[str, Path]:
     return {"yaml": yaml_path, "image": map_image_path(yaml_path, setup.id)}
 
 
+def _family_relative(ref: str) -> str:
+    """A ground-truth path as the hash takes it: a database reference without its prefix and
+    family (``mrscore:paper2015/terrains/maze.geometry.yaml`` -> ``terrains/maze.geometry.yaml``,
+    which is how the family's setup files name it); any other path as written."""
+    from mrscore.resources import DATABASE_PREFIX
+
+    if not ref.startswith(DATABASE_PREFIX):
+        return ref
+    _family, _, rest = ref[len(DATABASE_PREFIX) :].partition("/")
+    return rest or ref
+
+
 def hashed_dump(setup: Setup) -> dict[str, Any]:
     """The setup's JSON dump with the ground-truth files' SHA-256 added to its reference
     (keys ``file_sha256``, or ``yaml_sha256`` and ``image_sha256``).
@@ -138,6 +152,8 @@ def hashed_dump(setup: Setup) -> dict[str, Any]:
     gt_dump = data["environment"]["ground_truth"]
     gt = setup.environment.ground_truth
     shown = gt.file if isinstance(gt, GeometryGroundTruth) else gt.yaml
+    key = "file" if isinstance(gt, GeometryGroundTruth) else "yaml"
+    gt_dump[key] = _family_relative(shown)
     for role, path in ground_truth_files(setup).items():
         gt_dump[f"{role}_sha256"] = _hash_of(
             setup, path, f"environment.ground_truth.{'file' if role == 'file' else 'yaml'}", shown

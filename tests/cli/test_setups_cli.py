@@ -225,6 +225,8 @@ def test_a_shown_reference_setup_names_its_terrain_in_the_database(
         load_ground_truth(shown).grid(1.0).data.shape
         == load_ground_truth(setup).grid(1.0).data.shape
     )
+    # The same setup: a score against the shown file is a score against the reference.
+    assert setup_hash(shown) == setup_hash(setup)
 
 
 def test_copy_writes_an_editable_setup_that_is_the_reference_until_edited(
@@ -383,3 +385,19 @@ def test_copy_takes_a_map_server_terrain_and_its_image(tmp_path: Path) -> None:
         load_ground_truth(load_setup(setup_file)).grid(1.0).trinary(),
     )
     assert validate_paths([folder]).ok
+
+
+def test_shown_setups_of_every_family_keep_the_references_hash() -> None:
+    from mrscore.setups.registry import default_registry, portable_setup
+
+    registry = default_registry()
+    first_of_family: dict[str, str] = {}
+    for setup_id in registry.ids():
+        first_of_family.setdefault(setup_id.split("/")[0], setup_id)
+    assert len(first_of_family) >= 5
+    for setup_id in first_of_family.values():
+        setup = registry.get(setup_id)
+        shown = portable_setup(setup)
+        ref = shown.environment.ground_truth.model_dump()
+        assert str(ref.get("file") or ref.get("yaml")).startswith("mrscore:"), setup_id
+        assert setup_hash(shown) == setup_hash(setup), setup_id
