@@ -25,11 +25,13 @@ from mrscore.maps.grid import (
     grid_shape,
 )
 from mrscore.spec.setup import (
+    MAX_GRID_CELLS,
     DoorEvent,
     Extent,
     GeometryGroundTruth,
     OccupancyMapGroundTruth,
     Setup,
+    grid_cells,
 )
 
 if TYPE_CHECKING:
@@ -113,10 +115,23 @@ class GroundTruth:
         outside the source map). With ``k = 1`` this is plain nearest neighbour.
 
         Raises:
-            GroundTruthError: ``open_doors`` names a door that does not exist.
+            GroundTruthError: ``open_doors`` names a door that does not exist, or the grid
+                would have more than ``MAX_GRID_CELLS`` cells.
             ValueError: ``resolution_m`` is not a positive finite number.
         """
         check_resolution_m(resolution_m)
+        cells = grid_cells(self.extent, resolution_m)
+        if cells > MAX_GRID_CELLS:
+            raise GroundTruthError(
+                problem(
+                    self.source,
+                    "resolution_m",
+                    resolution_m,
+                    f"gives a grid of {cells:,} cells, more than the limit of "
+                    f"{MAX_GRID_CELLS:,}",
+                    "use a coarser resolution",
+                )
+            )
         key = (float(resolution_m), frozenset(open_doors))
         cached = self._cache.get(key)
         if cached is not None:

@@ -110,7 +110,7 @@ def anti_diagonal(n: int) -> np.ndarray:
 
 
 def reachable_side(g: np.ndarray) -> np.ndarray:
-    """The map of the side of the 1 m anti-diagonal wall that holds (0, 0), the wall included;
+    """The map of the side of the anti-diagonal wall that holds (0, 0), the wall included;
     the far side unknown."""
     n = g.shape[0]
     rows, cols = np.indices(g.shape)
@@ -120,17 +120,24 @@ def reachable_side(g: np.ndarray) -> np.ndarray:
     return out
 
 
-@pytest.mark.parametrize("truth_resolution_m", [1.0, 0.5], ids=["1 m", "0.5 m scored at 1 m"])
-def test_a_one_pixel_diagonal_wall_closes(tmp_path: Path, truth_resolution_m: float) -> None:
+@pytest.mark.parametrize(
+    ("truth_resolution_m", "map_resolution_m"),
+    [(1.0, 1.0), (0.5, 1.0), (1.0, 0.5)],
+    ids=["1 m", "ground truth at 0.5 m scored at 1 m", "map at 0.5 m scored at 1 m"],
+)
+def test_a_one_pixel_diagonal_wall_closes(
+    tmp_path: Path, truth_resolution_m: float, map_resolution_m: float
+) -> None:
     # A 10 m x 10 m map_server ground truth with a one-pixel anti-diagonal wall. The start
     # (0.5, 0.5) m sees the 45 free cells below the wall and the 10 wall cells: P = 55 m²
     # (v1 leaked through the diagonal, P = 100 m², and at 0.5 m the wall vanished at 1 m).
+    # The explored map is a perfect map of that side, at 1 m or at 0.5 m: a 0.5 m map must
+    # keep its thin wall on the 1 m grid too.
     k = round(1.0 / truth_resolution_m)
-    truth = anti_diagonal(10 * k)
-    gt = write_map(tmp_path, "truth", truth, truth_resolution_m)
+    gt = write_map(tmp_path, "truth", anti_diagonal(10 * k), truth_resolution_m)
     setup = write_setup(tmp_path, gt.name, (10.0, 10.0))
-    # A perfect 1 m map of the reachable side, as map_saver would save it.
-    explored = write_map(tmp_path, "explored", reachable_side(anti_diagonal(10)), 1.0)
+    n = round(10 / map_resolution_m)
+    explored = write_map(tmp_path, "explored", reachable_side(anti_diagonal(n)), map_resolution_m)
     doc, _ = score("--setup", str(setup), "--map", str(explored))
     m = doc["metrics"]
     assert m["explorable_area"] == 55.0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -123,6 +124,23 @@ def test_export_map_writes_the_ground_truth_grid(registry: Registry, tmp_path: P
     expected = load_ground_truth(registry.get("test/room-n1-v1")).grid(0.5)
     assert grid.resolution_m == 0.5
     assert np.array_equal(grid.trinary(), expected.trinary())
+
+
+def test_export_map_refuses_a_grid_too_large_to_allocate(tmp_path: Path) -> None:
+    import subprocess
+
+    out = tmp_path / "maps"
+    cmd = ["setups", "export-map", "paper2015/loop-n1-v1", "--resolution", "1e-6", "--out"]
+    done = subprocess.run(
+        [sys.executable, "-m", "mrscore", *cmd, str(out)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert done.returncode == 1
+    assert "more than the limit of 100,000,000" in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
+    assert not out.exists()
 
 
 def test_import_movingai_and_map_server(tmp_path: Path) -> None:
