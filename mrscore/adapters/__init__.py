@@ -5,7 +5,7 @@
 - :mod:`~mrscore.adapters.bags`: ROS 1 and ROS 2 bags (maps, poses, TF) through ``rosbags``.
 - :mod:`~mrscore.adapters.profile`: adapter profiles, which topics and files hold what.
 - :mod:`~mrscore.adapters.ingest`: all of it into one foreign RunLog.
-- :mod:`~mrscore.adapters.foreign`: resolve, ingest and score in one call (``mrscore score``).
+- :mod:`~mrscore.scoring.foreign`: resolve, ingest and score in one call (``mrscore score``).
 
 The submodules are imported on use: reading a trajectory file does not import ``rosbags``.
 """

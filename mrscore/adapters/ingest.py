@@ -484,8 +484,8 @@ def _auto_align(
 ) -> tuple[list[MapSnapshot], dict[str, dict[PoseSource, Trajectory]], dict[str, Any]]:
     """Estimate each map's transform to the ground truth; a robot's trajectories follow its
     own map's transform, or the merged map's when it has none."""
+    from mrscore.adapters.ground_truth import load_ground_truth
     from mrscore.maps.alignment import apply_alignment, estimate_alignment
-    from mrscore.maps.ground_truth import load_ground_truth
 
     gt = load_ground_truth(setup)
     truth = gt.grid(setup.protocol.scoring_resolution_m)

@@ -16,7 +16,7 @@ from mrscore.cli.app import app
 from mrscore.errors import AdapterError
 
 if TYPE_CHECKING:
-    from mrscore.adapters.foreign import ForeignScore
+    from mrscore.scoring.foreign import ForeignScore
 
 #: Provenance entries worth a column in the table (the JSON and the ScoreCard have all).
 _NOTE_KEYS = ("pose_source", "end_map", "censored", "outside_cells")
@@ -34,7 +34,7 @@ def _print_table(result: ForeignScore) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from mrscore.scoring.scorecard import PAPER_METRICS
+    from mrscore.spec.scorecard import PAPER_METRICS
 
     card = result.card
     console = Console()
@@ -196,7 +196,7 @@ def score_command(
 
     # The library is imported here, not at the top: registering the verb must stay cheap
     # for every other command.
-    from mrscore.adapters.foreign import parse_align, score_foreign, split_robot, summary_json
+    from mrscore.scoring.foreign import parse_align, score_foreign, split_robot, summary_json
 
     with _warnings_as_lines():
         result = score_foreign(

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib
 import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
@@ -31,20 +30,6 @@ import_app = typer.Typer(
 )
 app.add_typer(setups_app, name="setups")
 setups_app.add_typer(import_app, name="import")
-
-
-def _part(module: str, name: str) -> Any:
-    """``module.name`` of another part of mrscore, or a one-line error if it is missing."""
-    try:
-        found = getattr(importlib.import_module(module), name, None)
-    except ModuleNotFoundError as exc:
-        if exc.name is None or not module.startswith(exc.name):
-            raise
-        found = None
-    if found is None:
-        msg = f"{module}.{name} is not available in this installation; install a complete mrscore"
-        raise MrscoreError(msg)
-    return found
 
 
 def default_registry() -> Registry:
@@ -219,9 +204,11 @@ def describe_command(
     from rich import box
     from rich.table import Table
 
-    describe = _part("mrscore.maps.descriptors", "describe")
+    from mrscore.adapters.ground_truth import load_ground_truth
+    from mrscore.maps.descriptors import describe
+
     setup = _one_setup(ref)
-    values = describe(setup).model_dump(mode="json")
+    values = describe(setup, load_ground_truth(setup)).model_dump(mode="json")
     if as_json:
         typer.echo(json.dumps({"setup_id": setup.id, **values}, indent=2, ensure_ascii=False))
         return
@@ -245,9 +232,9 @@ def export_map_command(
 ) -> None:
     """Write the ground truth as a map_server map (YAML + PGM)."""
     from mrscore._atomic import unwritable_reason
+    from mrscore.adapters.ground_truth import load_ground_truth
+    from mrscore.adapters.map_server import write_map
 
-    load_ground_truth = _part("mrscore.maps.ground_truth", "load_ground_truth")
-    write_map = _part("mrscore.adapters.map_server", "write_map")
     reason = unwritable_reason(out)
     if reason is not None:
         raise MrscoreError(problem(out, "--out", None, reason, "give a folder you may write to"))
@@ -269,7 +256,9 @@ _SetupOut = Annotated[Path, typer.Option("--out", help="Folder to write the setu
 
 def _run_importer(name: str, source: Path, setup_id: str, out: Path) -> None:
     """Call the importer ``mrscore.setups.importers.<name>`` and print the file it wrote."""
-    importer = _part("mrscore.setups.importers", name)
+    from mrscore.setups import importers
+
+    importer = getattr(importers, name)
     written = importer(source, setup_id, out)
     _plain(_console(), f"wrote {written}")
 

@@ -41,8 +41,8 @@ from mrscore.leaderboard.archive import (
     safe_member_path,
     scan_folder,
 )
-from mrscore.scoring.scorecard import ScoreCard
 from mrscore.spec.base import SpecModel
+from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import SETUP_ID_PATTERN, Setup
 
 if TYPE_CHECKING:

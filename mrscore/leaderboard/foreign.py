@@ -249,7 +249,7 @@ def pack_foreign(runs_file: Path, out: Path, metadata: BundleMetadata) -> Path:
             reference setup, a file is missing or a link, a map's image lies outside its
             folder, or a run cannot be read or scored (one line each; nothing is written).
     """
-    from mrscore.adapters.foreign import parse_align, split_robot
+    from mrscore.scoring.foreign import parse_align, split_robot
     from mrscore.scoring.score import score_run
     from mrscore.setups.registry import default_registry
     from mrscore.spec.hashing import setup_hash

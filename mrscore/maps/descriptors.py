@@ -33,7 +33,7 @@ from scipy import ndimage
 from skimage import morphology as _morphology
 
 from mrscore.maps.grid import OCCUPIED
-from mrscore.maps.ground_truth import load_ground_truth, scoring_doors, start_cells
+from mrscore.maps.ground_truth import GroundTruth, scoring_doors, start_cells
 from mrscore.maps.regions import explorable_region, reachable_free
 from mrscore.spec.setup import Setup
 
@@ -237,18 +237,22 @@ def describe_grid(
     )
 
 
-def describe(setup: Setup, resolution_m: float | None = None) -> TerrainDescriptors:
-    """Terrain descriptors of ``setup``'s ground truth at its initial door state.
+def describe(
+    setup: Setup, gt: GroundTruth, resolution_m: float | None = None
+) -> TerrainDescriptors:
+    """Terrain descriptors of ``setup``'s ground truth ``gt`` (from
+    :func:`mrscore.adapters.ground_truth.load_ground_truth`), with the doors open that the
+    metrics open (:func:`mrscore.maps.ground_truth.scoring_doors`).
 
     Args:
-        setup: the setup (its ground truth is loaded relative to ``setup.base_dir``).
+        setup: the setup (its start poses and protocol).
+        gt: its ground truth.
         resolution_m: cell size; default ``protocol.scoring_resolution_m``.
 
     Raises:
-        GroundTruthError: the ground truth cannot be loaded or a start pose is off the map.
+        GroundTruthError: a start pose is off the map.
     """
     res = setup.protocol.scoring_resolution_m if resolution_m is None else resolution_m
-    gt = load_ground_truth(setup)
     grid = gt.grid(res, scoring_doors(setup, gt))
     starts = start_cells(setup, grid)
     return describe_grid(grid.data, starts, res)

@@ -1,10 +1,10 @@
-"""The metrics of Yan et al. (IROS 2015) and the extras of docs/metrics.md, one implementation each.
+"""The metrics of Yan et al. (IROS 2015) and the extras of ``docs/metrics.md``, one
+implementation each.
 
-Pure functions of grids, masks and trajectories (:mod:`~mrscore.metrics.resample`,
-:mod:`~mrscore.metrics.coverage`, :mod:`~mrscore.metrics.paths`,
-:mod:`~mrscore.metrics.quality`), a registry of versioned metric definitions
-(:func:`metric`, :func:`registered_metrics`) and the prepared per-run inputs they read
-(:class:`MetricInputs`, :func:`prepare_inputs`).
+Pure functions of grids, masks and trajectories (:mod:`~mrscore.metrics.coverage`,
+:mod:`~mrscore.metrics.paths`, :mod:`~mrscore.metrics.quality`), a registry of versioned
+metric definitions (:func:`metric`, :func:`registered_metrics`) and the prepared per-run
+inputs they read (:class:`MetricInputs`, :func:`prepare_inputs`).
 
 The names are imported on first use, so that one metric module does not pull in the others
 (nor scipy, which only the map metrics need).
@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from mrscore._lazy import lazy_exports
+import lazy_loader
 
 if TYPE_CHECKING:
     from mrscore.metrics.coverage import (
@@ -29,47 +29,29 @@ if TYPE_CHECKING:
     from mrscore.metrics.paths import fleet_motion_start_s, motion_start_s, path_length_m
     from mrscore.metrics.quality import map_error_cells, tolerant_error_cells
     from mrscore.metrics.registry import MetricSpec, Outcome, get_metric, metric, registered_metrics
-    from mrscore.metrics.resample import (
-        GridSampler,
-        known_outside_cells,
-        map_classes,
-        resample_to_grid,
-    )
 
-_LAZY = {
-    "CoverageSeries": "mrscore.metrics.coverage",
-    "EndMap": "mrscore.metrics.inputs",
-    "GridSampler": "mrscore.metrics.resample",
-    "MetricInputs": "mrscore.metrics.inputs",
-    "MetricSpec": "mrscore.metrics.registry",
-    "Outcome": "mrscore.metrics.registry",
-    "cells_needed": "mrscore.metrics.coverage",
-    "coverage": "mrscore.metrics.coverage",
-    "coverage_curve": "mrscore.metrics.coverage",
-    "explored_area_m2": "mrscore.metrics.coverage",
-    "fleet_motion_start_s": "mrscore.metrics.paths",
-    "get_metric": "mrscore.metrics.registry",
-    "known_outside_cells": "mrscore.metrics.resample",
-    "map_classes": "mrscore.metrics.resample",
-    "map_error_cells": "mrscore.metrics.quality",
-    "metric": "mrscore.metrics.registry",
-    "motion_start_s": "mrscore.metrics.paths",
-    "normalised_area": "mrscore.metrics.coverage",
-    "path_length_m": "mrscore.metrics.paths",
-    "prepare_inputs": "mrscore.metrics.inputs",
-    "registered_metrics": "mrscore.metrics.registry",
-    "resample_to_grid": "mrscore.metrics.resample",
-    "tolerant_error_cells": "mrscore.metrics.quality",
-}
-
-
-__getattr__, __dir__ = lazy_exports(__name__, _LAZY, globals())
+__getattr__, __dir__, _ = lazy_loader.attach(
+    __name__,
+    submod_attrs={
+        "coverage": [
+            "CoverageSeries",
+            "cells_needed",
+            "coverage",
+            "coverage_curve",
+            "explored_area_m2",
+            "normalised_area",
+        ],
+        "inputs": ["EndMap", "MetricInputs", "prepare_inputs"],
+        "paths": ["fleet_motion_start_s", "motion_start_s", "path_length_m"],
+        "quality": ["map_error_cells", "tolerant_error_cells"],
+        "registry": ["MetricSpec", "Outcome", "get_metric", "metric", "registered_metrics"],
+    },
+)
 
 
 __all__ = [
     "CoverageSeries",
     "EndMap",
-    "GridSampler",
     "MetricInputs",
     "MetricSpec",
     "Outcome",
@@ -79,8 +61,6 @@ __all__ = [
     "explored_area_m2",
     "fleet_motion_start_s",
     "get_metric",
-    "known_outside_cells",
-    "map_classes",
     "map_error_cells",
     "metric",
     "motion_start_s",
@@ -88,6 +68,5 @@ __all__ = [
     "path_length_m",
     "prepare_inputs",
     "registered_metrics",
-    "resample_to_grid",
     "tolerant_error_cells",
 ]

@@ -20,6 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from mrscore.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+from mrscore.maps.resample import MapResampler, map_classes
 from mrscore.metrics.coverage import (
     CoverageSeries,
     cells_needed,
@@ -33,7 +34,6 @@ from mrscore.metrics.quality import (
     map_error_cells,
     tolerant_error_cells,
 )
-from mrscore.metrics.resample import MapResampler, map_classes
 from mrscore.runlog.model import MERGED, MapSnapshot, MapSource, RunEvent
 from mrscore.trajectories.trajectory import Trajectory
 

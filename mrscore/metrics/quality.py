@@ -1,7 +1,7 @@
 """Map error against the ground truth (docs/metrics.md): the known cells whose class differs from G.
 
 Inputs are class rasters on G's lattice (UNKNOWN -1, FREE 0, OCCUPIED 100), as produced by
-:func:`mrscore.metrics.resample.resample_to_grid`; cells a map knows outside G's extent are
+:func:`mrscore.maps.resample.resample_to_grid`; cells a map knows outside G's extent are
 passed in as counts, since they have no G cell to compare with and are errors by definition.
 """
 

@@ -16,6 +16,7 @@ from mrscore import __version__
 from mrscore._atomic import atomic_write_text
 from mrscore.errors import MrscoreError, ReportError, problem
 from mrscore.maps.grid import OccupancyGrid
+from mrscore.metrics.registry import outdated_note
 from mrscore.report.html import ExportTable, export_table, render_page
 from mrscore.report.run import RunView, run_view
 from mrscore.report.sweep import (
@@ -29,7 +30,7 @@ from mrscore.report.sweep import (
     summary_rows,
 )
 from mrscore.runlog.model import RunLog
-from mrscore.scoring.scorecard import PAPER_METRICS, ScoreCard, outdated_note
+from mrscore.spec.scorecard import PAPER_METRICS, ScoreCard
 from mrscore.spec.setup import Setup
 
 if TYPE_CHECKING:
@@ -97,7 +98,8 @@ def reference_setup(setup_id: str, registry: Registry | None = None) -> Setup | 
 def ground_truth_grid(setup: Setup) -> OccupancyGrid | None:
     """The setup's ground-truth grid at its scoring resolution, or ``None`` if it cannot be
     loaded here."""
-    from mrscore.maps.ground_truth import load_ground_truth, scoring_doors
+    from mrscore.adapters.ground_truth import load_ground_truth
+    from mrscore.maps.ground_truth import scoring_doors
 
     try:
         gt = load_ground_truth(setup)

@@ -18,7 +18,7 @@ from mrscore.report.figures import (
 from mrscore.report.html import ExportTable, export_table
 from mrscore.report.sweep import FigureView
 from mrscore.runlog.model import MERGED, MapSnapshot, RunLog
-from mrscore.scoring.scorecard import PAPER_METRICS, ScoreCard
+from mrscore.spec.scorecard import PAPER_METRICS, ScoreCard
 from mrscore.spec.setup import Setup
 from mrscore.trajectories.trajectory import Trajectory
 
@@ -110,7 +110,7 @@ def run_view(
     resolution); without them the section says so and shows the rest. ``setup`` supplies the
     coverage target and timeout lines.
     """
-    from mrscore.metrics.resample import resample_to_grid
+    from mrscore.maps.resample import resample_to_grid
 
     figures: list[FigureView] = []
     notes: list[str] = []

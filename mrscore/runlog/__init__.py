@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from mrscore._lazy import lazy_exports
+import lazy_loader
 
 if TYPE_CHECKING:
     from mrscore.runlog.io import ParquetMaps, RunLogWriter, read_runlog, write_runlog
@@ -24,23 +24,22 @@ if TYPE_CHECKING:
         RunMeta,
     )
 
-_LAZY = {
-    "MERGED": "mrscore.runlog.model",
-    "AlgorithmInfo": "mrscore.runlog.model",
-    "InMemoryMaps": "mrscore.runlog.model",
-    "MapSnapshot": "mrscore.runlog.model",
-    "MapSource": "mrscore.runlog.model",
-    "ParquetMaps": "mrscore.runlog.io",
-    "RunEvent": "mrscore.runlog.model",
-    "RunLog": "mrscore.runlog.model",
-    "RunLogWriter": "mrscore.runlog.io",
-    "RunMeta": "mrscore.runlog.model",
-    "read_runlog": "mrscore.runlog.io",
-    "write_runlog": "mrscore.runlog.io",
-}
-
-
-__getattr__, __dir__ = lazy_exports(__name__, _LAZY, globals())
+__getattr__, __dir__, _ = lazy_loader.attach(
+    __name__,
+    submod_attrs={
+        "io": ["ParquetMaps", "RunLogWriter", "read_runlog", "write_runlog"],
+        "model": [
+            "AlgorithmInfo",
+            "InMemoryMaps",
+            "MERGED",
+            "MapSnapshot",
+            "MapSource",
+            "RunEvent",
+            "RunLog",
+            "RunMeta",
+        ],
+    },
+)
 
 
 __all__ = [

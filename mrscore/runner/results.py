@@ -17,7 +17,7 @@ import pyarrow.compute as pc
 from mrscore.runner.plan import RunSpec
 from mrscore.runner.store import RunStore
 from mrscore.runner.summary import SUMMARY_METRICS, MetricSummary, SummaryRow, write_summary_csv
-from mrscore.scoring.scorecard import PAPER_METRICS, MetricValue, ScoreCard
+from mrscore.spec.scorecard import PAPER_METRICS, MetricValue, ScoreCard
 from mrscore.spec.setup import Setup
 
 

@@ -51,7 +51,7 @@ from mrscore.runner.store import (
 )
 from mrscore.runner.summary import SummaryRow, print_summary
 from mrscore.runner.task import Outcome, RunJob, Task, simulate_and_score
-from mrscore.scoring.scorecard import ScoreCard
+from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
 
 if TYPE_CHECKING:

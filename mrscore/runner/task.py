@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from mrscore.runner.plan import RunSpec
-from mrscore.scoring.scorecard import ScoreCard
+from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
 
 if TYPE_CHECKING:

@@ -2,27 +2,23 @@
 (:func:`score_run`); ScoreCards of many runs give the long-form results table
 (:func:`scorecards_to_table`, :func:`write_results`, :func:`read_results`).
 
-The scorer and the results table are imported on first use, so that the metric registry can
-import :mod:`mrscore.scoring.scorecard` without a cycle.
+The ScoreCard model is a file format (:mod:`mrscore.spec.scorecard`), re-exported here; the
+scorer and the results table are imported on first use.
 """
 
 from __future__ import annotations
 
-from mrscore._lazy import lazy_exports
-from mrscore.scoring.scorecard import PAPER_METRICS, MetricValue, ScoreCard
+import lazy_loader
 
-_LAZY = {
-    "append_results": "mrscore.scoring.results",
-    "read_results": "mrscore.scoring.results",
-    "read_scorecard": "mrscore.scoring.score",
-    "score_run": "mrscore.scoring.score",
-    "scorecards_to_table": "mrscore.scoring.results",
-    "write_results": "mrscore.scoring.results",
-    "write_scorecard": "mrscore.scoring.score",
-}
+from mrscore.spec.scorecard import PAPER_METRICS, MetricValue, ScoreCard
 
-
-__getattr__, __dir__ = lazy_exports(__name__, _LAZY, globals())
+__getattr__, __dir__, _ = lazy_loader.attach(
+    __name__,
+    submod_attrs={
+        "results": ["append_results", "read_results", "scorecards_to_table", "write_results"],
+        "score": ["read_scorecard", "score_run", "write_scorecard"],
+    },
+)
 
 
 __all__ = [

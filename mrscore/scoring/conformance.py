@@ -26,7 +26,7 @@ from mrscore.errors import MrscoreError, SpecError, problem
 if TYPE_CHECKING:
     from mrscore.maps.grid import OccupancyGrid
     from mrscore.runlog.model import RunLog
-    from mrscore.scoring.scorecard import ScoreCard
+    from mrscore.spec.scorecard import ScoreCard
     from mrscore.spec.setup import Setup
 
 #: File name of a case inside its folder.

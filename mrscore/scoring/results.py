@@ -17,7 +17,7 @@ import pyarrow.parquet as pq
 
 from mrscore._atomic import atomic_file
 from mrscore.errors import ScoringError, SpecError, SpecVersionError, problem
-from mrscore.scoring.scorecard import ScoreCard
+from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
 
 RESULTS_VERSION = 1

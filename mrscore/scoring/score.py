@@ -13,12 +13,12 @@ from mrscore import __version__
 from mrscore._atomic import atomic_write_text
 from mrscore.errors import ScoringError, SpecError, problem
 from mrscore.maps.grid import FREE
+from mrscore.maps.resample import map_classes
 from mrscore.metrics.coverage import clock_s, thin_curve
 from mrscore.metrics.inputs import MetricInputs, prepare_inputs
 from mrscore.metrics.registry import get_metric, registered_metrics
-from mrscore.metrics.resample import map_classes
 from mrscore.runlog.model import MERGED, InMemoryMaps, RunLog
-from mrscore.scoring.scorecard import PAPER_METRICS, MetricValue, RunEnd, ScoreCard
+from mrscore.spec.scorecard import PAPER_METRICS, MetricValue, RunEnd, ScoreCard
 from mrscore.spec.setup import Setup
 from mrscore.trajectories.trajectory import PoseSource, Trajectory
 
@@ -154,7 +154,8 @@ def score_run(
             basis is unknown, or the explorable region is empty.
         GroundTruthError: the ground truth cannot be loaded.
     """
-    from mrscore.maps.ground_truth import load_ground_truth, scoring_doors, start_cells
+    from mrscore.adapters.ground_truth import load_ground_truth
+    from mrscore.maps.ground_truth import scoring_doors, start_cells
     from mrscore.maps.regions import explorable_region
     from mrscore.spec.hashing import setup_hash
 

@@ -1197,7 +1197,8 @@ def simulate(
         SimulationError: unknown explorer or merger, or a setup the simulator cannot run.
         GroundTruthError: the ground truth cannot be loaded.
     """
-    from mrscore.maps.ground_truth import load_ground_truth, scoring_doors, start_cells
+    from mrscore.adapters.ground_truth import load_ground_truth
+    from mrscore.maps.ground_truth import scoring_doors, start_cells
     from mrscore.maps.regions import explorable_region
     from mrscore.spec.hashing import setup_hash
 

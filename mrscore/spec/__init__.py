@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from mrscore._lazy import lazy_exports
+import lazy_loader
 
 if TYPE_CHECKING:
     from mrscore.spec.base import SPEC_VERSION, SpecModel
@@ -30,27 +30,24 @@ if TYPE_CHECKING:
     from mrscore.spec.setup import Setup
     from mrscore.spec.sweep import Sweep, expand
 
-_LAZY = {
-    "DocumentError": "mrscore.spec.problems",
-    "DocumentVersionError": "mrscore.spec.problems",
-    "KINDS": "mrscore.spec.loader",
-    "Problem": "mrscore.spec.problems",
-    "SPEC_VERSION": "mrscore.spec.base",
-    "Setup": "mrscore.spec.setup",
-    "SpecModel": "mrscore.spec.base",
-    "Sweep": "mrscore.spec.sweep",
-    "canonical_json": "mrscore.spec.hashing",
-    "expand": "mrscore.spec.sweep",
-    "load_document": "mrscore.spec.loader",
-    "load_setup": "mrscore.spec.loader",
-    "load_setup_or_sweep": "mrscore.spec.loader",
-    "load_sweep": "mrscore.spec.loader",
-    "parse_document": "mrscore.spec.loader",
-    "setup_hash": "mrscore.spec.hashing",
-}
-
-
-__getattr__, __dir__ = lazy_exports(__name__, _LAZY, globals())
+__getattr__, __dir__, _ = lazy_loader.attach(
+    __name__,
+    submod_attrs={
+        "base": ["SPEC_VERSION", "SpecModel"],
+        "hashing": ["canonical_json", "setup_hash"],
+        "loader": [
+            "KINDS",
+            "load_document",
+            "load_setup",
+            "load_setup_or_sweep",
+            "load_sweep",
+            "parse_document",
+        ],
+        "problems": ["DocumentError", "DocumentVersionError", "Problem"],
+        "setup": ["Setup"],
+        "sweep": ["Sweep", "expand"],
+    },
+)
 
 
 __all__ = [

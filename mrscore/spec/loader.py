@@ -73,7 +73,7 @@ KINDS: dict[str, str] = {
     "bundle": "mrscore.leaderboard.bundle:BundleManifest",
     "geometry": "mrscore.spec.geometry:Geometry",
     "runlog": "mrscore.runlog.model:RunMeta",
-    "scorecard": "mrscore.scoring.scorecard:ScoreCard",
+    "scorecard": "mrscore.spec.scorecard:ScoreCard",
     "setup": "mrscore.spec.setup:Setup",
     "sweep": "mrscore.spec.sweep:Sweep",
 }

@@ -12,10 +12,9 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from mrscore._lazy import lazy_exports
+import lazy_loader
 
 if TYPE_CHECKING:
-    from mrscore.spec.problems import Problem
     from mrscore.validate.core import (
         ValidationReport,
         validate_paths,
@@ -29,25 +28,17 @@ if TYPE_CHECKING:
         sweep_lints,
     )
 
-_LAZY = {
-    "LASER_NOMINAL_RANGE_M": "mrscore.validate.lints",
-    "Problem": "mrscore.spec.problems",
-    "ValidationReport": "mrscore.validate.core",
-    "nominal_laser": "mrscore.validate.lints",
-    "setup_lints": "mrscore.validate.lints",
-    "sweep_lints": "mrscore.validate.lints",
-    "validate_paths": "mrscore.validate.core",
-    "validate_setup": "mrscore.validate.core",
-    "validate_sweep": "mrscore.validate.core",
-}
-
-
-__getattr__, __dir__ = lazy_exports(__name__, _LAZY, globals())
+__getattr__, __dir__, _ = lazy_loader.attach(
+    __name__,
+    submod_attrs={
+        "core": ["ValidationReport", "validate_paths", "validate_setup", "validate_sweep"],
+        "lints": ["LASER_NOMINAL_RANGE_M", "nominal_laser", "setup_lints", "sweep_lints"],
+    },
+)
 
 
 __all__ = [
     "LASER_NOMINAL_RANGE_M",
-    "Problem",
     "ValidationReport",
     "nominal_laser",
     "setup_lints",

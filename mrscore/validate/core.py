@@ -24,7 +24,7 @@ from mrscore.spec.loader import identify, parse_document, read_mapping
 from mrscore.spec.problems import Problem, problems_of
 from mrscore.spec.setup import OccupancyMapGroundTruth, Setup
 from mrscore.spec.sweep import Sweep, expand
-from mrscore.validate.lints import map_yaml_lints, optional_callable, setup_lints, sweep_lints
+from mrscore.validate.lints import map_yaml_lints, setup_lints, sweep_lints
 
 DOCUMENT_SUFFIXES = (".yaml", ".yml", ".json")
 #: File names of submission bundle archives (see docs/leaderboard.md).
@@ -159,14 +159,8 @@ def _is_bundle(folder: Path) -> bool:
 
 
 def _validate_bundle_dir(folder: Path, name: str) -> list[Problem]:
-    check = optional_callable("mrscore.leaderboard.bundle", "check_bundle")
-    manifest = f"{name.rstrip('/')}/manifest.json"
-    if check is None:
-        try:
-            parse_document(read_mapping(folder / "manifest.json"), manifest)
-        except MrscoreError as exc:
-            return problems_of(exc, manifest)
-        return []
+    from mrscore.leaderboard.bundle import check_bundle as check
+
     try:
         result = check(folder)
     except MrscoreError as exc:

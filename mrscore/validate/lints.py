@@ -9,7 +9,6 @@ those that make a setup unusable are errors.
 
 from __future__ import annotations
 
-import importlib
 import math
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
@@ -198,55 +197,25 @@ def unit_lints(setup: Setup, file: str, prefix: str = "") -> list[Problem]:
     return out
 
 
-def optional_callable(module: str, name: str) -> Callable[..., Any] | None:
-    """``module.name`` when that part of mrscore is installed, else None."""
-    try:
-        mod = importlib.import_module(module)
-    except ModuleNotFoundError as exc:
-        if exc.name is not None and module.startswith(exc.name):
-            return None
-        raise
-    found = getattr(mod, name, None)
-    return found if callable(found) else None
-
-
 def map_yaml_lints(yaml_path: Path, file: str, field: str | None) -> list[Problem]:
     """Problems of a map_server YAML: a missing image (error) and the traps that
     :func:`mrscore.adapters.map_server.lint_map_problems` knows (such as unknown cells stored
     as grey 205 that the thresholds load as free). Its findings name the map YAML itself."""
-    from mrscore.spec.hashing import map_image_path
 
-    lint = optional_callable("mrscore.adapters.map_server", "lint_map_problems")
-    if lint is not None:
-        return [p for p in lint(yaml_path) if isinstance(p, Problem)]
-    shown = str(yaml_path)
-    try:
-        image = map_image_path(yaml_path, shown)
-    except MrscoreError as exc:
-        return [Problem(file, field, shown, str(exc), None, "error")]
-    if not image.is_file():
-        return [
-            Problem(
-                file,
-                field,
-                shown,
-                f"the map YAML names image {image.name!r}, which does not exist next to it",
-                "put the image beside the YAML or fix its image: entry",
-            )
-        ]
-    return []
+    from mrscore.adapters.map_server import lint_map_problems
+
+    return [p for p in lint_map_problems(yaml_path) if isinstance(p, Problem)]
 
 
 def _inside_obstacles(setup: Setup, poses: list[Pose2D]) -> Iterable[tuple[int, str]]:
     """``(pose index, what)`` for poses in or touching obstacles of the ground truth."""
-    load = optional_callable("mrscore.maps.ground_truth", "load_ground_truth")
-    if load is None:
-        return []
-    truth = load(setup)
+    from mrscore.adapters.ground_truth import load_ground_truth
+
+    truth = load_ground_truth(setup)
     found: list[tuple[int, str]] = []
     robots = setup.robots()
-    if not getattr(truth, "is_raster", False):
-        obstacles = getattr(truth, "obstacles", None)
+    if not truth.is_raster:
+        obstacles = truth.obstacles
         if obstacles is None or obstacles.is_empty:
             return found
         from shapely.geometry import Point
@@ -423,7 +392,6 @@ __all__ = [
     "ground_truth_lints",
     "map_yaml_lints",
     "nominal_laser",
-    "optional_callable",
     "setup_lints",
     "sweep_lints",
     "unit_lints",

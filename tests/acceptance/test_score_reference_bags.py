@@ -37,7 +37,8 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "adapters"))
 from bag_factory import RECORD_START_NS, Scene, grid_msg, odom_msg, write_bag
 
-from mrscore.maps.ground_truth import load_ground_truth, start_cells
+from mrscore.adapters.ground_truth import load_ground_truth
+from mrscore.maps.ground_truth import start_cells
 from mrscore.setups.registry import default_registry
 
 SETUP_ID = "paper2015/loop-n2-v1"

@@ -230,7 +230,8 @@ def test_doors_the_schedule_opens_are_part_of_the_region(tmp_path: Path) -> None
     # walls 8-adjacent to it.
     from scipy import ndimage
 
-    from mrscore.maps.ground_truth import load_ground_truth, start_cells
+    from mrscore.adapters.ground_truth import load_ground_truth
+    from mrscore.maps.ground_truth import start_cells
     from mrscore.setups.registry import default_registry
 
     setup = default_registry().get("dynamic/office-doors-n4-v1")
@@ -278,9 +279,9 @@ def test_a_stored_scorecard_of_an_older_definition_is_named(tmp_path: Path) -> N
     # A RunLog folder whose scorecard.json holds version-1 values: rescoring it says so.
     from scoring_world import box_run, write_box
 
-    from mrscore.adapters.foreign import score_foreign
     from mrscore.adapters.trajectory_files import AdapterWarning
     from mrscore.runlog.io import write_runlog
+    from mrscore.scoring.foreign import score_foreign
     from mrscore.scoring.score import score_run, write_scorecard
 
     setup = write_box(tmp_path / "box")

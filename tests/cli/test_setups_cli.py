@@ -13,10 +13,10 @@ import yaml
 from typer.testing import CliRunner
 
 import mrscore.cli.setups as setups_cli
+from mrscore.adapters.ground_truth import load_ground_truth
 from mrscore.adapters.map_server import read_map
 from mrscore.cli.app import app
 from mrscore.errors import MrscoreError
-from mrscore.maps.ground_truth import load_ground_truth
 from mrscore.setups.registry import Registry
 from mrscore.spec.hashing import setup_hash
 from mrscore.spec.loader import load_setup, parse_document

@@ -55,7 +55,7 @@ def test_package_imports_are_lazy() -> None:
         [
             sys.executable,
             "-c",
-            "import sys, mrscore.adapters.foreign\n"
+            "import sys, mrscore.scoring.foreign\n"
             "print(sorted(m for m in ('scipy.signal', 'scipy.stats', 'scipy.spatial') "
             "if m in sys.modules))",
         ],

@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from mrscore.scoring.conformance import CASE_FILE, default_cases_dir, find_cases, run_case
-from mrscore.scoring.scorecard import PAPER_METRICS
+from mrscore.spec.scorecard import PAPER_METRICS
 
 CASES = find_cases(default_cases_dir())
 IDS = [p.name for p in CASES]

@@ -26,12 +26,12 @@ from mrscore.trajectories.trajectory import Trajectory
 
 
 def _foreign_bundle(sweep: Sweep, root: Path) -> Path:
+    from mrscore.adapters.ground_truth import load_ground_truth
     from mrscore.adapters.ingest import ingest
     from mrscore.adapters.map_server import write_map
     from mrscore.adapters.profile import load_profile
     from mrscore.adapters.trajectory_files import write_tum
     from mrscore.maps.grid import OccupancyGrid
-    from mrscore.maps.ground_truth import load_ground_truth
     from mrscore.scoring.score import score_run
     from mrscore.spec.hashing import setup_hash
 
@@ -134,10 +134,10 @@ def _pack_args(source: Path, out: Path) -> list[str]:
 
 def _lab_logs(sweep: Sweep, folder: Path) -> Path:
     """What a team brings: per run a map_server map and a TUM file, and a runs file."""
+    from mrscore.adapters.ground_truth import load_ground_truth
     from mrscore.adapters.map_server import write_map
     from mrscore.adapters.trajectory_files import write_tum
     from mrscore.maps.grid import OccupancyGrid
-    from mrscore.maps.ground_truth import load_ground_truth
 
     setup = sweep.registry.get("tiny/room-n1-v1")
     gt = load_ground_truth(setup).grid(0.5)

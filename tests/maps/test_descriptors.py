@@ -9,6 +9,7 @@ import pytest
 from shapely.geometry import Polygon, box
 from shapely.ops import unary_union
 
+from mrscore.adapters.ground_truth import load_ground_truth
 from mrscore.maps.descriptors import describe, describe_grid
 from mrscore.maps.grid import OCCUPIED
 from mrscore.maps.rasterize import rasterize
@@ -86,7 +87,7 @@ def _paper(terrain_name: str) -> Setup:
     ("name", "forks", "dead_ends"), [("loop", 0, 0), ("cross", 5, 0), ("zigzag", 0, 2)]
 )
 def test_paper_terrains(name: str, forks: int, dead_ends: int) -> None:
-    d = describe(_paper(name), 0.4)
+    d = describe(_paper(name), load_ground_truth(_paper(name)), 0.4)
     assert (d.road_forks, d.dead_ends) == (forks, dead_ends)
     assert d.corridor_width_m is not None
     assert 7.0 <= d.corridor_width_m.median <= 8.4  # the paper's 8 m corridors
@@ -109,13 +110,13 @@ def _maze_cell_graph() -> tuple[int, int]:
 
 
 def test_paper_maze_matches_its_cell_graph() -> None:
-    d = describe(_paper("maze"), 0.4)
+    d = describe(_paper("maze"), load_ground_truth(_paper("maze")), 0.4)
     assert d.dead_ends >= 10
     assert (d.road_forks, d.dead_ends) == _maze_cell_graph()
 
 
 def test_default_resolution_is_the_scoring_resolution() -> None:
-    d = describe(_paper("loop"))
+    d = describe(_paper("loop"), load_ground_truth(_paper("loop")))
     assert d.resolution_m == 0.2
     assert (d.road_forks, d.dead_ends) == (0, 0)
     # 8 m ring corridor inside a 79 m square: (79^2 - 63^2) m^2 free.

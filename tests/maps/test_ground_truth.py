@@ -12,15 +12,11 @@ import numpy.typing as npt
 import pytest
 import yaml
 
+from mrscore.adapters.ground_truth import load_geometry, load_ground_truth
 from mrscore.adapters.map_server import write_map
 from mrscore.errors import GroundTruthError
 from mrscore.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
-from mrscore.maps.ground_truth import (
-    load_geometry,
-    load_ground_truth,
-    resample_classes,
-    start_cells,
-)
+from mrscore.maps.ground_truth import resample_classes, start_cells
 from mrscore.maps.rasterize import grid_shape
 from mrscore.spec.setup import Extent, Setup
 

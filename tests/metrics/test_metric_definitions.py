@@ -19,7 +19,7 @@ from mrscore.metrics.definitions import NO_MAP_HISTORY, NO_TRAJECTORIES
 from mrscore.metrics.inputs import MetricInputs, prepare_inputs
 from mrscore.metrics.registry import Outcome, get_metric, metric, registered_metrics
 from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, RunEvent
-from mrscore.scoring.scorecard import MetricValue
+from mrscore.spec.scorecard import MetricValue
 from mrscore.trajectories.trajectory import Trajectory
 
 UN, FR, OC = UNKNOWN, FREE, OCCUPIED

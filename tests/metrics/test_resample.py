@@ -11,7 +11,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from mrscore.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
-from mrscore.metrics.resample import GridSampler, known_outside_cells, resample_to_grid
+from mrscore.maps.resample import GridSampler, known_outside_cells, resample_to_grid
 
 
 def oracle(source: OccupancyGrid, target: OccupancyGrid) -> np.ndarray:

@@ -13,8 +13,8 @@ import yaml
 
 from mrscore.maps.grid import OccupancyGrid
 from mrscore.runlog.model import MERGED, AlgorithmInfo, InMemoryMaps, MapSnapshot, RunLog, RunMeta
-from mrscore.scoring.scorecard import ScoreCard
 from mrscore.setups.registry import Registry
+from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
 from mrscore.trajectories.trajectory import Trajectory
 
@@ -100,7 +100,7 @@ def make_runlog(
     """A run whose robots sweep the room left to right: cell (r, c) becomes known at
     t = c / speed seconds; two cells are wrong (map errors); ``fail`` leaves the right
     third unknown so the target is never reached."""
-    from mrscore.maps.ground_truth import load_ground_truth
+    from mrscore.adapters.ground_truth import load_ground_truth
     from mrscore.spec.hashing import setup_hash
 
     gt = load_ground_truth(setup).grid(0.5)

@@ -14,7 +14,7 @@ import pytest
 import yaml
 
 from mrscore.runner.task import ProgressFn, RunJob
-from mrscore.scoring.scorecard import MetricValue, ScoreCard
+from mrscore.spec.scorecard import MetricValue, ScoreCard
 from mrscore.spec.setup import Setup
 
 #: An 8 m x 5 m room, half split by a wall (metres).

@@ -20,7 +20,7 @@ from mrscore.scoring.results import (
     write_results,
 )
 from mrscore.scoring.score import score_run
-from mrscore.scoring.scorecard import ScoreCard
+from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
 
 EXPECTED = [

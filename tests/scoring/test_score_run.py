@@ -14,7 +14,7 @@ from mrscore.maps.grid import OccupancyGrid
 from mrscore.runlog.io import read_runlog, write_runlog
 from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, RunLog
 from mrscore.scoring.score import read_scorecard, score_run, write_scorecard
-from mrscore.scoring.scorecard import PAPER_METRICS
+from mrscore.spec.scorecard import PAPER_METRICS
 from mrscore.spec.setup import Setup
 
 

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from mrscore.maps.ground_truth import ground_truth_from_geometry, load_geometry
+from mrscore.adapters.ground_truth import load_geometry
+from mrscore.maps.ground_truth import ground_truth_from_geometry
 from mrscore.resources import data_dir
 from mrscore.setups.generators import (
     REFERENCE_GEOMETRY,

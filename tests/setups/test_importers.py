@@ -8,10 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mrscore.adapters.ground_truth import load_ground_truth
 from mrscore.adapters.map_server import read_map, write_map
 from mrscore.errors import AdapterError
 from mrscore.maps.grid import FREE, OCCUPIED, OccupancyGrid
-from mrscore.maps.ground_truth import load_ground_truth, start_cells
+from mrscore.maps.ground_truth import start_cells
 from mrscore.maps.regions import reachable_free
 from mrscore.setups.importers import (
     import_houseexpo,

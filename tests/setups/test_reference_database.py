@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from mrscore.maps.ground_truth import GroundTruth, load_ground_truth, start_cells
+from mrscore.adapters.ground_truth import load_ground_truth
+from mrscore.maps.ground_truth import GroundTruth, start_cells
 from mrscore.maps.regions import explorable_region
 from mrscore.resources import data_dir
 from mrscore.setups.registry import Registry

@@ -10,7 +10,8 @@ import shapely
 from shapely.geometry import Polygon
 from sim_setups import build_setup
 
-from mrscore.maps.ground_truth import load_ground_truth, start_cells
+from mrscore.adapters.ground_truth import load_ground_truth
+from mrscore.maps.ground_truth import start_cells
 from mrscore.maps.regions import explorable_region
 from mrscore.sim import FleetSimulation, simulate
 from mrscore.sim.explorers import NearestFrontierExplorer

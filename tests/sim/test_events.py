@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 from sim_setups import build_setup
 
+from mrscore.adapters.ground_truth import load_ground_truth
 from mrscore.errors import SimulationError
-from mrscore.maps.ground_truth import load_ground_truth, start_cells
+from mrscore.maps.ground_truth import start_cells
 from mrscore.maps.regions import explorable_region
 from mrscore.sim import (
     FleetSimulation,

@@ -231,7 +231,7 @@ def test_a_registered_kind_loads_and_its_newer_versions_are_refused(
 ) -> None:
     monkeypatch.setattr(loader, "KINDS", dict(loader.KINDS))
     monkeypatch.setattr(loader, "CURRENT_VERSIONS", dict(loader.CURRENT_VERSIONS))
-    loader.register_kind("card", "mrscore.scoring.scorecard:ScoreCard")
+    loader.register_kind("card", "mrscore.spec.scorecard:ScoreCard")
     with pytest.raises(DocumentError, match=r"c\.yaml: run_id: field required"):
         parse_document({"kind": "card", "spec_version": 1}, "c.yaml")
     with pytest.raises(SpecVersionError, match=r"this card is in a newer format"):

@@ -2,7 +2,8 @@
 parameters so that it can be recomputed or invalidated when a definition changes.
 
 A ScoreCard written under an older metric definition stays readable;
-:func:`outdated_metrics` names the values whose definition has changed since.
+:func:`mrscore.metrics.registry.outdated_metrics` names the values whose definition has changed
+since.
 """
 
 from __future__ import annotations
@@ -72,34 +73,3 @@ class ScoreCard(SpecModel):
     software: dict[str, str] = Field(default_factory=dict)
     #: t0, t_end and what was ignored after t_end (absent in cards of definition set v1).
     run_end: RunEnd | None = None
-
-
-def outdated_metrics(card: ScoreCard) -> list[tuple[str, int, int | None]]:
-    """The values of ``card`` computed under an older definition than this mrscore's:
-    ``(key, stored version, current version)``, the current version None for a metric this
-    mrscore no longer has (renamed or retired). Empty for a card scored by this version."""
-    from mrscore.metrics.registry import registered_metrics
-
-    current = {name: spec.version for name, spec in registered_metrics().items()}
-    out: list[tuple[str, int, int | None]] = []
-    for key, mv in card.metrics.items():
-        now = current.get(mv.name)
-        if now is None or mv.version < now:
-            out.append((key, mv.version, now))
-    return out
-
-
-def outdated_note(card: ScoreCard) -> str | None:
-    """One sentence for a user, or None when every value is current: how many of the card's
-    values were computed under an older metric definition, naming the paper's metrics among
-    them."""
-    old = outdated_metrics(card)
-    if not old:
-        return None
-    paper = [k for k, _, _ in old if k in PAPER_METRICS]
-    named = f" (including {', '.join(paper)})" if paper else ""
-    versions = sorted({v for _, v, _ in old})
-    return (
-        f"{len(old)} of {len(card.metrics)} values{named} were computed under an older metric "
-        f"definition (version {', '.join(map(str, versions))}); rescore the run to update them"
-    )

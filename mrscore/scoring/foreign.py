@@ -15,7 +15,7 @@ from mrscore.adapters.ingest import AlignMode, MapInput, TrajectoryInput, ingest
 from mrscore.adapters.trajectory_files import AdapterWarning, TrajectoryFormat
 from mrscore.errors import AdapterError, MrscoreError, RegistryError
 from mrscore.runlog.model import RunLog
-from mrscore.scoring.scorecard import ScoreCard
+from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
 from mrscore.trajectories.trajectory import PoseSource
 
@@ -179,7 +179,7 @@ def _warn_about_card(card: ScoreCard, runlog_dir: Path | None) -> None:
     """Warnings a user should read beside the scores: what the inputs did not define, a map
     that is probably in the wrong frame, and a stored ScoreCard of the run computed under an
     older metric definition."""
-    from mrscore.scoring.scorecard import outdated_note
+    from mrscore.metrics.registry import outdated_note
 
     if card.status == "unknown":
         warnings.warn(
