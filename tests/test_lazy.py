@@ -12,7 +12,7 @@ import mrscore.spec
 
 
 def test_unknown_name_is_an_attribute_error() -> None:
-    with pytest.raises(AttributeError, match=r"module 'mrscore.spec' has no attribute 'nope'"):
+    with pytest.raises(AttributeError, match=r"No mrscore.spec attribute nope"):
         _ = mrscore.spec.nope
 
 

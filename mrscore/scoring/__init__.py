@@ -12,13 +12,17 @@ import lazy_loader
 
 from mrscore.spec.scorecard import PAPER_METRICS, MetricValue, ScoreCard
 
-__getattr__, __dir__, _ = lazy_loader.attach(
+__getattr__, _lazy_dir, _ = lazy_loader.attach(
     __name__,
     submod_attrs={
         "results": ["append_results", "read_results", "scorecards_to_table", "write_results"],
         "score": ["read_scorecard", "score_run", "write_scorecard"],
     },
 )
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)
 
 
 __all__ = [
