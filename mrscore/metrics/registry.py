@@ -8,13 +8,13 @@ produced a number always travels with it.
 
 from __future__ import annotations
 
-import difflib
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from mrscore.errors import ScoringError, problem
+from mrscore.errors import ScoringError
+from mrscore.registry import Registry
 from mrscore.spec.scorecard import PAPER_METRICS, MetricValue, ScoreCard
 
 if TYPE_CHECKING:
@@ -79,7 +79,9 @@ class MetricSpec:
         return {f"{self.name}/{r}": self._stamp(o, {"robot": r}) for r, o in sorted(out.items())}
 
 
-_REGISTRY: dict[str, MetricSpec] = {}
+#: Every metric definition, by name. Third-party metrics register with :func:`metric` in
+#: their own module, which is imported before scoring.
+_REGISTRY: Registry[MetricSpec] = Registry("metric", error=ScoringError)
 
 
 def metric(
@@ -108,7 +110,7 @@ def metric(
             msg = f"metric {name!r} is registered twice; one implementation per metric"
             raise ValueError(msg)
         doc = description or (function.__doc__ or "").strip().split("\n\n")[0]
-        _REGISTRY[name] = MetricSpec(
+        spec = MetricSpec(
             name=name,
             version=version,
             unit=unit,
@@ -116,6 +118,7 @@ def metric(
             function=function,
             per_robot=per_robot,
         )
+        _REGISTRY.register(name, spec)
         return function
 
     return register
@@ -124,7 +127,7 @@ def metric(
 def registered_metrics() -> dict[str, MetricSpec]:
     """Every registered metric by name, sorted by name (importing the definitions first)."""
     _load_definitions()
-    return dict(sorted(_REGISTRY.items()))
+    return {name: _REGISTRY.get(name) for name in _REGISTRY.names()}
 
 
 def get_metric(name: str) -> MetricSpec:
@@ -134,12 +137,7 @@ def get_metric(name: str) -> MetricSpec:
         ScoringError: for an unknown name (the message suggests the closest registered one).
     """
     _load_definitions()
-    try:
-        return _REGISTRY[name]
-    except KeyError:
-        close = difflib.get_close_matches(name, list(_REGISTRY), n=1)
-        fix = f"did you mean {close[0]!r}?" if close else f"known: {', '.join(sorted(_REGISTRY))}"
-        raise ScoringError(problem(None, "metric", name, "no such metric", fix)) from None
+    return _REGISTRY.get(name)
 
 
 def _load_definitions() -> None:

@@ -12,7 +12,6 @@ that kind is loaded, so kinds defined elsewhere in mrscore plug in without impor
 from __future__ import annotations
 
 import difflib
-import importlib
 import json
 import re
 from collections.abc import Mapping
@@ -23,6 +22,7 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from mrscore.errors import SpecError
+from mrscore.registry import Registry
 from mrscore.spec.base import SPEC_VERSION, SpecModel
 from mrscore.spec.migrations import MigrationError, migrate, oldest_version
 from mrscore.spec.problems import (
@@ -67,8 +67,10 @@ class _SpecLoader(_BASE_LOADER):  # type: ignore[misc]
 
 _SpecLoader.add_implicit_resolver("tag:yaml.org,2002:float", _EXPONENT_FLOAT, list("-+0123456789"))
 
-#: kind -> "module:Class" of its model. Models of kinds defined elsewhere are imported lazily.
-KINDS: dict[str, str] = {
+#: kind -> its model, registered as ``"module:Class"`` and imported when a document of that
+#: kind is first read. Every kind's model lives in this package (the file formats).
+KINDS: Registry[type[SpecModel]] = Registry("kind", error=SpecError)
+for _kind, _target in {
     "adapter_profile": "mrscore.adapters.profile:AdapterProfile",
     "bundle": "mrscore.leaderboard.bundle:BundleManifest",
     "geometry": "mrscore.spec.geometry:Geometry",
@@ -76,18 +78,25 @@ KINDS: dict[str, str] = {
     "scorecard": "mrscore.spec.scorecard:ScoreCard",
     "setup": "mrscore.spec.setup:Setup",
     "sweep": "mrscore.spec.sweep:Sweep",
-}
+}.items():
+    KINDS.register(_kind, _target)
 
 #: The version every kind is migrated to; versions above it are refused.
-CURRENT_VERSIONS: dict[str, int] = dict.fromkeys(KINDS, SPEC_VERSION)
+CURRENT_VERSIONS: dict[str, int] = dict.fromkeys(KINDS.names(), SPEC_VERSION)
 
 
 def register_kind(kind: str, target: str, version: int = SPEC_VERSION) -> None:
     """Make documents of ``kind`` loadable: ``target`` is ``"module:Class"`` of its model (a
     :class:`~mrscore.spec.base.SpecModel`), imported on first use; ``version`` is its current
     format version."""
-    KINDS[kind] = target
+    KINDS.register(kind, target)
     CURRENT_VERSIONS[kind] = version
+
+
+def unregister_kind(kind: str) -> None:
+    """Forget ``kind`` (a kind that is not registered is ignored)."""
+    KINDS.unregister(kind)
+    CURRENT_VERSIONS.pop(kind, None)
 
 
 def _fail(
@@ -432,46 +441,40 @@ def parse_text(text: str, source: str, *, as_json: bool = False) -> dict[str, An
 
 def known_kinds() -> list[str]:
     """Every kind name, sorted."""
-    return sorted(KINDS)
+    return KINDS.names()
 
 
 def model_for_kind(kind: str, source: str = "<document>") -> type[SpecModel]:
     """The model class of ``kind``, imported on first use.
 
     Raises:
-        DocumentError: the kind is unknown, or its module is not part of this installation.
+        DocumentError: the kind is unknown, or its model cannot be imported.
     """
-    target = KINDS.get(kind)
-    if target is None:
+    if kind not in KINDS:
         raise _unknown_kind(kind, source)
-    module_name, _, class_name = target.partition(":")
     try:
-        module = importlib.import_module(module_name)
-    except ModuleNotFoundError as exc:
-        if exc.name is None or not module_name.startswith(exc.name):
-            raise
+        model = KINDS.get(kind)
+    except SpecError as exc:
         raise _fail(
             source,
             "kind",
             kind,
-            f"documents of kind {kind!r} cannot be read: module {module_name} is not available "
-            "in this installation",
+            f"documents of kind {kind!r} cannot be read ({exc})",
             "install a complete mrscore release",
         ) from None
-    model = getattr(module, class_name, None)
     if not (isinstance(model, type) and issubclass(model, SpecModel)):
         raise _fail(
             source,
             "kind",
             kind,
-            f"documents of kind {kind!r} cannot be read: {target} is not a spec model",
+            f"documents of kind {kind!r} cannot be read: it is not a spec model",
             "install a complete mrscore release",
         )
     return model
 
 
 def _unknown_kind(kind: object, source: str) -> DocumentError:
-    close = difflib.get_close_matches(kind, KINDS, n=1) if isinstance(kind, str) else []
+    close = difflib.get_close_matches(kind, KINDS.names(), n=1) if isinstance(kind, str) else []
     hint = f"did you mean {close[0]!r}? " if close else ""
     return _fail(
         source, "kind", kind, "unknown kind", f"{hint}known kinds: {', '.join(known_kinds())}"

@@ -24,7 +24,8 @@ spec = registry.get_metric("map_completeness")
 def halved(inputs, _f=spec.function):
     out = _f(inputs)
     return dataclasses.replace(out, value=None if out.value is None else out.value / 2)
-registry._REGISTRY["map_completeness"] = dataclasses.replace(spec, function=halved)
+registry._REGISTRY.unregister("map_completeness")
+registry._REGISTRY.register("map_completeness", dataclasses.replace(spec, function=halved))
 sys.argv = ["mrscore", *sys.argv[1:]]
 from mrscore.cli import main
 main()

@@ -125,8 +125,7 @@ def test_dead_reckoning_makes_the_map_worse(tmp_path: Path) -> None:
 def test_unknown_explorer_and_merger_are_refused(room) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(
         SimulationError,
-        match=r"explorer = 'nearest': is not a registered "
-        r"explorer .*did you mean 'nearest_frontier'\?",
+        match=r"explorer = 'nearest': no such explorer; did you mean 'nearest_frontier'",
     ):
         simulate(room, explorer="nearest")
     with pytest.raises(SimulationError, match=r"merger = 'gredy': .*did you mean 'greedy'"):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import shutil
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -213,25 +214,36 @@ def test_missing_kind_and_missing_version() -> None:
         parse_document(data, "s.yaml")
 
 
-def test_kind_whose_module_is_missing_gives_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(loader, "KINDS", dict(loader.KINDS))
-    monkeypatch.setattr(loader, "CURRENT_VERSIONS", dict(loader.CURRENT_VERSIONS))
-    loader.register_kind("widget", "mrscore.no_such_module:Widget")
+@pytest.fixture
+def registered_kind() -> Iterator[Callable[[str, str], None]]:
+    added: list[str] = []
+
+    def register(kind: str, target: str) -> None:
+        loader.register_kind(kind, target)
+        added.append(kind)
+
+    yield register
+    for kind in added:
+        loader.unregister_kind(kind)
+
+
+def test_kind_whose_module_is_missing_gives_a_clear_error(
+    registered_kind: Callable[[str, str], None],
+) -> None:
+    registered_kind("widget", "mrscore.no_such_module:Widget")
     assert "widget" in loader.known_kinds()
     with pytest.raises(
         DocumentError,
-        match=r"kind = 'widget': documents of kind 'widget' cannot be read: module "
-        r"mrscore\.no_such_module is not available",
+        match=r"kind = 'widget': documents of kind 'widget' cannot be read \(.*No module named "
+        r"'mrscore\.no_such_module'",
     ):
         parse_document({"kind": "widget", "spec_version": 1}, "w.yaml")
 
 
 def test_a_registered_kind_loads_and_its_newer_versions_are_refused(
-    monkeypatch: pytest.MonkeyPatch,
+    registered_kind: Callable[[str, str], None],
 ) -> None:
-    monkeypatch.setattr(loader, "KINDS", dict(loader.KINDS))
-    monkeypatch.setattr(loader, "CURRENT_VERSIONS", dict(loader.CURRENT_VERSIONS))
-    loader.register_kind("card", "mrscore.spec.scorecard:ScoreCard")
+    registered_kind("card", "mrscore.spec.scorecard:ScoreCard")
     with pytest.raises(DocumentError, match=r"c\.yaml: run_id: field required"):
         parse_document({"kind": "card", "spec_version": 1}, "c.yaml")
     with pytest.raises(SpecVersionError, match=r"this card is in a newer format"):

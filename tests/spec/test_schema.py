@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
 import pytest
 import yaml
 
-from mrscore.spec.loader import KINDS, known_kinds
+from mrscore.spec.loader import known_kinds
 from mrscore.spec.schema import (
     check_schemas,
     default_schema_dir,
@@ -22,15 +21,8 @@ from mrscore.spec.schema import (
 CORPUS = Path(__file__).parent / "corpus"
 
 
-def _module_missing(kind: str) -> bool:
-    module = KINDS[kind].partition(":")[0]
-    return importlib.util.find_spec(module) is None
-
-
 @pytest.mark.parametrize("kind", known_kinds())
 def test_committed_schema_matches_the_model(kind: str) -> None:
-    if _module_missing(kind):
-        pytest.skip(f"the model of kind {kind!r} ({KINDS[kind]}) is not part of this tree yet")
     path = schema_path(default_schema_dir(), kind)
     assert path.is_file(), f"{path} is missing; run: mrscore spec schemas"
     assert path.read_text(encoding="utf-8") == schema_text(kind), (
