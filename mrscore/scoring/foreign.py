@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from mrscore.adapters.ingest import AlignMode, MapInput, TrajectoryInput, ingest
 from mrscore.adapters.trajectory_files import AdapterWarning, TrajectoryFormat
-from mrscore.errors import AdapterError, MrscoreError, RegistryError
+from mrscore.errors import AdapterError, MrscoreError
 from mrscore.runlog.model import RunLog
 from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
@@ -65,22 +65,10 @@ def parse_align(text: str) -> AlignMode:
     return (values[0], values[1], values[2])
 
 
-def resolve_setup(ref: str) -> Setup:
-    """A setup from a reference id or a setup file.
-
-    Raises:
-        RegistryError: unknown id, or a sweep (which stands for many setups).
-        SpecError: the file is not a valid setup.
-    """
-    from mrscore.setups.registry import default_registry
-
-    found = default_registry().resolve(ref)
-    if isinstance(found, list):
-        raise RegistryError(
-            f"--setup = {ref!r}: is a sweep of {len(found)} setups; a run belongs to one setup, "
-            "give its id (see mrscore setups list)"
-        )
-    return found
+def score_files(*args: Any, **kwargs: Any) -> ForeignScore:
+    """Score the logs of a run made outside mrscore (``mrscore.score_files``): the same as
+    :func:`score_foreign`, under the name of the public API (``docs/api.md``)."""
+    return score_foreign(*args, **kwargs)
 
 
 def score_foreign(
@@ -121,7 +109,9 @@ def score_foreign(
     out = None if out_dir is None else Path(out_dir)
     if out is not None:
         check_out_dir(out, scoring_runlog=None if runlog_dir is None else Path(runlog_dir))
-    the_setup = resolve_setup(setup) if isinstance(setup, str) else setup
+    from mrscore.setups.registry import load_setup
+
+    the_setup = load_setup(setup) if isinstance(setup, str) else setup
     prof: AdapterProfile | None
     if isinstance(profile, str | Path):
         from mrscore.adapters.profile import load_profile
@@ -306,7 +296,6 @@ def summary_json(result: ForeignScore) -> dict[str, Any]:
 __all__ = [
     "ForeignScore",
     "parse_align",
-    "resolve_setup",
     "score_foreign",
     "split_robot",
     "summary_json",

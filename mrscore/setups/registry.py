@@ -459,11 +459,31 @@ def default_registry() -> Registry:
     return Registry()
 
 
+def load_setup(ref: str | Path) -> Setup:
+    """A setup from a reference id (``paper2015/maze-n4-v1``) or a setup file
+    (``mrscore.load_setup``).
+
+    Raises:
+        RegistryError: an unknown id (with the closest ids), or a sweep, which stands for many
+            setups.
+        SpecError: the file is not a valid setup.
+    """
+    found = default_registry().resolve(str(ref))
+    if isinstance(found, list):
+        raise RegistryError(
+            f"--setup = {str(ref)!r}: is a sweep of {len(found)} setups; a run belongs to one "
+            "setup, give its id (see mrscore setups list)"
+        )
+    return found
+
+
 __all__ = [
     "Registry",
     "RegistryEntry",
     "copy_setup",
     "default_registry",
+    "load_setup",
     "portable_setup",
     "split_version",
 ]
+
