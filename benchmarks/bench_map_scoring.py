@@ -32,12 +32,13 @@ import numpy as np
 
 from mrscore.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 from mrscore.maps.regions import explorable_region
+from mrscore.maps.resample import resample_to_grid
 from mrscore.metrics.inputs import prepare_inputs
 from mrscore.metrics.paths import path_length_m
 from mrscore.metrics.registry import registered_metrics
-from mrscore.maps.resample import resample_to_grid
 from mrscore.runlog.io import read_runlog, write_runlog
-from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, RunLog, RunMeta
+from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, RunLog
+from mrscore.spec.runlog import RunMeta
 from mrscore.trajectories.trajectory import Trajectory
 
 _CPU: dict[str, float] = {}

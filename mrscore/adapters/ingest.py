@@ -38,16 +38,8 @@ import numpy as np
 from mrscore import __version__
 from mrscore.adapters.trajectory_files import AdapterWarning, TrajectoryFormat, read_trajectory
 from mrscore.errors import AdapterError
-from mrscore.runlog.model import (
-    MERGED,
-    AlgorithmInfo,
-    ClockSource,
-    InMemoryMaps,
-    MapSnapshot,
-    RunLog,
-    RunMeta,
-    natural_key,
-)
+from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, RunLog, natural_key
+from mrscore.spec.runlog import AlgorithmInfo, ClockSource, RunMeta
 from mrscore.spec.setup import Setup
 from mrscore.trajectories.trajectory import PoseSource, Trajectory
 

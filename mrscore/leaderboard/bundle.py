@@ -46,8 +46,9 @@ from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import SETUP_ID_PATTERN, Setup
 
 if TYPE_CHECKING:
-    from mrscore.runlog.model import RunLog, RunMeta
+    from mrscore.runlog.model import RunLog
     from mrscore.setups.registry import Registry
+    from mrscore.spec.runlog import RunMeta
 
 #: Claimed and recomputed scores must agree within this relative tolerance.
 SCORE_REL_TOL = 1e-9

@@ -13,16 +13,8 @@ import lazy_loader
 
 if TYPE_CHECKING:
     from mrscore.runlog.io import ParquetMaps, RunLogWriter, read_runlog, write_runlog
-    from mrscore.runlog.model import (
-        MERGED,
-        AlgorithmInfo,
-        InMemoryMaps,
-        MapSnapshot,
-        MapSource,
-        RunEvent,
-        RunLog,
-        RunMeta,
-    )
+    from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, MapSource, RunEvent, RunLog
+    from mrscore.spec.runlog import AlgorithmInfo, RunMeta
 
 __getattr__, __dir__, _ = lazy_loader.attach(
     __name__,

@@ -32,7 +32,8 @@ import pyarrow.parquet as pq
 from mrscore._atomic import fsync_dir, fsync_file, replace_directory, temporary_dir
 from mrscore.errors import MrscoreError, SpecError, problem
 from mrscore.maps.grid import OccupancyGrid
-from mrscore.runlog.model import MapSnapshot, RunEvent, RunLog, RunMeta
+from mrscore.runlog.model import MapSnapshot, RunEvent, RunLog
+from mrscore.spec.runlog import RunMeta
 from mrscore.trajectories.trajectory import PoseSource, Trajectory
 
 META_FILE = "runlog.json"

@@ -1,5 +1,6 @@
 """RunLog v1 in memory: the one record of a run that the simulator writes, every adapter
-produces and the scorer reads. The on-disk layout lives in :mod:`mrscore.runlog.io`.
+produces and the scorer reads. Its metadata model (``runlog.json``) is a file format,
+:class:`mrscore.spec.runlog.RunMeta`; the on-disk layout lives in :mod:`mrscore.runlog.io`.
 """
 
 from __future__ import annotations
@@ -7,14 +8,13 @@ from __future__ import annotations
 import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal, Protocol
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
-from pydantic import Field
 
 from mrscore.maps.grid import OccupancyGrid
-from mrscore.spec.base import SpecModel
+from mrscore.spec.runlog import RunMeta
 from mrscore.trajectories.trajectory import PoseSource, Trajectory
 
 #: The robot name used for a fleet-wide merged map.
@@ -24,42 +24,6 @@ MERGED = "merged"
 def natural_key(name: str) -> tuple[Any, ...]:
     """Sort key for robot names that puts ``robot_2`` before ``robot_10``."""
     return tuple(int(p) if p.isdigit() else p for p in re.split(r"(\d+)", name))
-
-
-RunStatus = Literal["completed", "timeout", "failed", "foreign"]
-ClockSource = Literal["simulation", "header", "record", "wall", "file"]
-
-
-class AlgorithmInfo(SpecModel):
-    """What produced the run."""
-
-    explorer: str | None = None
-    merger: str | None = None
-    name: str | None = None
-    version: str | None = None
-
-
-class RunMeta(SpecModel):
-    """Metadata of a run (``runlog.json`` on disk)."""
-
-    kind: Literal["runlog"] = "runlog"
-    spec_version: Literal[1] = 1
-    run_id: str
-    setup_id: str
-    setup_hash: str
-    algorithm: AlgorithmInfo = AlgorithmInfo()
-    seed: int | None = None
-    run_index: int | None = None
-    clock: ClockSource = "simulation"
-    status: RunStatus = "completed"
-    error: str | None = None
-    robots: tuple[str, ...] = Field(default=())
-    start_time_s: float | None = None
-    end_time_s: float | None = None
-    sim_time_s: float | None = None
-    wall_time_s: float | None = None
-    software: dict[str, str] = Field(default_factory=dict)
-    notes: dict[str, Any] = Field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)

@@ -288,9 +288,10 @@ def build_runlog(case: Case) -> tuple[RunLog, Setup]:
     """
     from mrscore.adapters.map_server import read_map
     from mrscore.adapters.trajectory_files import read_tum
-    from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, RunLog, RunMeta
+    from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, RunLog
     from mrscore.spec.hashing import setup_hash
     from mrscore.spec.loader import load_setup
+    from mrscore.spec.runlog import RunMeta
     from mrscore.trajectories.trajectory import PoseSource, Trajectory
 
     where = case.path / CASE_FILE

@@ -30,16 +30,7 @@ from shapely.geometry import Polygon
 
 from mrscore.errors import SimulationError, problem
 from mrscore.maps.grid import OCCUPIED, OccupancyGrid
-from mrscore.runlog.model import (
-    MERGED,
-    AlgorithmInfo,
-    InMemoryMaps,
-    MapSnapshot,
-    RunEvent,
-    RunLog,
-    RunMeta,
-    RunStatus,
-)
+from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, RunEvent, RunLog
 from mrscore.sim.comms import link_matrix, transfer_delay_s
 from mrscore.sim.explorers import Explorer, FrontierView, PeerInfo, create_explorer
 from mrscore.sim.frontiers import MIN_FRONTIER_CELLS, block_is_frontier
@@ -67,6 +58,7 @@ from mrscore.sim.planning import (
 )
 from mrscore.sim.raycast import BUCKET_M, EdgeIndex, polygon_edges
 from mrscore.sim.world import World
+from mrscore.spec.runlog import AlgorithmInfo, RunMeta, RunStatus
 from mrscore.spec.setup import DoorEvent, Locomotion, MovingObstacle, Setup
 from mrscore.trajectories.trajectory import PoseSource, Trajectory
 

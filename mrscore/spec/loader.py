@@ -74,7 +74,7 @@ for _kind, _target in {
     "adapter_profile": "mrscore.adapters.profile:AdapterProfile",
     "bundle": "mrscore.leaderboard.bundle:BundleManifest",
     "geometry": "mrscore.spec.geometry:Geometry",
-    "runlog": "mrscore.runlog.model:RunMeta",
+    "runlog": "mrscore.spec.runlog:RunMeta",
     "scorecard": "mrscore.spec.scorecard:ScoreCard",
     "setup": "mrscore.spec.setup:Setup",
     "sweep": "mrscore.spec.sweep:Sweep",

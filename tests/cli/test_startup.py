@@ -76,7 +76,7 @@ def test_lazy_package_names_resolve() -> None:
         for name in package.__all__:
             assert getattr(package, name) is not None, (package.__name__, name)
         assert set(package.__all__) <= set(dir(package))
-        with pytest.raises(AttributeError, match="attribute 'nope'|attribute nope"):
+        with pytest.raises(AttributeError, match=r"attribute 'nope'|attribute nope"):
             package.nope  # noqa: B018
 
 

@@ -12,8 +12,9 @@ import numpy as np
 import yaml
 
 from mrscore.maps.grid import OccupancyGrid
-from mrscore.runlog.model import MERGED, AlgorithmInfo, InMemoryMaps, MapSnapshot, RunLog, RunMeta
+from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, RunLog
 from mrscore.setups.registry import Registry
+from mrscore.spec.runlog import AlgorithmInfo, RunMeta
 from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
 from mrscore.trajectories.trajectory import Trajectory

@@ -15,15 +15,8 @@ from mrscore.errors import MrscoreError, SpecError, SpecVersionError
 from mrscore.maps.grid import OccupancyGrid
 from mrscore.runlog import io as runlog_io
 from mrscore.runlog.io import ParquetMaps, RunLogWriter, read_runlog, write_runlog
-from mrscore.runlog.model import (
-    MERGED,
-    AlgorithmInfo,
-    InMemoryMaps,
-    MapSnapshot,
-    RunEvent,
-    RunLog,
-    RunMeta,
-)
+from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, RunEvent, RunLog
+from mrscore.spec.runlog import AlgorithmInfo, RunMeta
 from mrscore.trajectories.trajectory import PoseSource, Trajectory
 
 

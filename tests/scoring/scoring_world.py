@@ -11,9 +11,10 @@ import numpy as np
 import yaml
 
 from mrscore.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
-from mrscore.runlog.model import InMemoryMaps, MapSnapshot, RunEvent, RunLog, RunMeta
+from mrscore.runlog.model import InMemoryMaps, MapSnapshot, RunEvent, RunLog
 from mrscore.spec.hashing import setup_hash
 from mrscore.spec.loader import load_setup
+from mrscore.spec.runlog import RunMeta
 from mrscore.spec.setup import Setup
 from mrscore.trajectories.trajectory import PoseSource, Trajectory
 

@@ -1,0 +1,50 @@
+"""The RunLog's metadata, ``runlog.json`` (spec v1, ``spec/v1/runlog.md``): what run it is,
+of which setup, made by what, and how it ended. The arrays of a run (trajectories, map
+snapshots, events) are :class:`mrscore.runlog.model.RunLog`.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import Field
+
+from mrscore.spec.base import SpecModel
+
+RunStatus = Literal["completed", "timeout", "failed", "foreign"]
+ClockSource = Literal["simulation", "header", "record", "wall", "file"]
+
+
+class AlgorithmInfo(SpecModel):
+    """What produced the run."""
+
+    explorer: str | None = None
+    merger: str | None = None
+    name: str | None = None
+    version: str | None = None
+
+
+class RunMeta(SpecModel):
+    """Metadata of a run (``runlog.json`` on disk)."""
+
+    kind: Literal["runlog"] = "runlog"
+    spec_version: Literal[1] = 1
+    run_id: str
+    setup_id: str
+    setup_hash: str
+    algorithm: AlgorithmInfo = AlgorithmInfo()
+    seed: int | None = None
+    run_index: int | None = None
+    clock: ClockSource = "simulation"
+    status: RunStatus = "completed"
+    error: str | None = None
+    robots: tuple[str, ...] = Field(default=())
+    start_time_s: float | None = None
+    end_time_s: float | None = None
+    sim_time_s: float | None = None
+    wall_time_s: float | None = None
+    software: dict[str, str] = Field(default_factory=dict)
+    notes: dict[str, Any] = Field(default_factory=dict)
+
+
+__all__ = ["AlgorithmInfo", "ClockSource", "RunMeta", "RunStatus"]
