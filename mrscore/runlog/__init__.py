@@ -14,21 +14,18 @@ import lazy_loader
 if TYPE_CHECKING:
     from mrscore.runlog.io import ParquetMaps, RunLogWriter, read_runlog, write_runlog
     from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, MapSource, RunEvent, RunLog
-    from mrscore.spec.runlog import AlgorithmInfo, RunMeta
 
 __getattr__, __dir__, _ = lazy_loader.attach(
     __name__,
     submod_attrs={
         "io": ["ParquetMaps", "RunLogWriter", "read_runlog", "write_runlog"],
         "model": [
-            "AlgorithmInfo",
             "InMemoryMaps",
             "MERGED",
             "MapSnapshot",
             "MapSource",
             "RunEvent",
             "RunLog",
-            "RunMeta",
         ],
     },
 )
@@ -36,7 +33,6 @@ __getattr__, __dir__, _ = lazy_loader.attach(
 
 __all__ = [
     "MERGED",
-    "AlgorithmInfo",
     "InMemoryMaps",
     "MapSnapshot",
     "MapSource",
@@ -44,7 +40,6 @@ __all__ = [
     "RunEvent",
     "RunLog",
     "RunLogWriter",
-    "RunMeta",
     "read_runlog",
     "write_runlog",
 ]
