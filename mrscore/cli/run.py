@@ -8,19 +8,18 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
-from rich.table import Table
 
 from mrscore.cli.app import app
-from mrscore.runner.plan import where_text
-from mrscore.runner.store import ResumableError
-from mrscore.runner.sweep import (
+from mrscore.runner.display import print_outcome, print_plan, stdout_console
+from mrscore.runner.options import (
+    DEFAULT_EXECUTOR,
+    DEFAULT_RETRIES,
     LASER_BACKENDS,
-    PlannedSweep,
+    RunOptions,
     check_laser_backend,
-    plan_sweep,
-    stdout_console,
 )
+from mrscore.runner.reference import plan_sweep
+from mrscore.runner.store import ResumableError
 from mrscore.runner.sweep import run as run_sweep
 
 
@@ -44,28 +43,6 @@ def continue_command(setup_or_sweep: str, options: dict[str, object]) -> str:
     if "--extend" not in words:  # --extend resumes too
         words.append("--resume")
     return shlex.join(words)
-
-
-def _print_plan(planned: PlannedSweep, laser_backend: str, console: Console) -> None:
-    """The plan as a table: one row per run, in the order the runs are submitted."""
-    table = Table(title=f"plan of {planned.resolved.reference}", title_justify="left")
-    for column in ("run id", "setup", "explorer", "merger", "run", "seed"):
-        table.add_column(column, justify="right" if column in ("run", "seed") else "left")
-    for spec in planned.plan:
-        table.add_row(
-            spec.run_id,
-            spec.setup_id,
-            spec.explorer,
-            spec.merger,
-            str(spec.run_index),
-            str(spec.seed),
-        )
-    console.print(table)
-    subset = f" ({where_text(planned.where)})" if planned.where else ""
-    console.print(
-        f"{len(planned.plan)} runs of {len(planned.resolved.setups)} setups{subset} with the "
-        f"{laser_backend} laser; nothing was run"
-    )
 
 
 @app.command(
@@ -109,7 +86,7 @@ def run_command(
     executor: Annotated[
         str,
         typer.Option("--executor", help="Where runs execute: local (process pool) or dask."),
-    ] = "local",
+    ] = DEFAULT_EXECUTOR,
     workers: Annotated[
         int | None,
         typer.Option("--workers", help="Runs at the same time; default one per CPU."),
@@ -163,7 +140,7 @@ def run_command(
     retries: Annotated[
         int,
         typer.Option("--retries", help="Retries of a run that crashed (bounded)."),
-    ] = 2,
+    ] = DEFAULT_RETRIES,
     max_wall_s: Annotated[
         float | None,
         typer.Option("--max-wall-s", help="Wall-clock budget per run in seconds."),
@@ -181,17 +158,35 @@ def run_command(
     attempt (everything else is written), 130 when interrupted (finished runs are kept).
     """
     console = stdout_console()
+    options = RunOptions(
+        out_dir=out,
+        explorers=tuple(explorer or ()),
+        mergers=tuple(merger or ()),
+        runs=runs,
+        seed=seed,
+        where=tuple(where or ()),
+        resume=resume,
+        extend=extend,
+        executor=executor,
+        workers=workers,
+        scheduler=scheduler,
+        retries=retries,
+        max_wall_s=max_wall_s,
+        laser_backend=laser,
+        progress=not no_progress,
+        report=not no_report,
+    )
     if list_plan:
-        check_laser_backend(laser)
+        check_laser_backend(options.laser_backend)
         planned = plan_sweep(
             setup_or_sweep,
-            explorers=explorer or None,
-            mergers=merger or None,
-            runs=runs,
-            seed=seed,
-            where=where or None,
+            explorers=options.explorers,
+            mergers=options.mergers,
+            runs=options.runs,
+            seed=options.seed,
+            where=options.where,
         )
-        _print_plan(planned, laser, console)
+        print_plan(planned, options.laser_backend, console)
         return
     again = continue_command(
         setup_or_sweep,
@@ -202,10 +197,10 @@ def run_command(
             "--seed": seed,
             "--where": where or None,
             "--laser": laser if laser != LASER_BACKENDS[0] else None,
-            "--executor": executor if executor != "local" else None,
+            "--executor": executor if executor != DEFAULT_EXECUTOR else None,
             "--workers": workers,
             "--scheduler": scheduler,
-            "--retries": retries if retries != 2 else None,
+            "--retries": retries if retries != DEFAULT_RETRIES else None,
             "--max-wall-s": max_wall_s,
             "--out": out,
             "--no-report": no_report,
@@ -214,26 +209,7 @@ def run_command(
         },
     )
     try:
-        summary = run_sweep(
-            setup_or_sweep,
-            out_dir=out,
-            explorers=explorer or None,
-            mergers=merger or None,
-            runs=runs,
-            seed=seed,
-            executor=executor,
-            workers=workers,
-            scheduler=scheduler,
-            resume=resume,
-            extend=extend,
-            retries=retries,
-            progress=not no_progress,
-            report=not no_report,
-            max_wall_s=max_wall_s,
-            console=console,
-            where=where or None,
-            laser_backend=laser,
-        )
+        summary = run_sweep(setup_or_sweep, options, console=console)
     except KeyboardInterrupt:
         # Finished runs are on disk already; say how to continue instead of a traceback.
         print(
@@ -247,20 +223,6 @@ def run_command(
             file=sys.stderr,
         )
         raise typer.Exit(code=1) from None
-    console.print(
-        f"{summary.planned} runs: {summary.skipped} already done, {summary.executed} run now, "
-        f"{summary.successes} successful, {len(summary.failed)} crashed "
-        f"({summary.wall_s:.1f} s)"
-    )
-    for run_id in summary.failed:
-        console.print(
-            f"  crashed: {run_id} (see {summary.out_dir / 'runs' / run_id / 'error.json'})"
-        )
-    console.print(f"runs:    {summary.out_dir / 'runs'}")
-    console.print(f"results: {summary.results_path}")
-    console.print(f"summary: {summary.summary_path}")
-    console.print(f"plan:    {summary.plan_path}")
-    if summary.report_path is not None:
-        console.print(f"report:  {summary.report_path}")
+    print_outcome(summary, console)
     if summary.failed:
         raise typer.Exit(code=1)

@@ -9,10 +9,12 @@ from mrscore.runner.executors import (
     LocalExecutor,
     make_executor,
 )
+from mrscore.runner.options import RunOptions
 from mrscore.runner.plan import RunSpec, build_plan, make_run_id
+from mrscore.runner.reference import ResolvedReference, resolve_reference
 from mrscore.runner.store import RunStore
 from mrscore.runner.summary import SummaryRow
-from mrscore.runner.sweep import ResolvedReference, RunSummary, resolve_reference, run
+from mrscore.runner.sweep import RunSummary, run
 from mrscore.runner.task import Outcome, RunJob, Task, TaskError, execute, simulate_and_score
 
 __all__ = [
@@ -23,6 +25,7 @@ __all__ = [
     "Outcome",
     "ResolvedReference",
     "RunJob",
+    "RunOptions",
     "RunSpec",
     "RunStore",
     "RunSummary",
