@@ -85,11 +85,11 @@ class RunOptions:
     """
 
     out_dir: Path | None = None
-    explorers: tuple[str, ...] | None = None
-    mergers: tuple[str, ...] | None = None
+    explorers: Sequence[str] | None = None
+    mergers: Sequence[str] | None = None
     runs: int | None = None
     seed: int | None = None
-    where: tuple[str, ...] | None = None
+    where: Sequence[str] | None = None
     resume: bool = False
     extend: bool = False
     executor: str = DEFAULT_EXECUTOR

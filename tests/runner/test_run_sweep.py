@@ -27,7 +27,7 @@ from runner_helpers import (
 
 from mrscore.errors import MrscoreError
 from mrscore.runlog.io import read_runlog
-from mrscore.runner import RunStore, RunSummary, run
+from mrscore.runner import RunOptions, RunStore, RunSummary, run
 from mrscore.runner import sweep as sweep_module
 from mrscore.runner.sweep import LASER_BACKENDS, default_out_dir, plan_sweep
 from mrscore.scoring.results import read_results
@@ -45,8 +45,8 @@ N2 = "test__room-n2-v1__nearest_frontier__greedy__r0"
 
 def _seed_run(ref: str, **options: Any) -> RunSummary:
     """``run`` with the quick seed-only task, in-process, quiet, without a report."""
-    defaults: dict[str, Any] = {"workers": 1, "task": seed_task, "progress": False}
-    return run(ref, **{**defaults, "report": False, **options})
+    defaults: dict[str, Any] = {"workers": 1, "progress": False, "report": False}
+    return run(ref, RunOptions(**{**defaults, **options}), task=seed_task)
 
 
 def _sorted(table: pa.Table) -> list[dict[str, Any]]:
@@ -65,7 +65,7 @@ def _run_pages(out: Path) -> list[str]:
 def test_a_sweep_writes_runs_results_summary_and_plan(tmp_path: Path) -> None:
     sweep_file = write_sweep(tmp_path / "in")
     out = tmp_path / "out"
-    summary = run(str(sweep_file), out_dir=out, workers=1, progress=False)
+    summary = run(str(sweep_file), RunOptions(out_dir=out, workers=1, progress=False))
 
     assert summary.report_path == out / "report.html" and summary.report_path.is_file()
     assert (summary.planned, summary.skipped, summary.executed, summary.attempts) == (2, 0, 2, 2)
@@ -119,7 +119,8 @@ def test_process_pool_and_dask_give_the_in_process_results(tmp_path: Path) -> No
     }
     for name, options in executors.items():
         summary = run(
-            str(sweep_file), out_dir=tmp_path / name, progress=False, report=False, **options
+            str(sweep_file),
+            RunOptions(out_dir=tmp_path / name, progress=False, report=False, **options),
         )
         assert summary.failed == () and summary.executed == 2
         tables[name] = _sorted(read_results(tmp_path / name / "results.parquet"))
@@ -166,7 +167,8 @@ def test_resume_after_sigkill_redoes_nothing_and_loses_nothing(tmp_path: Path) -
     assert 1 <= len(before) < 6, "the kill must land while runs remain"
 
     summary = run(
-        str(sweep_file), out_dir=out, workers=1, resume=True, progress=False, report=False
+        str(sweep_file),
+        RunOptions(out_dir=out, workers=1, resume=True, progress=False, report=False),
     )
     assert summary.skipped == len(before)
     assert summary.executed == 6 - len(before)
@@ -177,7 +179,7 @@ def test_resume_after_sigkill_redoes_nothing_and_loses_nothing(tmp_path: Path) -
     assert not [p for p in (out / "runs").iterdir() if p.name.startswith(".")]
 
     fresh = tmp_path / "fresh"
-    run(str(sweep_file), out_dir=fresh, workers=1, progress=False, report=False)
+    run(str(sweep_file), RunOptions(out_dir=fresh, workers=1, progress=False, report=False))
     assert _sorted(read_results(out / "results.parquet")) == _sorted(
         read_results(fresh / "results.parquet")
     )
@@ -214,12 +216,14 @@ def test_a_crashing_explorer_is_recorded_as_failed_and_retried(
     out = tmp_path / "out"
     summary = run(
         str(setup_file),
-        out_dir=out,
-        explorers=["nearest_frontier", crashing_explorer],
-        workers=1,
-        retries=2,
-        progress=False,
-        report=False,
+        RunOptions(
+            out_dir=out,
+            explorers=["nearest_frontier", crashing_explorer],
+            workers=1,
+            retries=2,
+            progress=False,
+            report=False,
+        ),
     )
     crashed = "test__room-v1__test_crashing__greedy__r0"
     assert summary.failed == (crashed,)
@@ -246,13 +250,15 @@ def test_a_crashing_explorer_is_recorded_as_failed_and_retried(
     # every attempt on record.
     again = run(
         str(setup_file),
-        out_dir=out,
-        explorers=["nearest_frontier", crashing_explorer],
-        workers=1,
-        retries=0,
-        resume=True,
-        progress=False,
-        report=False,
+        RunOptions(
+            out_dir=out,
+            explorers=["nearest_frontier", crashing_explorer],
+            workers=1,
+            retries=0,
+            resume=True,
+            progress=False,
+            report=False,
+        ),
     )
     assert (again.skipped, again.attempts, again.failed) == (1, 1, (crashed,))
     record = json.loads((out / "runs" / crashed / "error.json").read_text())
@@ -263,12 +269,8 @@ def test_a_transient_failure_succeeds_on_retry(tmp_path: Path) -> None:
     out = tmp_path / "out"
     summary = run(
         str(write_setup(tmp_path / "in")),
-        out_dir=out,
-        workers=1,
-        retries=1,
+        RunOptions(out_dir=out, workers=1, retries=1, progress=False, report=False),
         task=flaky_task,
-        progress=False,
-        report=False,
     )
     run_id = "test__room-v1__nearest_frontier__greedy__r0"
     assert (summary.failed, summary.attempts, summary.executed) == ((), 2, 1)
@@ -280,12 +282,8 @@ def test_a_transient_failure_succeeds_on_retry(tmp_path: Path) -> None:
 def test_no_retries_means_one_attempt(tmp_path: Path) -> None:
     summary = run(
         str(write_setup(tmp_path / "in")),
-        out_dir=tmp_path / "out",
-        workers=1,
-        retries=0,
+        RunOptions(out_dir=tmp_path / "out", workers=1, retries=0, progress=False, report=False),
         task=flaky_task,
-        progress=False,
-        report=False,
     )
     assert (summary.attempts, len(summary.failed)) == (1, 1)
 
@@ -294,12 +292,8 @@ def test_a_dead_worker_process_is_retried(tmp_path: Path) -> None:
     out = tmp_path / "out"
     summary = run(
         str(write_setup(tmp_path / "in")),
-        out_dir=out,
-        executor="local",
-        workers=2,
+        RunOptions(out_dir=out, executor="local", workers=2, progress=False, report=False),
         task=dying_task,
-        progress=False,
-        report=False,
     )
     run_id = "test__room-v1__nearest_frontier__greedy__r0"
     assert (summary.failed, summary.attempts) == ((), 2)
@@ -426,10 +420,9 @@ def test_unknown_explorer_lists_the_registered_ones(tmp_path: Path) -> None:
     ):
         run(
             str(write_setup(tmp_path / "in")),
-            out_dir=tmp_path / "out",
-            explorers=["frontierz"],
-            progress=False,
-            report=False,
+            RunOptions(
+                out_dir=tmp_path / "out", explorers=["frontierz"], progress=False, report=False
+            ),
         )
     assert not (tmp_path / "out").exists()  # refused before anything is written
 
@@ -440,9 +433,12 @@ def test_missing_file_and_negative_retries_are_one_line(tmp_path: Path) -> None:
         match=r"nope.yaml: no such setup or sweep file; give a "
         r"setup id, a sweep id",
     ):
-        run(str(tmp_path / "nope.yaml"), out_dir=tmp_path / "out", progress=False, report=False)
+        run(
+            str(tmp_path / "nope.yaml"),
+            RunOptions(out_dir=tmp_path / "out", progress=False, report=False),
+        )
     with pytest.raises(MrscoreError, match=r"--retries = -1: must be 0 or more"):
-        run(str(write_setup(tmp_path / "in")), out_dir=tmp_path / "o", retries=-1)
+        run(str(write_setup(tmp_path / "in")), RunOptions(out_dir=tmp_path / "o", retries=-1))
 
 
 def test_registry_ids_resolve_with_the_sweep_algorithms(
@@ -493,7 +489,8 @@ def test_where_runs_a_subset_records_it_and_resumes_it(tmp_path: Path) -> None:
     sweep_file = write_sweep(tmp_path / "in", sizes=(1, 2, 3))
     out = tmp_path / "out"
     summary = run(
-        str(sweep_file), out_dir=out, where=["n=2..3"], workers=1, progress=False, report=False
+        str(sweep_file),
+        RunOptions(out_dir=out, where=["n=2..3"], workers=1, progress=False, report=False),
     )
     n3 = "test__room-n3-v1__nearest_frontier__greedy__r0"
     assert (summary.planned, summary.executed, summary.failed) == (2, 2, ())
@@ -509,12 +506,9 @@ def test_where_runs_a_subset_records_it_and_resumes_it(tmp_path: Path) -> None:
     before = _mtimes(out)
     again = run(
         str(sweep_file),
-        out_dir=out,
-        where=["n=2..3"],
-        workers=1,
-        resume=True,
-        progress=False,
-        report=False,
+        RunOptions(
+            out_dir=out, where=["n=2..3"], workers=1, resume=True, progress=False, report=False
+        ),
     )
     assert (again.planned, again.skipped, again.executed) == (2, 2, 0)
     assert _mtimes(out) == before
@@ -526,15 +520,19 @@ def test_where_runs_a_subset_records_it_and_resumes_it(tmp_path: Path) -> None:
 def test_resume_refuses_another_subset(tmp_path: Path, where: list[str] | None, now: str) -> None:
     sweep_file = write_sweep(tmp_path / "in", sizes=(1, 2, 3))
     out = tmp_path / "out"
-    options: dict[str, Any] = {"workers": 1, "task": seed_task, "progress": False, "report": False}
-    run(str(sweep_file), out_dir=out, where=["n=2,3"], **options)
+    options: dict[str, Any] = {"workers": 1, "progress": False, "report": False}
+    run(str(sweep_file), RunOptions(out_dir=out, where=["n=2,3"], **options), task=seed_task)
     with pytest.raises(
         MrscoreError,
         match=rf"plan.json: options.where = '--where n=2,3': these runs were made for this "
         rf"subset of setups, now {now}; resume with the same --where, or run it into a new "
         r"--out folder$",
     ):
-        run(str(sweep_file), out_dir=out, where=where, resume=True, **options)
+        run(
+            str(sweep_file),
+            RunOptions(out_dir=out, where=where, resume=True, **options),
+            task=seed_task,
+        )
 
 
 def test_where_errors_come_before_anything_is_written(tmp_path: Path) -> None:
@@ -542,11 +540,14 @@ def test_where_errors_come_before_anything_is_written(tmp_path: Path) -> None:
     with pytest.raises(
         MrscoreError, match=r"--where = 'terrain': is not an axis of this sweep; use one of n$"
     ):
-        run(str(sweep_file), out_dir=tmp_path / "out", where=["terrain=maze"], progress=False)
+        run(
+            str(sweep_file),
+            RunOptions(out_dir=tmp_path / "out", where=["terrain=maze"], progress=False),
+        )
     with pytest.raises(
         MrscoreError, match=r"--where n = '5': selects no setup; the values of n are 1, 2$"
     ):
-        run(str(sweep_file), out_dir=tmp_path / "out", where=["n=5"], progress=False)
+        run(str(sweep_file), RunOptions(out_dir=tmp_path / "out", where=["n=5"], progress=False))
     assert not (tmp_path / "out").exists()
 
 
@@ -583,11 +584,7 @@ def test_the_compiled_laser_is_used_recorded_and_never_mixed(tmp_path: Path) -> 
     out = tmp_path / "out"
     summary = run(
         str(setup_file),
-        out_dir=out,
-        laser_backend="compiled",
-        workers=1,
-        progress=False,
-        report=False,
+        RunOptions(out_dir=out, laser_backend="compiled", workers=1, progress=False, report=False),
     )
     run_id = "test__room-v1__nearest_frontier__greedy__r0"
     assert summary.failed == () and summary.successes == 1
@@ -601,20 +598,25 @@ def test_the_compiled_laser_is_used_recorded_and_never_mixed(tmp_path: Path) -> 
         r"this laser backend, now pybullet; results of two backends must not mix; resume with "
         r"--laser compiled, or run it into a new --out folder$",
     ):
-        run(str(setup_file), out_dir=out, workers=1, resume=True, progress=False, report=False)
+        run(
+            str(setup_file),
+            RunOptions(out_dir=out, workers=1, resume=True, progress=False, report=False),
+        )
     again = run(
         str(setup_file),
-        out_dir=out,
-        laser_backend="compiled",
-        workers=1,
-        resume=True,
-        progress=False,
-        report=False,
+        RunOptions(
+            out_dir=out,
+            laser_backend="compiled",
+            workers=1,
+            resume=True,
+            progress=False,
+            report=False,
+        ),
     )
     assert (again.skipped, again.executed) == (1, 0)
 
     default = tmp_path / "default"
-    run(str(setup_file), out_dir=default, workers=1, progress=False, report=False)
+    run(str(setup_file), RunOptions(out_dir=default, workers=1, progress=False, report=False))
     notes = read_runlog(default / "runs" / run_id).meta.notes
     assert notes["simulator"]["laser_backend"] == "pybullet"
 
@@ -624,7 +626,10 @@ def test_an_unknown_laser_backend_is_refused_before_anything_is_written(tmp_path
         MrscoreError,
         match=r"^--laser = 'optix': unknown laser backend; use one of pybullet, compiled$",
     ):
-        run(str(write_setup(tmp_path / "in")), out_dir=tmp_path / "out", laser_backend="optix")
+        run(
+            str(write_setup(tmp_path / "in")),
+            RunOptions(out_dir=tmp_path / "out", laser_backend="optix"),
+        )
     assert not (tmp_path / "out").exists()
 
 
@@ -634,9 +639,15 @@ def test_an_unknown_laser_backend_is_refused_before_anything_is_written(tmp_path
 def test_resume_of_a_folder_that_does_not_exist_starts_the_run(tmp_path: Path) -> None:
     setup_file = write_setup(tmp_path / "in")
     out = tmp_path / "new" / "out"
-    first = run(str(setup_file), out_dir=out, workers=1, resume=True, progress=False, report=False)
+    first = run(
+        str(setup_file),
+        RunOptions(out_dir=out, workers=1, resume=True, progress=False, report=False),
+    )
     assert (first.planned, first.skipped, first.executed, first.failed) == (1, 0, 1, ())
-    second = run(str(setup_file), out_dir=out, workers=1, resume=True, progress=False, report=False)
+    second = run(
+        str(setup_file),
+        RunOptions(out_dir=out, workers=1, resume=True, progress=False, report=False),
+    )
     assert (second.skipped, second.executed, second.attempts) == (1, 0, 0)
     assert second.rows == first.rows
 
@@ -645,7 +656,9 @@ def test_a_larger_sweep_has_no_run_pages(tmp_path: Path, monkeypatch: pytest.Mon
     # The limit is lowered so that two runs stand for a sweep too large for run pages.
     monkeypatch.setattr(sweep_module, "RUN_PAGES_MAX_RUNS", 1)
     out = tmp_path / "out"
-    summary = run(str(write_sweep(tmp_path / "in")), out_dir=out, workers=1, progress=False)
+    summary = run(
+        str(write_sweep(tmp_path / "in")), RunOptions(out_dir=out, workers=1, progress=False)
+    )
     assert summary.report_path == out / "report.html" and summary.report_path.is_file()
     assert _run_pages(out) == []
     assert 'href="runs/' not in summary.report_path.read_text()
