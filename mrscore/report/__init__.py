@@ -17,9 +17,9 @@ from mrscore.report.figures import (
     map_figure,
     svg_data_uri,
 )
-from mrscore.report.html import ExportTable, export_table, render_page
+from mrscore.report.html import ExportTable, FigureView, export_table, render_page
 from mrscore.report.run import RunView, run_view
-from mrscore.report.sweep import FIGURE_METRICS, FigureView, fleet_figures
+from mrscore.report.sweep import FIGURE_METRICS, fleet_figures
 from mrscore.report.tables import to_csv, to_latex, to_markdown
 
 __all__ = [

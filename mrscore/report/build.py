@@ -16,11 +16,10 @@ from mrscore import __version__
 from mrscore._atomic import atomic_write_text
 from mrscore.errors import MrscoreError, ReportError, problem
 from mrscore.maps.grid import OccupancyGrid
-from mrscore.report.html import ExportTable, export_table, render_page
+from mrscore.report.html import ExportTable, FigureView, export_table, render_page
 from mrscore.report.run import RunView, run_view
 from mrscore.report.sweep import (
     FIGURE_METRICS,
-    FigureView,
     algorithms_of,
     coverage_figures,
     distinct_series,

@@ -1,5 +1,6 @@
 """HTML rendering shared by reports and the leaderboard site: the jinja2 environment (autoescape
-always on), exportable tables and the page's Content-Security-Policy.
+always on), the views of figures and exportable tables, and the page's
+Content-Security-Policy.
 
 Pages are self-contained: CSS and the one small script are inline, figures are ``data:`` URIs,
 nothing is fetched from the network. The policy allows only the page's own script (by its
@@ -21,6 +22,16 @@ from markupsafe import Markup
 from mrscore.report.tables import Row, columns_of, format_value, to_csv, to_latex, to_markdown
 
 _TEMPLATES = "mrscore.report"
+
+
+@dataclass(frozen=True)
+class FigureView:
+    """A figure ready for a page: anchor key, ``data:`` URI, alt text and caption."""
+
+    key: str
+    uri: str
+    alt: str
+    caption: str
 
 
 @dataclass(frozen=True)

@@ -15,8 +15,7 @@ from mrscore.report.figures import (
     map_figure,
     svg_data_uri,
 )
-from mrscore.report.html import ExportTable, export_table
-from mrscore.report.sweep import FigureView
+from mrscore.report.html import ExportTable, FigureView, export_table
 from mrscore.runlog.model import MERGED, MapSnapshot, RunLog
 from mrscore.scoring.scorecard import PAPER_METRICS, ScoreCard
 from mrscore.spec.setup import Setup

@@ -9,6 +9,7 @@ stay in every sample at their censored value, as the statistics module defines.
 from __future__ import annotations
 
 import math
+import statistics
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -21,6 +22,7 @@ from mrscore.report.figures import (
     fleet_size_figure,
     svg_data_uri,
 )
+from mrscore.report.html import FigureView as FigureView  # still importable from here
 from mrscore.stats import Summary, compare, summarize
 
 Better = Literal["lower", "higher"]
@@ -45,16 +47,6 @@ FIGURE_METRICS: tuple[MetricInfo, ...] = (
     MetricInfo("map_quality", "map quality", "higher", 7),
     MetricInfo("map_completeness", "map completeness", "higher", None),
 )
-
-@dataclass(frozen=True)
-class FigureView:
-    """A figure ready for a page: anchor key, ``data:`` URI, alt text and caption."""
-
-    key: str
-    uri: str
-    alt: str
-    caption: str
-
 
 GroupKey = tuple[str, str, int, str]  # terrain, setup_id, fleet_size, algorithm
 
@@ -238,8 +230,8 @@ def significance_rows(
                         "algorithm_b": names[j],
                         "n_a": c.n_a,
                         "n_b": c.n_b,
-                        "median_a": _median(a),
-                        "median_b": _median(b),
+                        "median_a": statistics.median(a),
+                        "median_b": statistics.median(b),
                         "test": c.test,
                         "U": c.statistic,
                         "p_value": c.p_value,
@@ -248,12 +240,6 @@ def significance_rows(
                         "verdict": "significant" if c.significant else "not significant",
                     })
     return out
-
-
-def _median(values: Sequence[float]) -> float:
-    s = sorted(values)
-    n = len(s)
-    return s[n // 2] if n % 2 else 0.5 * (s[n // 2 - 1] + s[n // 2])
 
 
 def coverage_figures(
