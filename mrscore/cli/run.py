@@ -18,7 +18,7 @@ from mrscore.runner.options import (
     RunOptions,
     check_laser_backend,
 )
-from mrscore.runner.reference import plan_sweep
+from mrscore.runner.reference import plan_for
 from mrscore.runner.store import ResumableError
 from mrscore.runner.sweep import run as run_sweep
 
@@ -178,15 +178,7 @@ def run_command(
     )
     if list_plan:
         check_laser_backend(options.laser_backend)
-        planned = plan_sweep(
-            setup_or_sweep,
-            explorers=options.explorers,
-            mergers=options.mergers,
-            runs=options.runs,
-            seed=options.seed,
-            where=options.where,
-        )
-        print_plan(planned, options.laser_backend, console)
+        print_plan(plan_for(setup_or_sweep, options), options.laser_backend, console)
         return
     again = continue_command(
         setup_or_sweep,

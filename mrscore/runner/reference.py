@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from mrscore.errors import MrscoreError, problem
+from mrscore.runner.options import RunOptions
 from mrscore.runner.plan import (
     DEFAULT_EXPLORERS,
     DEFAULT_MERGERS,
@@ -188,4 +189,21 @@ def plan_sweep(
         where=filters,
         explorers=explorer_names,
         mergers=merger_names,
+    )
+
+
+def plan_for(ref: str, options: RunOptions) -> PlannedSweep:
+    """The runs that ``run(ref, options)`` asks for (:func:`plan_sweep` with the fields of
+    ``options`` that choose runs); nothing is written.
+
+    Raises:
+        MrscoreError: as :func:`plan_sweep`.
+    """
+    return plan_sweep(
+        ref,
+        explorers=options.explorers,
+        mergers=options.mergers,
+        runs=options.runs,
+        seed=options.seed,
+        where=options.where,
     )

@@ -38,6 +38,7 @@ from mrscore.runner.reference import (
     PlannedSweep,
     ResolvedReference,
     default_out_dir,
+    plan_for,
     plan_sweep,
     resolve_reference,
 )
@@ -147,14 +148,7 @@ def run(
     options = _with_keywords(RunOptions() if options is None else options, keywords)
     options.check()
     out = stdout_console() if console is None else console
-    planned = plan_sweep(
-        ref,
-        explorers=options.explorers,
-        mergers=options.mergers,
-        runs=options.runs,
-        seed=options.seed,
-        where=options.where,
-    )
+    planned = plan_for(ref, options)
     resolved, setup_hashes, plan = planned.resolved, planned.setup_hashes, planned.plan
     out_dir = (
         default_out_dir(resolved, planned.where) if options.out_dir is None else options.out_dir

@@ -100,3 +100,23 @@ def test_the_start_and_resume_notes_go_to_stderr_only_with_progress(
 
     run(setup_file, RunOptions(out_dir=out, runs=3, resume=True, **QUIET), task=seed_task)
     assert capsys.readouterr().err == ""
+
+
+def test_the_names_sweep_held_are_still_importable_from_it() -> None:
+    from mrscore.runner import display, execution, options, reference, sweep
+
+    moved = {
+        "LASER_BACKENDS": options,
+        "check_laser_backend": options,
+        "RunOptions": options,
+        "ResolvedReference": reference,
+        "PlannedSweep": reference,
+        "resolve_reference": reference,
+        "default_out_dir": reference,
+        "plan_sweep": reference,
+        "stdout_console": display,
+        "RESULTS_EVERY_S": execution,
+    }
+    for name, home in moved.items():
+        assert getattr(sweep, name) is getattr(home, name), name
+        assert name in sweep.__all__, name

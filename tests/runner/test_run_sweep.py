@@ -29,7 +29,8 @@ from mrscore.errors import MrscoreError
 from mrscore.runlog.io import read_runlog
 from mrscore.runner import RunOptions, RunStore, RunSummary, run
 from mrscore.runner import sweep as sweep_module
-from mrscore.runner.sweep import LASER_BACKENDS, default_out_dir, plan_sweep
+from mrscore.runner.options import LASER_BACKENDS
+from mrscore.runner.reference import default_out_dir, plan_sweep
 from mrscore.scoring.results import read_results
 from mrscore.scoring.score import read_scorecard
 from mrscore.setups.registry import Registry
