@@ -22,25 +22,43 @@ from mrscore.runner.reference import plan_for
 from mrscore.runner.store import ResumableError
 from mrscore.runner.sweep import run as run_sweep
 
+#: The flag of each field of RunOptions that ``continue_command`` repeats, in its order;
+#: ``progress`` and ``report`` are the opposites of their flags.
+CONTINUE_FLAGS: tuple[tuple[str, str], ...] = (
+    ("explorers", "--explorer"),
+    ("mergers", "--merger"),
+    ("runs", "--runs"),
+    ("seed", "--seed"),
+    ("where", "--where"),
+    ("laser_backend", "--laser"),
+    ("executor", "--executor"),
+    ("workers", "--workers"),
+    ("scheduler", "--scheduler"),
+    ("retries", "--retries"),
+    ("max_wall_s", "--max-wall-s"),
+    ("out_dir", "--out"),
+    ("report", "--no-report"),
+    ("progress", "--no-progress"),
+    ("extend", "--extend"),
+)
 
-def continue_command(setup_or_sweep: str, options: dict[str, object]) -> str:
+
+def continue_command(setup_or_sweep: str, options: RunOptions) -> str:
     """The ``mrscore run`` command that continues an invocation: its reference and every
     option it was given (those at their defaults left out), then ``--resume`` (unless it
-    has ``--extend``, which resumes too).
-
-    ``options`` maps each option flag to its value: a list for a repeatable option, a bool
-    for a flag, ``None`` when not given.
-    """
+    has ``--extend``, which resumes too)."""
+    defaults = RunOptions()
     words = ["mrscore", "run", setup_or_sweep]
-    for flag, value in options.items():
-        if value is None or value is False:
+    for field, flag in CONTINUE_FLAGS:
+        value = getattr(options, field)
+        if value == getattr(defaults, field):
             continue
-        if value is True:
+        if isinstance(value, bool):  # a flag: given, or its opposite given
             words.append(flag)
             continue
-        for item in value if isinstance(value, list) else [value]:
+        for item in value if isinstance(value, tuple) else (value,):
             words += [flag, str(item)]
-    if "--extend" not in words:  # --extend resumes too
+    if not options.extend:  # --extend resumes too
         words.append("--resume")
     return shlex.join(words)
 
@@ -180,26 +198,7 @@ def run_command(
         check_laser_backend(options.laser_backend)
         print_plan(plan_for(setup_or_sweep, options), options.laser_backend, console)
         return
-    again = continue_command(
-        setup_or_sweep,
-        {
-            "--explorer": explorer or None,
-            "--merger": merger or None,
-            "--runs": runs,
-            "--seed": seed,
-            "--where": where or None,
-            "--laser": laser if laser != LASER_BACKENDS[0] else None,
-            "--executor": executor if executor != DEFAULT_EXECUTOR else None,
-            "--workers": workers,
-            "--scheduler": scheduler,
-            "--retries": retries if retries != DEFAULT_RETRIES else None,
-            "--max-wall-s": max_wall_s,
-            "--out": out,
-            "--no-report": no_report,
-            "--no-progress": no_progress,
-            "--extend": extend,
-        },
-    )
+    again = continue_command(setup_or_sweep, options)
     try:
         summary = run_sweep(setup_or_sweep, options, console=console)
     except KeyboardInterrupt:

@@ -33,6 +33,29 @@ def _main(monkeypatch: pytest.MonkeyPatch, *args: str) -> int:
     return 0 if code is None else int(code)
 
 
+def test_the_continue_command_repeats_every_option_given_and_no_default() -> None:
+    from mrscore.cli.run import continue_command
+    from mrscore.runner import RunOptions
+
+    assert continue_command("test/room-v1", RunOptions()) == "mrscore run test/room-v1 --resume"
+    given = RunOptions(
+        out_dir=Path("my out"), explorers=["a", "b"], mergers=["m"], runs=3, seed=7,
+        where=["n=1..4", "terrain=maze"], executor="dask", workers=4,
+        scheduler="tcp://h:8786", retries=0, max_wall_s=30.0, laser_backend="compiled",
+        progress=False, report=False, resume=True,
+    )
+    assert continue_command("s.yaml", given) == (
+        "mrscore run s.yaml --explorer a --explorer b --merger m --runs 3 --seed 7 "
+        "--where n=1..4 --where terrain=maze --laser compiled --executor dask --workers 4 "
+        "--scheduler tcp://h:8786 --retries 0 --max-wall-s 30.0 --out 'my out' --no-report "
+        "--no-progress --resume"
+    )
+    # --extend resumes too: it is repeated instead of --resume.
+    assert continue_command("s.yaml", RunOptions(runs=5, extend=True)) == (
+        "mrscore run s.yaml --runs 5 --extend"
+    )
+
+
 def test_run_prints_the_summary_and_the_paths(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
