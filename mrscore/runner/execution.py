@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import secrets
 import time
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 from mrscore.runner.display import SweepDisplay
 from mrscore.runner.executors import Executor, make_executor
+from mrscore.runner.options import RunOptions
 from mrscore.runner.plan import RunSpec
 from mrscore.runner.reference import ResolvedReference
 from mrscore.runner.results import crashed_scorecard, write_tables
@@ -39,11 +40,9 @@ class SweepExecution:
         resolved: ResolvedReference,
         plan: list[RunSpec],
         cards: dict[str, ScoreCard],
+        options: RunOptions,
         *,
         task: Task,
-        retries: int,
-        max_wall_s: float | None,
-        laser_backend: LaserBackend = "pybullet",
     ) -> None:
         self.store = store
         self.resolved = resolved
@@ -51,9 +50,8 @@ class SweepExecution:
         self.cards = cards
         self.crashed: dict[str, ScoreCard] = {}
         self.task = task
-        self.retries = retries
-        self.max_wall_s = max_wall_s
-        self.laser_backend: LaserBackend = laser_backend
+        self.options = options
+        self.laser_backend = cast("LaserBackend", options.laser_backend)  # checked by run()
         self.setups = {s.id: s for s in resolved.setups}
         self.token = secrets.token_hex(3)
         self.attempts = 0
@@ -66,7 +64,7 @@ class SweepExecution:
             setup=self.setups[spec.setup_id],
             staging_dir=self.store.staging_dir(spec.run_id, attempt, self.token),
             attempt=attempt,
-            max_wall_s=self.max_wall_s,
+            max_wall_s=self.options.max_wall_s,
             laser_backend=self.laser_backend,
         )
 
@@ -80,15 +78,9 @@ class SweepExecution:
             sweep_id=self.resolved.sweep_id,
         )
 
-    def execute(
-        self,
-        executor: str,
-        workers: int | None,
-        scheduler: str | None,
-        display: SweepDisplay,
-    ) -> None:
-        """Run every unfinished run of the plan (and the retries of those that fail) on
-        ``executor`` (see :func:`mrscore.runner.make_executor`), shown on ``display``."""
+    def execute(self, display: SweepDisplay) -> None:
+        """Run every unfinished run of the plan (and the retries of those that fail) on the
+        options' executor (see :func:`mrscore.runner.make_executor`), shown on ``display``."""
         todo = [spec for spec in self.plan if spec.run_id not in self.cards]
         if len(todo) < len(self.plan):
             display.resuming(len(self.plan) - len(todo), len(self.plan))
@@ -96,7 +88,10 @@ class SweepExecution:
             return
         bar = display.progress_bar(len(self.plan), len(self.plan) - len(todo))
         pool = make_executor(
-            executor, workers=workers, scheduler=scheduler, progress=bar.run_progress
+            self.options.executor,
+            workers=self.options.workers,
+            scheduler=self.options.scheduler,
+            progress=bar.run_progress,
         )
         last_write = time.perf_counter()
         with bar, pool:
@@ -131,7 +126,7 @@ class SweepExecution:
             self.store.discard(outcome.job.staging_dir)
             raise OSError(error.errno, error.message)
         _record(self.store, outcome)
-        if outcome.job.attempt <= self.retries:
+        if outcome.job.attempt <= self.options.retries:
             self._retrying.add(spec.run_id)
             pool.submit(self.task, self._job(spec, outcome.job.attempt + 1))
             self.attempts += 1

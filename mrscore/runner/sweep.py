@@ -20,7 +20,7 @@ import time
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, cast
+from typing import Any
 
 from rich.console import Console
 
@@ -51,9 +51,6 @@ from mrscore.runner.resume import (
 from mrscore.runner.store import RunStore, write_error, write_json_atomic
 from mrscore.runner.summary import SummaryRow, print_summary
 from mrscore.runner.task import Task, simulate_and_score
-
-if TYPE_CHECKING:
-    from mrscore.sim import LaserBackend
 
 __all__ = [
     "LASER_BACKENDS",
@@ -185,19 +182,12 @@ def run(
                 resolved,
                 plan,
                 cards,
+                options,
                 task=simulate_and_score if task is None else task,
-                retries=options.retries,
-                max_wall_s=options.max_wall_s,
-                laser_backend=cast("LaserBackend", options.laser_backend),
             )
             skipped = len(cards)
             try:
-                sweep.execute(
-                    options.executor,
-                    options.workers,
-                    options.scheduler,
-                    SweepDisplay(options.progress),
-                )
+                sweep.execute(SweepDisplay(options.progress))
             except BaseException:
                 # Also on Ctrl-C or an error the tables hold every finished run; a second
                 # failure there (the same full disk) must not hide the first one.
