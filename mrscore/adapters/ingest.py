@@ -113,6 +113,30 @@ def _read_maps(maps: Sequence[MapInput]) -> list[tuple[str, Path]]:
     return out
 
 
+def files_in_folder(
+    profile: AdapterProfile, folder: Path
+) -> tuple[list[tuple[str, Path]], list[tuple[str, Path]]]:
+    """The maps and the trajectory files that the ``files`` patterns of ``profile`` find in
+    ``folder`` (what ``files_dir`` reads), as ``(robot, path)`` pairs.
+
+    Raises:
+        AdapterError: ``folder`` is not a readable folder, or the profile has no ``files``.
+    """
+    if not folder.is_dir():
+        raise AdapterError(f"{folder}: no such folder; give the folder holding the logs")
+    if not os.access(folder, os.R_OK | os.X_OK):  # else its files would seem missing
+        raise AdapterError(
+            f"{folder}: the folder cannot be read (Permission denied); give read "
+            "permission to it"
+        )
+    if profile.files is None:
+        raise AdapterError(
+            f"profile = {profile.name!r}: has no files section, so it cannot read a folder; "
+            "use a profile with files patterns (e.g. generic)"
+        )
+    return _files_from_profile(profile, folder)
+
+
 def _files_from_profile(
     profile: AdapterProfile, folder: Path
 ) -> tuple[list[tuple[str, Path]], list[tuple[str, Path]]]:
@@ -230,20 +254,7 @@ def ingest(
     ]
     if files_dir is not None:
         assert profile is not None
-        folder = Path(files_dir)
-        if not folder.is_dir():
-            raise AdapterError(f"{folder}: no such folder; give the folder holding the logs")
-        if not os.access(folder, os.R_OK | os.X_OK):  # else its files would seem missing
-            raise AdapterError(
-                f"{folder}: the folder cannot be read (Permission denied); give read "
-                "permission to it"
-            )
-        if profile.files is None:
-            raise AdapterError(
-                f"profile = {profile.name!r}: has no files section, so it cannot read a folder; "
-                "use a profile with files patterns (e.g. generic)"
-            )
-        more_maps, more_traj = _files_from_profile(profile, folder)
+        more_maps, more_traj = files_in_folder(profile, Path(files_dir))
         map_inputs += more_maps
         traj_inputs += more_traj
     if not (map_inputs or traj_inputs or bags):
@@ -520,6 +531,7 @@ __all__ = [
     "JUMP_SPEED_FACTOR",
     "JUMP_TOLERANCE_M",
     "AlignMode",
+    "files_in_folder",
     "ingest",
     "jump_speed_bound_m_s",
 ]

@@ -49,7 +49,7 @@ def pack_command(
     setup and the files 'mrscore score' reads (maps, trajectory files, bags, a profile):
     the raw files are packed and the scores they give claimed (see docs/leaderboard.md).
     """
-    from mrscore.leaderboard.bundle import make_metadata, pack
+    from mrscore.leaderboard.pack import make_metadata, pack
 
     metadata = make_metadata(algorithm, version, authors, link=link, hardware=hardware,
                              description=description)
@@ -70,7 +70,7 @@ def check_command(
 
     Exit code 0 when the bundle passes, 1 otherwise (one line per problem on stderr).
     """
-    from mrscore.leaderboard.bundle import check_bundle
+    from mrscore.leaderboard.check import check_bundle
 
     report = check_bundle(bundle, min_runs=min_runs)
     if as_json:

@@ -2,18 +2,15 @@
 scores), their safe opening and verification, and the static leaderboard site."""
 
 from mrscore.leaderboard.archive import BundleLimits, UnsafeBundleError, open_bundle
-from mrscore.leaderboard.bundle import (
+from mrscore.leaderboard.check import VerifiedBundle, check_bundle, verify_bundle
+from mrscore.leaderboard.models import (
     BundleEntry,
     BundleManifest,
     BundleMetadata,
     CheckProblem,
     CheckReport,
-    VerifiedBundle,
-    check_bundle,
-    make_metadata,
-    pack,
-    verify_bundle,
 )
+from mrscore.leaderboard.pack import make_metadata, pack
 from mrscore.leaderboard.site import build_site, read_site
 
 __all__ = [

@@ -1,25 +1,31 @@
-"""Opening untrusted submission bundles: a folder, a ``.zip`` or a ``.tar.gz``.
+"""Opening untrusted submission bundles: a folder, a ``.zip`` or a ``.tar.gz``; and the paths
+and hashes of their files.
 
 Nothing in a bundle may reach outside it. Every member of an archive is checked before any is
 extracted: no absolute path, no ``..``, no drive letter or backslash, no symbolic or hard
 link, no device or pipe, no duplicate; member count, single-file size, total size and
-compression ratio are bounded (archive bombs). Checked archives are extracted by reading each
-member's bytes into a fresh temporary folder (the archive libraries' own extract functions are
-never used), with the byte counts enforced while copying. Folders get the same checks on the
-files they hold (``lstat``: links are refused, not followed).
+compression ratio are bounded (archive bombs). A tar archive is extracted by ``tarfile`` under
+its ``data`` extraction filter (:func:`tarfile.data_filter`: no member or link outside the
+folder, no special file, no ownership or unsafe permission bits), which every member passes
+before any is written; the rules above that the filter does not make (no links at all, no
+absolute names, no duplicates, the limits) are checked on top. Zip members have no such
+filter: each is checked here and its bytes copied into the fresh temporary folder, with the
+byte counts enforced while copying. Folders get the same checks on the files they hold
+(``lstat``: links are refused, not followed).
 """
 
 from __future__ import annotations
 
-import functools
+import hashlib
 import os
+import posixpath
 import re
 import shutil
 import stat
 import tarfile
 import tempfile
 import zipfile
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
@@ -92,6 +98,40 @@ def safe_member_path(name: str, bundle: Path) -> PurePosixPath:
             bundle, "member", shown, "climbs out of the bundle with '..'",
             "store members relative to the bundle's root without '..'"))
     return PurePosixPath(*parts) if parts else PurePosixPath(".")
+
+
+
+def plain_member_path(rel: str) -> str | None:
+    """``rel`` when it is a plain relative path inside the bundle (no ``..``, ``./``, empty
+    part or backslash; not the root itself), else None."""
+    try:
+        p = safe_member_path(rel, Path("."))
+    except UnsafeBundleError:
+        return None
+    return None if str(p) == "." or p.as_posix() != rel else rel
+
+
+def inside_bundle(rel: str) -> str | None:
+    """``rel`` normalised, or None when it is absolute or climbs out of the bundle."""
+    if rel.startswith("/") or "\\" in rel or "\x00" in rel:
+        return None
+    norm = posixpath.normpath(rel)
+    return None if norm == ".." or norm.startswith("../") else norm
+
+
+def referenced_path(from_file: str, ref: object) -> str | None:
+    """The bundle path of the file that bundle file ``from_file`` names as ``ref`` (a path
+    relative to its folder, as a map YAML names its image), or None when ``ref`` is not a
+    string or leaves the bundle."""
+    if not isinstance(ref, str):
+        return None
+    return inside_bundle(posixpath.join(posixpath.dirname(from_file), ref))
+
+
+def file_sha256(path: Path) -> str:
+    """Hex SHA-256 of a file's bytes, read afresh (never cached: bundles are untrusted)."""
+    with path.open("rb") as f:
+        return hashlib.file_digest(f, "sha256").hexdigest()
 
 
 class _Budget:
@@ -194,31 +234,6 @@ def _zip_members(bundle: Path, zf: zipfile.ZipFile, limits: BundleLimits) -> lis
     return out
 
 
-def _extract_member(
-    bundle: Path,
-    dest: Path,
-    rel: PurePosixPath,
-    *,
-    name: str,
-    size: int,
-    is_dir: bool,
-    open_data: Callable[[], IO[bytes] | None],
-) -> None:
-    """Write one checked member (archive path ``rel``, ``size`` bytes) below ``dest``."""
-    if rel == PurePosixPath("."):
-        return
-    target = _target(dest, rel)
-    if is_dir:
-        target.mkdir(parents=True, exist_ok=True)
-        return
-    target.parent.mkdir(parents=True, exist_ok=True)
-    src = open_data()
-    if src is None:  # pragma: no cover - regular members always have data
-        return
-    with src:
-        _copy_bounded(src, target, size, name, bundle)
-
-
 def _unreadable(bundle: Path, exc: BaseException, archive_format: str) -> UnsafeBundleError:
     """The error for an archive that failed while being extracted: a member written twice
     (the file already exists) or an archive that cannot be read."""
@@ -234,50 +249,71 @@ def _extract_zip(bundle: Path, dest: Path, limits: BundleLimits) -> None:
     try:
         with zipfile.ZipFile(bundle) as zf:
             for info, rel in _zip_members(bundle, zf, limits):
-                _extract_member(
-                    bundle, dest, rel, name=info.filename, size=info.file_size,
-                    is_dir=info.is_dir(), open_data=functools.partial(zf.open, info))
+                if rel == PurePosixPath("."):
+                    continue
+                target = _target(dest, rel)
+                if info.is_dir():
+                    target.mkdir(parents=True, exist_ok=True)
+                    continue
+                target.parent.mkdir(parents=True, exist_ok=True)
+                with zf.open(info) as src:
+                    _copy_bounded(src, target, info.file_size, info.filename, bundle)
     except (zipfile.BadZipFile, zipfile.LargeZipFile, EOFError, OSError) as exc:
         raise _unreadable(bundle, exc, "zip") from None
 
 
-def _tar_members(bundle: Path, tf: tarfile.TarFile, limits: BundleLimits) -> list[
-    tuple[tarfile.TarInfo, PurePosixPath]
-]:
+def _data_filtered(bundle: Path, member: tarfile.TarInfo, dest: Path) -> tarfile.TarInfo:
+    """``member`` as the ``data`` extraction filter passes it, or the rule it breaks."""
+    try:
+        return tarfile.data_filter(member, str(dest))
+    except tarfile.SpecialFileError:
+        raise UnsafeBundleError("special_member", problem(
+            bundle, "member", member.name, "is not a regular file or folder",
+            "store only regular files")) from None
+    except tarfile.FilterError:  # a path that leads out of the folder
+        raise UnsafeBundleError("unsafe_path", problem(
+            bundle, "member", member.name, "escapes the bundle",
+            "store members relative to the bundle's root without '..'")) from None
+
+
+def _tar_members(
+    bundle: Path, tf: tarfile.TarFile, dest: Path, limits: BundleLimits
+) -> list[tarfile.TarInfo]:
+    """Every member of ``tf``, checked and as the ``data`` filter extracts it into ``dest``."""
     budget = _Budget(bundle, limits)
     compressed = bundle.stat().st_size
     seen: set[PurePosixPath] = set()
-    out: list[tuple[tarfile.TarInfo, PurePosixPath]] = []
+    out: list[tarfile.TarInfo] = []
     # Headers are read one by one so that a bomb is stopped by the budget after at most the
     # limit's worth of decompression, instead of after reading the whole stream.
     while (member := tf.next()) is not None:
+        # The filter strips a leading '/' and lets links inside the folder pass; a bundle
+        # has neither.
         rel = safe_member_path(member.name, bundle)
         if member.issym() or member.islnk():
             raise UnsafeBundleError("link_member", problem(
                 bundle, "member", member.name,
                 f"is a {'symbolic' if member.issym() else 'hard'} link",
                 "store the file itself, not a link"))
-        if not (member.isreg() or member.isdir()):
-            raise UnsafeBundleError("special_member", problem(
-                bundle, "member", member.name, "is not a regular file or folder",
-                "store only regular files"))
+        checked = _data_filtered(bundle, member, dest)
         if rel in seen and not member.isdir():
             raise UnsafeBundleError("duplicate_member", problem(
                 bundle, "member", member.name, "appears twice", "rebuild the archive"))
         seen.add(rel)
         budget.member(member.name, member.size)
         budget.ratio("(all members)", budget.total, compressed)
-        out.append((member, rel))
+        out.append(checked)
     return out
 
 
 def _extract_tar(bundle: Path, dest: Path, limits: BundleLimits) -> None:
+    if not hasattr(tarfile, "data_filter"):  # Python before 3.11.4
+        raise BundleError(problem(bundle, None, None, "cannot be opened safely by this Python "
+                                  "(no tarfile extraction filters)",
+                                  "use Python 3.11.4 or newer, or a .zip or folder bundle"))
     try:
         with tarfile.open(bundle, "r:*") as tf:
-            for member, rel in _tar_members(bundle, tf, limits):
-                _extract_member(
-                    bundle, dest, rel, name=member.name, size=member.size,
-                    is_dir=member.isdir(), open_data=functools.partial(tf.extractfile, member))
+            tf.extractall(dest, members=_tar_members(bundle, tf, dest, limits), filter="data")
     except (tarfile.TarError, EOFError, OSError) as exc:
         raise _unreadable(bundle, exc, "tar.gz") from None
 

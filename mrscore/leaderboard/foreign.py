@@ -24,7 +24,6 @@ A runs file (YAML or JSON; paths relative to its folder)::
 
 from __future__ import annotations
 
-import hashlib
 import os
 import re
 import shutil
@@ -35,18 +34,11 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field
 
-from mrscore.errors import BundleError, MrscoreError, problem
-from mrscore.leaderboard.bundle import (
-    BundleEntry,
-    BundleMetadata,
-    ForeignLogs,
-    RunId,
-    check_new_bundle,
-    claims_of,
-    finish_bundle,
-    ingest_foreign,
-    staged_bundle,
-)
+from mrscore.errors import AdapterError, BundleError, MrscoreError, problem
+from mrscore.leaderboard.archive import file_sha256
+from mrscore.leaderboard.models import BundleEntry, BundleMetadata, ForeignLogs, RunId
+from mrscore.leaderboard.pack import check_new_bundle, claims_of, finish_bundle, staged_bundle
+from mrscore.leaderboard.rescore import ingest_foreign, load_bundle_profile
 from mrscore.spec.base import SpecModel
 
 _RUN_KEYS = ("setup", "run_id", "profile", "maps", "trajectories", "bags", "dir", "align",
@@ -195,7 +187,7 @@ class _Layout:
             raise BundleError(problem(
                 src, "profile", text, "is neither a profile file nor a shipped profile",
                 f"use one of {', '.join(profile_names())}, or the path of a profile YAML"))
-        digest = hashlib.sha256(src.read_bytes()).hexdigest()
+        digest = file_sha256(src)
         if digest not in self.profiles:
             stem = re.sub(r"[^A-Za-z0-9_.\-]+", "_", src.stem) or "profile"
             rel = f"profiles/{len(self.profiles)}-{stem}.yaml"
@@ -208,25 +200,22 @@ def _files_of_dir(run: ForeignRun, layout: _Layout, where: str) -> tuple[
     list[tuple[str, Path]], list[tuple[str, Path]]
 ]:
     """The maps and trajectory files the profile's file patterns find in the run's folder
-    (what ``mrscore score --dir`` reads), named one by one so that the bundle lists them."""
-    from mrscore.adapters.ingest import _files_from_profile
-    from mrscore.adapters.profile import load_profile
+    (what ``mrscore score --dir`` reads, with the profile as the check reads it from the
+    bundle), named one by one so that the bundle lists them."""
+    from mrscore.adapters.ingest import files_in_folder
 
     assert run.dir is not None
-    folder = layout.source(run.dir)
-    if run.profile is None:
+    profile = layout.profile(run.profile)
+    if profile is None:
         raise BundleError(problem(where, "dir", run.dir, "is read through an adapter profile",
                                   "name one with profile (e.g. generic)"))
-    src = layout.source(run.profile)
-    profile = load_profile(src if src.is_file() else run.profile)
-    if profile.files is None:
-        raise BundleError(problem(where, "profile", run.profile, "has no files section, so it "
-                                  "cannot read a folder", "use a profile with file patterns "
-                                  "(e.g. generic)"))
-    if not folder.is_dir():
-        raise BundleError(problem(folder, None, None, "is not a folder",
-                                  "give the folder holding the logs"))
-    return _files_from_profile(profile, folder)
+    try:
+        return files_in_folder(load_bundle_profile(profile, layout.root),
+                               layout.source(run.dir))
+    except AdapterError as exc:
+        raise BundleError(f"{where}: {layout.shown(str(exc))}") from None
+    except MrscoreError as exc:
+        raise BundleError(layout.shown(str(exc))) from None
 
 
 def pack_foreign(runs_file: Path, out: Path, metadata: BundleMetadata) -> Path:

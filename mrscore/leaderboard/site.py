@@ -7,7 +7,7 @@ fixed tree of self-contained pages, no server::
     SITE/data/rankings.csv           the rankings
     SITE/site.json                   what was built from what, and what was refused
 
-Only bundles that pass :func:`mrscore.leaderboard.bundle.verify_bundle` are shown, with the
+Only bundles that pass :func:`mrscore.leaderboard.check.verify_bundle` are shown, with the
 scores recomputed by the check (never the claimed ones). Every string from a bundle reaches
 the pages through jinja2's autoescaping only.
 """
@@ -27,7 +27,8 @@ from typing import TYPE_CHECKING, Any
 from mrscore import __version__
 from mrscore._atomic import atomic_write_text, replace_directory
 from mrscore.errors import BundleError, problem
-from mrscore.leaderboard.bundle import CheckReport, VerifiedBundle, verify_bundle
+from mrscore.leaderboard.check import VerifiedBundle, verify_bundle
+from mrscore.leaderboard.models import CheckReport
 from mrscore.report.html import ExportTable, export_table, render_page
 from mrscore.report.sweep import (
     FIGURE_METRICS,

@@ -328,13 +328,13 @@ def test_a_value_claimed_for_an_undefined_score_fails(sweep: Sweep, tmp_path: Pa
 
 
 def test_null_and_nan_claims_equal_only_themselves() -> None:
-    from mrscore.leaderboard.bundle import _same
+    from mrscore.leaderboard.rescore import same_score
 
-    assert _same(None, None) and _same(float("nan"), float("nan"))
-    assert not _same(None, 1.0) and not _same(1.0, None)
-    assert not _same(None, 0.0) and not _same(0.0, None)
-    assert not _same(float("nan"), 1.0) and not _same(1.0, float("nan"))
-    assert _same(0.0, 1e-13) and not _same(0.0, 1e-11)
+    assert same_score(None, None) and same_score(float("nan"), float("nan"))
+    assert not same_score(None, 1.0) and not same_score(1.0, None)
+    assert not same_score(None, 0.0) and not same_score(0.0, None)
+    assert not same_score(float("nan"), 1.0) and not same_score(1.0, float("nan"))
+    assert same_score(0.0, 1e-13) and not same_score(0.0, 1e-11)
 
 
 # --------------------------------------------------------------------------- foreign copies
