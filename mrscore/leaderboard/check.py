@@ -215,7 +215,6 @@ def _foreign_references(entry: BundleEntry, root: Path, listed: set[str],
     return ok
 
 
-
 def verify_bundle(
     path: Path,
     *,

@@ -30,36 +30,44 @@ import shutil
 import stat
 from collections import Counter
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Any
 
 from pydantic import Field
 
 from mrscore.errors import AdapterError, BundleError, MrscoreError, problem
 from mrscore.leaderboard.archive import file_sha256
-from mrscore.leaderboard.models import BundleEntry, BundleMetadata, ForeignLogs, RunId
+from mrscore.leaderboard.models import (
+    BundleEntry,
+    BundleMetadata,
+    Clock,
+    ForeignLogs,
+    KittiRate,
+    RelPath,
+    RunId,
+    Text,
+    TrajectoryFormatName,
+)
 from mrscore.leaderboard.pack import check_new_bundle, claims_of, finish_bundle, staged_bundle
 from mrscore.leaderboard.rescore import ingest_foreign, load_bundle_profile
 from mrscore.spec.base import SpecModel
-
-_RUN_KEYS = ("setup", "run_id", "profile", "maps", "trajectories", "bags", "dir", "align",
-             "clock", "format", "pose_source", "kitti_rate_hz", "allow_unsorted")
+from mrscore.trajectories.trajectory import PoseSource
 
 
 class ForeignRun(SpecModel):
     """One run of a runs file: what ``mrscore score`` is given for it."""
 
-    setup: Annotated[str, Field(min_length=1, max_length=200)]
+    setup: Text
     run_id: RunId | None = None
-    profile: Annotated[str, Field(min_length=1, max_length=1000)] | None = None
+    profile: RelPath | None = None
     maps: tuple[str, ...] = ()
     trajectories: tuple[str, ...] = ()
     bags: tuple[str, ...] = ()
     dir: str | None = None
     align: str = "none"
-    clock: Literal["header", "record"] | None = None
-    format: Literal["auto", "tum", "kitti", "euroc", "csv", "parquet"] = "auto"
-    pose_source: Literal["ground_truth", "estimate"] | None = None
-    kitti_rate_hz: Annotated[float, Field(gt=0)] | None = None
+    clock: Clock | None = None
+    format: TrajectoryFormatName = "auto"
+    pose_source: PoseSource | None = None
+    kitti_rate_hz: KittiRate | None = None
     allow_unsorted: bool = False
 
 
@@ -79,7 +87,7 @@ def read_runs_file(path: Path) -> list[ForeignRun]:
     from mrscore.spec.loader import read_mapping, validate_as
 
     doc = validate_as(ForeignRuns, read_mapping(path), str(path))
-    shared = set(_RUN_KEYS) - {"setup", "run_id"}
+    shared = set(ForeignRun.model_fields) - {"setup", "run_id"}
     unknown = sorted(set(doc.defaults) - shared)
     if unknown:
         raise BundleError(problem(path, "defaults", unknown, "are not keys runs may share",

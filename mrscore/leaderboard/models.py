@@ -17,11 +17,16 @@ from pydantic import BaseModel, Field, field_validator, model_validator
 
 from mrscore.spec.base import SpecModel
 from mrscore.spec.setup import SETUP_ID_PATTERN
+from mrscore.trajectories.trajectory import PoseSource
 
 Text = Annotated[str, Field(min_length=1, max_length=200)]
 Sha256 = Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")]
 RelPath = Annotated[str, Field(min_length=1, max_length=1000)]
 RunId = Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$", max_length=200)]
+#: The options of ``mrscore score`` that foreign logs are read with (runs files share them).
+Clock = Literal["header", "record"]
+TrajectoryFormatName = Literal["auto", "tum", "kitti", "euroc", "csv", "parquet"]
+KittiRate = Annotated[float, Field(gt=0)]
 
 
 class BundleMetadata(SpecModel):
@@ -67,10 +72,10 @@ class ForeignLogs(SpecModel):
     trajectories: tuple[ForeignTrajectory, ...] = ()
     bags: tuple[RelPath, ...] = ()
     align: Literal["none", "auto"] | tuple[float, float, float] = "none"
-    clock: Literal["header", "record"] | None = None
-    trajectory_format: Literal["auto", "tum", "kitti", "euroc", "csv", "parquet"] = "auto"
-    pose_source: Literal["ground_truth", "estimate"] | None = None
-    kitti_rate_hz: Annotated[float, Field(gt=0)] | None = None
+    clock: Clock | None = None
+    trajectory_format: TrajectoryFormatName = "auto"
+    pose_source: PoseSource | None = None
+    kitti_rate_hz: KittiRate | None = None
     allow_unsorted: bool = False
 
     def map_files(self) -> list[tuple[str | None, str]]:
@@ -194,12 +199,15 @@ __all__ = [
     "CheckProblem",
     "CheckReport",
     "ClaimedScore",
+    "Clock",
     "ForeignLogs",
     "ForeignMap",
     "ForeignTrajectory",
+    "KittiRate",
     "RelPath",
     "RunId",
     "Sha256",
     "Text",
+    "TrajectoryFormatName",
     "is_profile_path",
 ]

@@ -214,3 +214,64 @@ def test_a_symlink_given_as_the_bundle_is_rejected(tmp_path: Path) -> None:
     os.symlink(real, tmp_path / "alias")
     with pytest.raises(UnsafeBundleError, match="alias: is a symbolic link"):
         _open(tmp_path / "alias")
+
+
+def _link_info(name: str, kind: bytes, target: str) -> tarfile.TarInfo:
+    ti = tarfile.TarInfo(name)
+    ti.type = kind
+    ti.linkname = target
+    return ti
+
+
+@pytest.mark.parametrize(
+    ("kind", "word"), [(tarfile.SYMTYPE, "symbolic link"), (tarfile.LNKTYPE, "hard link")]
+)
+def test_tar_links_inside_the_bundle_are_rejected_too(
+    tmp_path: Path, kind: bytes, word: str
+) -> None:
+    # tarfile's data filter lets a link to a member of the archive pass; a bundle has none.
+    t = _tar(
+        tmp_path / "l.tar.gz",
+        [_file_info("manifest.json", b"{}"), _link_info("runs/copy.json", kind, "manifest.json")],
+        {"manifest.json": b"{}"},
+    )
+    with pytest.raises(UnsafeBundleError, match=rf"member = 'runs/copy.json': is a {word}") as exc:
+        _open(t)
+    assert exc.value.code == "link_member"
+
+
+@pytest.mark.parametrize("kind", [tarfile.FIFOTYPE, tarfile.BLKTYPE, b"Z"])
+def test_tar_pipes_block_devices_and_unknown_members_are_rejected(
+    tmp_path: Path, kind: bytes
+) -> None:
+    odd = tarfile.TarInfo("odd")
+    odd.type = kind
+    t = _tar(tmp_path / "odd.tar.gz", [_file_info("manifest.json", b"{}"), odd],
+             {"manifest.json": b"{}"})
+    with pytest.raises(UnsafeBundleError, match=r"member = 'odd': is not a regular file") as exc:
+        _open(t)
+    assert exc.value.code == "special_member"
+
+
+def test_tar_duplicates_and_backslashes_are_rejected(tmp_path: Path) -> None:
+    t = _tar(tmp_path / "dup.tar.gz", [_file_info("a", b"1"), _file_info("./a", b"2")],
+             {"a": b"1", "./a": b"2"})
+    with pytest.raises(UnsafeBundleError, match=r"member = './a': appears twice"):
+        _open(t)
+    t = _tar(tmp_path / "bs.tar.gz", [_file_info("a\\..\\b", b"1")], {"a\\..\\b": b"1"})
+    with pytest.raises(UnsafeBundleError, match="NUL or backslash"):
+        _open(t)
+
+
+def test_tar_members_lose_special_permission_bits(tmp_path: Path) -> None:
+    modes = {"setuid": 0o4755, "shared": 0o666, "locked": 0o000}
+    infos = []
+    for name, mode in modes.items():
+        ti = _file_info(name, b"x")
+        ti.mode = mode
+        infos.append(ti)
+    t = _tar(tmp_path / "m.tar.gz", infos, dict.fromkeys(modes, b"x"))
+    with open_bundle(t) as root:
+        got = {name: stat.S_IMODE((root / name).stat().st_mode) for name in modes}
+    # No set-id bit, no write for group or others, and always readable by its owner.
+    assert got == {"setuid": 0o755, "shared": 0o644, "locked": 0o600}

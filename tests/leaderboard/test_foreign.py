@@ -265,6 +265,9 @@ def test_pack_takes_bags_with_a_profile_file(tmp_path: Path,
         ("setup", "tiny/nowhere-v1"),
         ("option", "runs[0]"),
         ("unreadable", "run0/robot_0.tum"),
+        ("no-folder", "runs[0]: {lab}/nowhere: no such folder"),
+        ("no-patterns", "runs[0]: profile = 'stage': has no files section"),
+        ("no-profile", "runs[0]: dir = 'run0': is read through an adapter profile"),
     ],
 )
 def test_pack_of_bad_foreign_logs_is_one_line_and_writes_nothing(
@@ -291,12 +294,20 @@ def test_pack_of_bad_foreign_logs_is_one_line_and_writes_nothing(
         doc["runs"][0]["clok"] = "header"
     elif spoil == "unreadable":
         (lab / "run0" / "robot_0.tum").write_text("not a trajectory\n")
+    elif spoil == "no-folder":  # a folder is read with the profile's patterns: it must exist
+        doc["runs"][0]["dir"] = "nowhere"
+    elif spoil == "no-patterns":  # ... and the profile must have them
+        doc["runs"][0].update(dir="run0", profile="stage")
+    elif spoil == "no-profile":
+        del doc["defaults"]
+        doc["runs"][0]["dir"] = "run0"
     runs_file.write_text(yaml.safe_dump(doc))
     out = tmp_path / "out" / "b.zip"
     result = cli.invoke(app, _pack_args(runs_file, out))
     assert result.exit_code != 0
     assert isinstance(result.exception, MrscoreError), result.exception
     message = str(result.exception)
+    said = said.format(lab=lab)
     assert said in message and "\n" not in message.strip()
     assert not out.exists()
     leftovers = list((tmp_path / "out").iterdir()) if (tmp_path / "out").exists() else []
