@@ -167,26 +167,29 @@ def _entry_intact(entry: BundleEntry, intact: set[str], listed: set[str],
 
 
 def _referenced(path: str, field_name: str, ref: object, listed: set[str],
-                found: Findings) -> bool:
-    """A file named inside a foreign log must be a listed file of the bundle."""
+                found: Findings) -> str | None:
+    """The bundle path of a file named inside a foreign log, which must be a listed file of
+    the bundle (None, with the finding, when it is not)."""
     target = referenced_path(path, ref)
     if target is None or target not in listed:
         found.add("unsafe_reference", path, problem(
             path, field_name, ref, "names a file that is not one of the bundle's listed files",
             "store the file in the bundle and name it by a relative path"))
-        return False
-    return True
+        return None
+    return target
 
 
 def _foreign_references(entry: BundleEntry, root: Path, listed: set[str],
-                        found: Findings) -> bool:
+                        found: Findings) -> list[str] | None:
     """Foreign logs name other files inside themselves (a map YAML its image, a ROS 2 bag's
     metadata its storage files); the readers would follow those names anywhere, so every one
-    must stay inside the bundle before a reader sees it."""
+    must stay inside the bundle before a reader sees it. Returns the map images (None when a
+    reference fails)."""
     from mrscore.spec.loader import read_mapping
 
     assert entry.foreign is not None
     ok = True
+    images = []
     for _, m in entry.foreign.map_files():
         try:
             doc = read_mapping(root / m)
@@ -194,7 +197,10 @@ def _foreign_references(entry: BundleEntry, root: Path, listed: set[str],
             found.add_error("raw_data_invalid", m, exc, root)
             ok = False
             continue
-        ok &= _referenced(m, "image", doc.get("image"), listed, found)
+        image = _referenced(m, "image", doc.get("image"), listed, found)
+        ok &= image is not None
+        if image is not None:
+            images.append(image)
     for b in entry.foreign.bags:
         meta_path = root / b / "metadata.yaml"
         if not meta_path.is_file():
@@ -211,8 +217,8 @@ def _foreign_references(entry: BundleEntry, root: Path, listed: set[str],
         names += [f.get("path") for f in info.get("files") or [] if isinstance(f, dict)]
         bag_meta = f"{b}/metadata.yaml"
         for name in names:
-            ok &= _referenced(bag_meta, "relative_file_paths", name, listed, found)
-    return ok
+            ok &= _referenced(bag_meta, "relative_file_paths", name, listed, found) is not None
+    return images if ok else None
 
 
 def verify_bundle(
@@ -304,15 +310,19 @@ def _check_contents(
             continue
         if not _entry_intact(entry, intact, listed, found):
             continue
-        if entry.foreign is not None and not _foreign_references(entry, root, listed, found):
-            continue
+        images: list[str] = []
+        if entry.foreign is not None:
+            named = _foreign_references(entry, root, listed, found)
+            if named is None:
+                continue
+            images = named
         rescored = rescore_entry(entry, root, setup, found)
         if rescored is None:
             continue
         runlog, result.cards[entry.run_id] = rescored
         if entry.runlog is not None:
             check_protocol_seed(entry, runlog.meta, setup, min_runs, found)
-        identities[entry.run_id] = identity_of(entry, root, setup, runlog, file_hashes)
+        identities[entry.run_id] = identity_of(entry, setup, runlog, file_hashes, images)
     refuse_same_runs(manifest, identities, found)
 
 

@@ -7,14 +7,14 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import TYPE_CHECKING
 
-from mrscore.errors import MrscoreError, problem
-from mrscore.leaderboard.archive import MANIFEST_FILE, referenced_path
+from mrscore.errors import problem
+from mrscore.leaderboard.archive import MANIFEST_FILE
 from mrscore.leaderboard.findings import Findings
-from mrscore.leaderboard.models import BundleEntry, BundleManifest, ForeignLogs
+from mrscore.leaderboard.models import BundleEntry, BundleManifest
 from mrscore.spec.setup import Setup
 
 if TYPE_CHECKING:
@@ -69,10 +69,10 @@ def _trajectory_digest(runlog: RunLog) -> str | None:
     return h.hexdigest() if n else None
 
 
-def _raw_digest(entry: BundleEntry, root: Path, hashes: dict[str, str]) -> str | None:
+def _raw_digest(entry: BundleEntry, hashes: dict[str, str], images: Sequence[str]) -> str | None:
     """SHA-256 over the hashes of an entry's raw files: a RunLog's data files (by their path in
     the run folder; ``runlog.json`` left out, as it carries the ids a copy would change), or
-    every file of foreign logs and the map images they name. None when the entry names no
+    every file of foreign logs and the map ``images`` they name. None when the entry names no
     listed data file."""
     if entry.runlog is not None:
         prefix = entry.runlog + "/"
@@ -80,7 +80,7 @@ def _raw_digest(entry: BundleEntry, root: Path, hashes: dict[str, str]) -> str |
                        if p.startswith(prefix) and p != prefix + "runlog.json")
     else:
         assert entry.foreign is not None
-        rels = [*entry.paths(), *_map_images(entry.foreign, root)]
+        rels = [*entry.paths(), *images]
         paths: set[str] = set()
         for rel in rels:
             paths.update(p for p in hashes if p == rel or p.startswith(rel + "/"))
@@ -88,23 +88,6 @@ def _raw_digest(entry: BundleEntry, root: Path, hashes: dict[str, str]) -> str |
     if not items:
         return None
     return hashlib.sha256(json.dumps(items).encode()).hexdigest()
-
-
-def _map_images(foreign: ForeignLogs, root: Path) -> list[str]:
-    """The bundle paths of the images the map YAMLs name (unreadable ones are left out: the
-    reference check reports them)."""
-    from mrscore.spec.loader import read_mapping
-
-    out = []
-    for _, m in foreign.map_files():
-        try:
-            image = read_mapping(root / m).get("image")
-        except MrscoreError:
-            continue
-        target = referenced_path(m, image)
-        if target is not None:
-            out.append(target)
-    return out
 
 
 def _seeded_noise(setup: Setup) -> bool:
@@ -130,13 +113,14 @@ class Identity:
     unique_data: bool
 
 
-def identity_of(entry: BundleEntry, root: Path, setup: Setup, runlog: RunLog,
-                hashes: dict[str, str]) -> Identity:
-    """The identity of a rescored run (``hashes``: the manifest's SHA-256 by bundle path)."""
+def identity_of(entry: BundleEntry, setup: Setup, runlog: RunLog, hashes: dict[str, str],
+                images: Sequence[str] = ()) -> Identity:
+    """The identity of a rescored run (``hashes``: the manifest's SHA-256 by bundle path;
+    ``images``: the bundle paths of the images its foreign maps name)."""
     seed = None
     if entry.runlog is not None:
         seed = (entry.setup_id, runlog.meta.seed, runlog.meta.run_index)
-    return Identity(seed=seed, raw=_raw_digest(entry, root, hashes),
+    return Identity(seed=seed, raw=_raw_digest(entry, hashes, images),
                     trajectories=_trajectory_digest(runlog),
                     unique_data=entry.foreign is not None or _seeded_noise(setup))
 
