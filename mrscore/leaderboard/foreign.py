@@ -24,10 +24,8 @@ A runs file (YAML or JSON; paths relative to its folder)::
 
 from __future__ import annotations
 
-import os
 import re
 import shutil
-import stat
 from collections import Counter
 from pathlib import Path
 from typing import Any
@@ -47,7 +45,13 @@ from mrscore.leaderboard.models import (
     Text,
     TrajectoryFormatName,
 )
-from mrscore.leaderboard.pack import check_new_bundle, claims_of, finish_bundle, staged_bundle
+from mrscore.leaderboard.pack import (
+    check_new_bundle,
+    claims_of,
+    copy_folder,
+    finish_bundle,
+    staged_bundle,
+)
 from mrscore.leaderboard.rescore import ingest_foreign, load_bundle_profile
 from mrscore.spec.base import SpecModel
 from mrscore.trajectories.trajectory import PoseSource
@@ -110,19 +114,6 @@ def _copy_file(src: Path, dest: Path) -> None:
     shutil.copyfile(src, dest)
 
 
-def _copy_folder(src: Path, dest: Path) -> None:
-    """Copy a bag folder: regular files and folders only (a link could reach anywhere)."""
-    for dirpath, dirnames, filenames in os.walk(src, followlinks=False):
-        for name in sorted(dirnames) + sorted(filenames):
-            p = Path(dirpath) / name
-            mode = p.lstat().st_mode
-            if stat.S_ISLNK(mode) or not (stat.S_ISDIR(mode) or stat.S_ISREG(mode)):
-                raise BundleError(problem(p, None, None, "is a link or a special file",
-                                          "copy the file itself into the bag folder"))
-            if stat.S_ISREG(mode):
-                _copy_file(p, dest / p.relative_to(src))
-
-
 def _map_image(yaml_path: Path) -> Path | None:
     """The image a map_server YAML names, which must lie in the YAML's folder or below it
     (the bundle keeps the pair as it is, and a bundle never names files outside itself)."""
@@ -153,8 +144,8 @@ class _Layout:
 
     def _copy(self, src: Path, dest: Path) -> None:
         _no_link(src)
-        if src.is_dir():
-            _copy_folder(src, dest)
+        if src.is_dir():  # a ROS 2 bag
+            copy_folder(src, dest, "copy the file itself into the bag folder")
         else:
             _copy_file(src, dest)
         self.copied[dest] = src

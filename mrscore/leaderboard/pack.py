@@ -9,6 +9,7 @@ import contextlib
 import json
 import os
 import shutil
+import stat
 import tarfile
 import tempfile
 import zipfile
@@ -70,17 +71,29 @@ def _run_dirs(source: Path) -> list[Path]:
     return sorted(p for p in runs.iterdir() if p.is_dir() and (p / "runlog.json").is_file())
 
 
-def _copy_run(run_dir: Path, dest: Path) -> None:
-    for src in sorted(run_dir.rglob("*")):
-        rel = src.relative_to(run_dir)
-        if src.is_symlink():
-            raise BundleError(problem(src, None, None, "is a symbolic link",
-                                      "replace it by the file before packing"))
-        if src.is_dir() or (len(rel.parts) == 1 and rel.name in _NOT_RUNLOG):
-            continue
-        target = dest / rel
-        target.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(src, target)
+def copy_folder(src: Path, dest: Path, fix: str, skip: frozenset[str] = frozenset()) -> None:
+    """Copy folder ``src`` to ``dest``: regular files and folders only (a link could reach
+    anywhere; a pipe would never end), leaving out the files of ``src`` itself named in
+    ``skip``.
+
+    Raises:
+        BundleError: a link (``fix`` says what to do instead) or a special file.
+    """
+    for dirpath, dirnames, filenames in os.walk(src, followlinks=False):
+        dirnames.sort()
+        for name in sorted(dirnames) + sorted(filenames):
+            p = Path(dirpath) / name
+            mode = p.lstat().st_mode
+            if stat.S_ISLNK(mode):
+                raise BundleError(problem(p, None, None, "is a symbolic link", fix))
+            if not (stat.S_ISDIR(mode) or stat.S_ISREG(mode)):
+                raise BundleError(problem(p, None, None, "is not a regular file or folder",
+                                          "remove it before packing"))
+            if stat.S_ISDIR(mode) or (Path(dirpath) == src and name in skip):
+                continue
+            target = dest / p.relative_to(src)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(p, target)
 
 
 def _files_of(root: Path) -> tuple[BundleFile, ...]:
@@ -210,7 +223,8 @@ def pack(
                 "runlog": run_path,
                 "claimed": claims_of(card),
             }, str(run_dir / "scorecard.json"))
-            _copy_run(run_dir, root / "runs" / card.run_id)
+            copy_folder(run_dir, root / "runs" / card.run_id,
+                        "replace it by the file before packing", skip=_NOT_RUNLOG)
             entries.append(entry)
         finish_bundle(root, out, metadata, entries)
     return out
@@ -273,6 +287,7 @@ def finish_bundle(root: Path, out: Path, metadata: BundleMetadata,
 __all__ = [
     "check_new_bundle",
     "claims_of",
+    "copy_folder",
     "finish_bundle",
     "make_metadata",
     "pack",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import zipfile
 from pathlib import Path
@@ -333,4 +334,17 @@ def test_pack_refuses_a_file_source_and_links_in_run_folders(
     (run / "link.txt").symlink_to(tmp_path)
     with pytest.raises(BundleError, match=r"link.txt: is a symbolic link"):
         pack(copy, tmp_path / "y", metadata, select="frontier+greedy")
+    assert not (tmp_path / "y").exists()
+
+
+def test_pack_refuses_a_pipe_in_a_run_folder_in_one_line(
+    sweep: Sweep, tmp_path: Path, metadata: BundleMetadata
+) -> None:
+    copy = tmp_path / "copy"
+    shutil.copytree(sweep.out, copy)
+    run = sorted((copy / "runs").iterdir())[0]
+    os.mkfifo(run / "pipe")  # copying it would wait for a writer forever
+    with pytest.raises(BundleError, match=r"pipe: is not a regular file or folder") as exc:
+        pack(copy, tmp_path / "y", metadata, select="frontier+greedy")
+    assert "\n" not in str(exc.value)
     assert not (tmp_path / "y").exists()
