@@ -203,6 +203,21 @@ def _target(root: Path, rel: PurePosixPath) -> Path:
     return dest
 
 
+#: The member rules both archive formats share: (what the member is, what to do).
+_MEMBER_RULES = {
+    "link_member": ("is a symbolic link", "store the file itself, not a link"),
+    "special_member": ("is not a regular file or folder", "store only regular files"),
+    "duplicate_member": ("appears twice", "rebuild the archive"),
+}
+
+
+def _refused(code: str, bundle: Path, name: str, what: str | None = None) -> UnsafeBundleError:
+    """The error for archive member ``name`` breaking rule ``code`` of :data:`_MEMBER_RULES`
+    (``what`` in place of the rule's own words)."""
+    said, fix = _MEMBER_RULES[code]
+    return UnsafeBundleError(code, problem(bundle, "member", name, what or said, fix))
+
+
 def _zip_members(bundle: Path, zf: zipfile.ZipFile, limits: BundleLimits) -> list[
     tuple[zipfile.ZipInfo, PurePosixPath]
 ]:
@@ -215,16 +230,11 @@ def _zip_members(bundle: Path, zf: zipfile.ZipFile, limits: BundleLimits) -> lis
         mode = (info.external_attr >> 16) & 0xFFFF
         kind = stat.S_IFMT(mode)
         if kind == stat.S_IFLNK:
-            raise UnsafeBundleError("link_member", problem(
-                bundle, "member", info.filename, "is a symbolic link",
-                "store the file itself, not a link"))
+            raise _refused("link_member", bundle, info.filename)
         if kind not in (0, stat.S_IFREG, stat.S_IFDIR):
-            raise UnsafeBundleError("special_member", problem(
-                bundle, "member", info.filename, "is not a regular file or folder",
-                "store only regular files"))
+            raise _refused("special_member", bundle, info.filename)
         if rel in seen and not info.is_dir():
-            raise UnsafeBundleError("duplicate_member", problem(
-                bundle, "member", info.filename, "appears twice", "rebuild the archive"))
+            raise _refused("duplicate_member", bundle, info.filename)
         seen.add(rel)
         budget.member(info.filename, info.file_size)
         budget.ratio(info.filename, info.file_size, info.compress_size)
@@ -238,8 +248,7 @@ def _unreadable(bundle: Path, exc: BaseException, archive_format: str) -> Unsafe
     """The error for an archive that failed while being extracted: a member written twice
     (the file already exists) or an archive that cannot be read."""
     if isinstance(exc, FileExistsError):
-        return UnsafeBundleError("duplicate_member", problem(
-            bundle, "member", str(exc.filename), "appears twice", "rebuild the archive"))
+        return _refused("duplicate_member", bundle, str(exc.filename))
     return UnsafeBundleError("bad_archive", problem(
         bundle, None, None, f"is not a readable {archive_format} archive ({exc})",
         "rebuild it with 'mrscore leaderboard pack'"))
@@ -267,9 +276,7 @@ def _data_filtered(bundle: Path, member: tarfile.TarInfo, dest: Path) -> tarfile
     try:
         return tarfile.data_filter(member, str(dest))
     except tarfile.SpecialFileError:
-        raise UnsafeBundleError("special_member", problem(
-            bundle, "member", member.name, "is not a regular file or folder",
-            "store only regular files")) from None
+        raise _refused("special_member", bundle, member.name) from None
     except tarfile.FilterError:  # a path that leads out of the folder
         raise UnsafeBundleError("unsafe_path", problem(
             bundle, "member", member.name, "escapes the bundle",
@@ -291,14 +298,11 @@ def _tar_members(
         # has neither.
         rel = safe_member_path(member.name, bundle)
         if member.issym() or member.islnk():
-            raise UnsafeBundleError("link_member", problem(
-                bundle, "member", member.name,
-                f"is a {'symbolic' if member.issym() else 'hard'} link",
-                "store the file itself, not a link"))
+            raise _refused("link_member", bundle, member.name,
+                           None if member.issym() else "is a hard link")
         checked = _data_filtered(bundle, member, dest)
         if rel in seen and not member.isdir():
-            raise UnsafeBundleError("duplicate_member", problem(
-                bundle, "member", member.name, "appears twice", "rebuild the archive"))
+            raise _refused("duplicate_member", bundle, member.name)
         seen.add(rel)
         budget.member(member.name, member.size)
         budget.ratio("(all members)", budget.total, compressed)
