@@ -259,20 +259,12 @@ def verify_bundle(
     return result
 
 
-def _check_contents(
-    root: Path,
-    manifest: BundleManifest,
-    found: Findings,
-    result: VerifiedBundle,
-    registry: Registry | None,
-    min_runs: int | None,
-) -> None:
+def _reference_setups(manifest: BundleManifest, registry: Registry | None,
+                      found: Findings) -> dict[str, Setup | None]:
+    """The reference setup of every setup id of the entries (None: not in the database)."""
     from mrscore.setups.registry import default_registry
-    from mrscore.spec.hashing import setup_hash
 
     reg = registry if registry is not None else default_registry()
-    intact = _check_files(root, manifest, found)
-    listed = {f.path for f in manifest.files}
     setups: dict[str, Setup | None] = {}
     for setup_id in dict.fromkeys(e.setup_id for e in manifest.entries):
         try:
@@ -283,10 +275,13 @@ def _check_contents(
                 MANIFEST_FILE, "entries.setup_id", setup_id,
                 f"is not in the reference database ({exc})",
                 "submit runs of reference setups ('mrscore setups list')"))
-    hashes = {sid: setup_hash(s) for sid, s in setups.items() if s is not None}
+    return setups
+
+
+def _run_counts(manifest: BundleManifest, setups: dict[str, Setup | None],
+                min_runs: int | None, found: Findings) -> None:
+    """Every reference setup needs ``min_runs`` runs, by default its protocol's."""
     counts = Counter(e.setup_id for e in manifest.entries)
-    identities: dict[str, Identity] = {}
-    file_hashes = {f.path: f.sha256 for f in manifest.files}
     for setup_id, n in sorted(counts.items()):
         setup = setups.get(setup_id)
         if setup is None:
@@ -297,6 +292,25 @@ def _check_contents(
                 MANIFEST_FILE, "entries", setup_id,
                 f"has {n} run{'s' if n != 1 else ''}, fewer than the {needed} required",
                 f"submit at least {needed} runs of every setup"))
+
+
+def _check_contents(
+    root: Path,
+    manifest: BundleManifest,
+    found: Findings,
+    result: VerifiedBundle,
+    registry: Registry | None,
+    min_runs: int | None,
+) -> None:
+    from mrscore.spec.hashing import setup_hash
+
+    intact = _check_files(root, manifest, found)
+    listed = {f.path for f in manifest.files}
+    setups = _reference_setups(manifest, registry, found)
+    hashes = {sid: setup_hash(s) for sid, s in setups.items() if s is not None}
+    _run_counts(manifest, setups, min_runs, found)
+    identities: dict[str, Identity] = {}
+    file_hashes = {f.path: f.sha256 for f in manifest.files}
     for entry in manifest.entries:
         setup = setups.get(entry.setup_id)
         if setup is None:
