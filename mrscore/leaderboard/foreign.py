@@ -24,50 +24,54 @@ A runs file (YAML or JSON; paths relative to its folder)::
 
 from __future__ import annotations
 
-import hashlib
-import os
 import re
 import shutil
-import stat
 from collections import Counter
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Any
 
 from pydantic import Field
 
-from mrscore.errors import BundleError, MrscoreError, problem
-from mrscore.leaderboard.bundle import (
+from mrscore.errors import AdapterError, BundleError, MrscoreError, problem
+from mrscore.leaderboard.archive import file_sha256
+from mrscore.leaderboard.models import (
     BundleEntry,
     BundleMetadata,
+    Clock,
     ForeignLogs,
+    KittiRate,
+    RelPath,
     RunId,
+    Text,
+    TrajectoryFormatName,
+)
+from mrscore.leaderboard.pack import (
     check_new_bundle,
     claims_of,
+    copy_folder,
     finish_bundle,
-    ingest_foreign,
     staged_bundle,
 )
+from mrscore.leaderboard.rescore import ingest_foreign, load_bundle_profile
 from mrscore.spec.base import SpecModel
-
-_RUN_KEYS = ("setup", "run_id", "profile", "maps", "trajectories", "bags", "dir", "align",
-             "clock", "format", "pose_source", "kitti_rate_hz", "allow_unsorted")
+from mrscore.trajectories.trajectory import PoseSource
 
 
 class ForeignRun(SpecModel):
     """One run of a runs file: what ``mrscore score`` is given for it."""
 
-    setup: Annotated[str, Field(min_length=1, max_length=200)]
+    setup: Text
     run_id: RunId | None = None
-    profile: Annotated[str, Field(min_length=1, max_length=1000)] | None = None
+    profile: RelPath | None = None
     maps: tuple[str, ...] = ()
     trajectories: tuple[str, ...] = ()
     bags: tuple[str, ...] = ()
     dir: str | None = None
     align: str = "none"
-    clock: Literal["header", "record"] | None = None
-    format: Literal["auto", "tum", "kitti", "euroc", "csv", "parquet"] = "auto"
-    pose_source: Literal["ground_truth", "estimate"] | None = None
-    kitti_rate_hz: Annotated[float, Field(gt=0)] | None = None
+    clock: Clock | None = None
+    format: TrajectoryFormatName = "auto"
+    pose_source: PoseSource | None = None
+    kitti_rate_hz: KittiRate | None = None
     allow_unsorted: bool = False
 
 
@@ -87,7 +91,7 @@ def read_runs_file(path: Path) -> list[ForeignRun]:
     from mrscore.spec.loader import read_mapping, validate_as
 
     doc = validate_as(ForeignRuns, read_mapping(path), str(path))
-    shared = set(_RUN_KEYS) - {"setup", "run_id"}
+    shared = set(ForeignRun.model_fields) - {"setup", "run_id"}
     unknown = sorted(set(doc.defaults) - shared)
     if unknown:
         raise BundleError(problem(path, "defaults", unknown, "are not keys runs may share",
@@ -108,19 +112,6 @@ def _copy_file(src: Path, dest: Path) -> None:
         raise BundleError(problem(src, None, None, "is not a file", "give an existing file"))
     dest.parent.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(src, dest)
-
-
-def _copy_folder(src: Path, dest: Path) -> None:
-    """Copy a bag folder: regular files and folders only (a link could reach anywhere)."""
-    for dirpath, dirnames, filenames in os.walk(src, followlinks=False):
-        for name in sorted(dirnames) + sorted(filenames):
-            p = Path(dirpath) / name
-            mode = p.lstat().st_mode
-            if stat.S_ISLNK(mode) or not (stat.S_ISDIR(mode) or stat.S_ISREG(mode)):
-                raise BundleError(problem(p, None, None, "is a link or a special file",
-                                          "copy the file itself into the bag folder"))
-            if stat.S_ISREG(mode):
-                _copy_file(p, dest / p.relative_to(src))
 
 
 def _map_image(yaml_path: Path) -> Path | None:
@@ -153,8 +144,8 @@ class _Layout:
 
     def _copy(self, src: Path, dest: Path) -> None:
         _no_link(src)
-        if src.is_dir():
-            _copy_folder(src, dest)
+        if src.is_dir():  # a ROS 2 bag
+            copy_folder(src, dest, "copy the file itself into the bag folder")
         else:
             _copy_file(src, dest)
         self.copied[dest] = src
@@ -195,7 +186,7 @@ class _Layout:
             raise BundleError(problem(
                 src, "profile", text, "is neither a profile file nor a shipped profile",
                 f"use one of {', '.join(profile_names())}, or the path of a profile YAML"))
-        digest = hashlib.sha256(src.read_bytes()).hexdigest()
+        digest = file_sha256(src)
         if digest not in self.profiles:
             stem = re.sub(r"[^A-Za-z0-9_.\-]+", "_", src.stem) or "profile"
             rel = f"profiles/{len(self.profiles)}-{stem}.yaml"
@@ -208,25 +199,22 @@ def _files_of_dir(run: ForeignRun, layout: _Layout, where: str) -> tuple[
     list[tuple[str, Path]], list[tuple[str, Path]]
 ]:
     """The maps and trajectory files the profile's file patterns find in the run's folder
-    (what ``mrscore score --dir`` reads), named one by one so that the bundle lists them."""
-    from mrscore.adapters.ingest import _files_from_profile
-    from mrscore.adapters.profile import load_profile
+    (what ``mrscore score --dir`` reads, with the profile as the check reads it from the
+    bundle), named one by one so that the bundle lists them."""
+    from mrscore.adapters.ingest import files_in_folder
 
     assert run.dir is not None
-    folder = layout.source(run.dir)
-    if run.profile is None:
+    profile = layout.profile(run.profile)
+    if profile is None:
         raise BundleError(problem(where, "dir", run.dir, "is read through an adapter profile",
                                   "name one with profile (e.g. generic)"))
-    src = layout.source(run.profile)
-    profile = load_profile(src if src.is_file() else run.profile)
-    if profile.files is None:
-        raise BundleError(problem(where, "profile", run.profile, "has no files section, so it "
-                                  "cannot read a folder", "use a profile with file patterns "
-                                  "(e.g. generic)"))
-    if not folder.is_dir():
-        raise BundleError(problem(folder, None, None, "is not a folder",
-                                  "give the folder holding the logs"))
-    return _files_from_profile(profile, folder)
+    try:
+        return files_in_folder(load_bundle_profile(profile, layout.root),
+                               layout.source(run.dir))
+    except AdapterError as exc:
+        raise BundleError(f"{where}: {layout.shown(str(exc))}") from None
+    except MrscoreError as exc:
+        raise BundleError(layout.shown(str(exc))) from None
 
 
 def pack_foreign(runs_file: Path, out: Path, metadata: BundleMetadata) -> Path:
