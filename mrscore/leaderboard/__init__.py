@@ -3,15 +3,15 @@ scores), their safe opening and verification, and the static leaderboard site.""
 
 from mrscore.leaderboard.archive import BundleLimits, UnsafeBundleError, open_bundle
 from mrscore.leaderboard.check import VerifiedBundle, check_bundle, verify_bundle
-from mrscore.leaderboard.models import (
+from mrscore.leaderboard.pack import make_metadata, pack
+from mrscore.leaderboard.site import build_site, read_site
+from mrscore.spec.bundle import (
     BundleEntry,
     BundleManifest,
     BundleMetadata,
     CheckProblem,
     CheckReport,
 )
-from mrscore.leaderboard.pack import make_metadata, pack
-from mrscore.leaderboard.site import build_site, read_site
 
 __all__ = [
     "BundleEntry",

@@ -6,7 +6,7 @@ adapter profile that reads them. The manifest lists a SHA-256 for every other fi
 run, the claimed scores. ``check_bundle`` trusts none of it: it re-hashes every file, checks
 the setups against the reference database and recomputes every score from the raw logs.
 
-The parts live in modules of their own: the models in :mod:`mrscore.leaderboard.models`,
+The parts live in modules of their own: the models in :mod:`mrscore.spec.bundle`,
 packing in :mod:`mrscore.leaderboard.pack`, the check in :mod:`mrscore.leaderboard.check`
 (with :mod:`mrscore.leaderboard.identity` and :mod:`mrscore.leaderboard.rescore`), the safe
 opening of archives in :mod:`mrscore.leaderboard.archive`.
@@ -16,7 +16,17 @@ from __future__ import annotations
 
 from mrscore.leaderboard.archive import file_sha256
 from mrscore.leaderboard.check import VerifiedBundle, check_bundle, verify_bundle
-from mrscore.leaderboard.models import (
+from mrscore.leaderboard.pack import (
+    check_new_bundle,
+    claims_of,
+    finish_bundle,
+    make_metadata,
+    pack,
+    staged_bundle,
+    write_manifest,
+)
+from mrscore.leaderboard.rescore import SCORE_ABS_TOL, SCORE_REL_TOL, ingest_foreign
+from mrscore.spec.bundle import (
     BundleEntry,
     BundleFile,
     BundleManifest,
@@ -32,16 +42,6 @@ from mrscore.leaderboard.models import (
     Sha256,
     Text,
 )
-from mrscore.leaderboard.pack import (
-    check_new_bundle,
-    claims_of,
-    finish_bundle,
-    make_metadata,
-    pack,
-    staged_bundle,
-    write_manifest,
-)
-from mrscore.leaderboard.rescore import SCORE_ABS_TOL, SCORE_REL_TOL, ingest_foreign
 
 __all__ = [
     "SCORE_ABS_TOL",

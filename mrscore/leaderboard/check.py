@@ -31,8 +31,8 @@ from mrscore.leaderboard.identity import (
     identity_of,
     refuse_same_runs,
 )
-from mrscore.leaderboard.models import BundleEntry, BundleManifest, CheckReport
 from mrscore.leaderboard.rescore import rescore_entry
+from mrscore.spec.bundle import BundleEntry, BundleManifest, CheckReport
 from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from mrscore.leaderboard.models import CheckProblem
+from mrscore.spec.bundle import CheckProblem
 
 
 class Findings:

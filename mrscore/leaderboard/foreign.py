@@ -34,7 +34,16 @@ from pydantic import Field
 
 from mrscore.errors import AdapterError, BundleError, MrscoreError, problem
 from mrscore.leaderboard.archive import file_sha256
-from mrscore.leaderboard.models import (
+from mrscore.leaderboard.pack import (
+    check_new_bundle,
+    claims_of,
+    copy_folder,
+    finish_bundle,
+    staged_bundle,
+)
+from mrscore.leaderboard.rescore import ingest_foreign, load_bundle_profile
+from mrscore.spec.base import SpecModel
+from mrscore.spec.bundle import (
     BundleEntry,
     BundleMetadata,
     Clock,
@@ -45,15 +54,6 @@ from mrscore.leaderboard.models import (
     Text,
     TrajectoryFormatName,
 )
-from mrscore.leaderboard.pack import (
-    check_new_bundle,
-    claims_of,
-    copy_folder,
-    finish_bundle,
-    staged_bundle,
-)
-from mrscore.leaderboard.rescore import ingest_foreign, load_bundle_profile
-from mrscore.spec.base import SpecModel
 from mrscore.trajectories.trajectory import PoseSource
 
 

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 from mrscore.errors import problem
 from mrscore.leaderboard.archive import MANIFEST_FILE
 from mrscore.leaderboard.findings import Findings
-from mrscore.leaderboard.models import BundleEntry, BundleManifest
+from mrscore.spec.bundle import BundleEntry, BundleManifest
 from mrscore.spec.setup import Setup
 
 if TYPE_CHECKING:

@@ -20,7 +20,7 @@ from mrscore import __version__
 from mrscore._atomic import atomic_file
 from mrscore.errors import BundleError, problem
 from mrscore.leaderboard.archive import MANIFEST_FILE, file_sha256, is_archive, scan_folder
-from mrscore.leaderboard.models import BundleEntry, BundleFile, BundleManifest, BundleMetadata
+from mrscore.spec.bundle import BundleEntry, BundleFile, BundleManifest, BundleMetadata
 from mrscore.spec.scorecard import ScoreCard
 
 #: Files of a ``mrscore run`` run folder that are not part of its RunLog.

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 from mrscore.errors import MrscoreError, problem
 from mrscore.leaderboard.archive import MANIFEST_FILE
 from mrscore.leaderboard.findings import Findings
-from mrscore.leaderboard.models import BundleEntry, ForeignLogs, is_profile_path
+from mrscore.spec.bundle import BundleEntry, ForeignLogs, is_profile_path
 from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
 

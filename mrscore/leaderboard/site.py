@@ -28,7 +28,6 @@ from mrscore import __version__
 from mrscore._atomic import atomic_write_text, replace_directory
 from mrscore.errors import BundleError, problem
 from mrscore.leaderboard.check import VerifiedBundle, verify_bundle
-from mrscore.leaderboard.models import CheckReport
 from mrscore.report.html import ExportTable, export_table, render_page
 from mrscore.report.sweep import (
     FIGURE_METRICS,
@@ -41,6 +40,7 @@ from mrscore.report.sweep import (
     unit_of,
 )
 from mrscore.report.tables import to_csv
+from mrscore.spec.bundle import CheckReport
 
 if TYPE_CHECKING:
     from mrscore.setups.registry import Registry

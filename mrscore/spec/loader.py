@@ -72,7 +72,7 @@ _SpecLoader.add_implicit_resolver("tag:yaml.org,2002:float", _EXPONENT_FLOAT, li
 KINDS: Registry[type[SpecModel]] = Registry("kind", error=SpecError)
 for _kind, _target in {
     "adapter_profile": "mrscore.adapters.profile:AdapterProfile",
-    "bundle": "mrscore.leaderboard.bundle:BundleManifest",
+    "bundle": "mrscore.spec.bundle:BundleManifest",
     "geometry": "mrscore.spec.geometry:Geometry",
     "runlog": "mrscore.spec.runlog:RunMeta",
     "scorecard": "mrscore.spec.scorecard:ScoreCard",

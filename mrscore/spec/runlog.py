@@ -11,6 +11,10 @@ from pydantic import Field
 
 from mrscore.spec.base import SpecModel
 
+#: Where a trajectory's poses come from: the true poses (a simulator, motion capture) or the
+#: robot's own estimate (odometry, SLAM).
+PoseSource = Literal["ground_truth", "estimate"]
+
 RunStatus = Literal["completed", "timeout", "failed", "foreign"]
 ClockSource = Literal["simulation", "header", "record", "wall", "file"]
 
@@ -47,4 +51,4 @@ class RunMeta(SpecModel):
     notes: dict[str, Any] = Field(default_factory=dict)
 
 
-__all__ = ["AlgorithmInfo", "ClockSource", "RunMeta", "RunStatus"]
+__all__ = ["AlgorithmInfo", "ClockSource", "PoseSource", "RunMeta", "RunStatus"]

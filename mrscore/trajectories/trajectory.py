@@ -1,14 +1,14 @@
-"""A planar trajectory: time-stamped poses of one robot (pure numpy)."""
+"""A planar trajectory: time-stamped poses of one robot (pure numpy). Where its poses come
+from, :data:`PoseSource`, is part of the file formats (:mod:`mrscore.spec.runlog`)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
 
-PoseSource = Literal["ground_truth", "estimate"]
+from mrscore.spec.runlog import PoseSource
 
 
 @dataclass(frozen=True, eq=False)
@@ -38,3 +38,6 @@ class Trajectory:
 
     def __len__(self) -> int:
         return int(self.t_s.shape[0])
+
+
+__all__ = ["PoseSource", "Trajectory"]

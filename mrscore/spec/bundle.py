@@ -16,8 +16,8 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, Field, field_validator, model_validator
 
 from mrscore.spec.base import SpecModel
+from mrscore.spec.runlog import PoseSource
 from mrscore.spec.setup import SETUP_ID_PATTERN
-from mrscore.trajectories.trajectory import PoseSource
 
 Text = Annotated[str, Field(min_length=1, max_length=200)]
 Sha256 = Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")]
