@@ -14,7 +14,7 @@ from mrscore.errors import MrscoreError, problem
 if TYPE_CHECKING:
     from rich.console import Console
 
-    from mrscore.setups.registry import Registry
+    from mrscore.setups.registry import SetupDatabase
     from mrscore.spec.setup import Setup
     from mrscore.spec.sweep import Sweep
 
@@ -32,7 +32,7 @@ app.add_typer(setups_app, name="setups")
 setups_app.add_typer(import_app, name="import")
 
 
-def default_registry() -> Registry:
+def default_registry() -> SetupDatabase:
     """The reference setup database (imported on use: registering the verbs stays cheap)."""
     from mrscore.setups.registry import default_registry as registry
 

@@ -37,7 +37,7 @@ from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
 
 if TYPE_CHECKING:
-    from mrscore.setups.registry import Registry
+    from mrscore.setups.registry import SetupDatabase
 
 
 @dataclass
@@ -224,7 +224,7 @@ def _foreign_references(entry: BundleEntry, root: Path, listed: set[str],
 def verify_bundle(
     path: Path,
     *,
-    registry: Registry | None = None,
+    registry: SetupDatabase | None = None,
     min_runs: int | None = None,
     limits: BundleLimits = DEFAULT_LIMITS,
 ) -> VerifiedBundle:
@@ -259,7 +259,7 @@ def verify_bundle(
     return result
 
 
-def _reference_setups(manifest: BundleManifest, registry: Registry | None,
+def _reference_setups(manifest: BundleManifest, registry: SetupDatabase | None,
                       found: Findings) -> dict[str, Setup | None]:
     """The reference setup of every setup id of the entries (None: not in the database)."""
     from mrscore.setups.registry import default_registry
@@ -299,7 +299,7 @@ def _check_contents(
     manifest: BundleManifest,
     found: Findings,
     result: VerifiedBundle,
-    registry: Registry | None,
+    registry: SetupDatabase | None,
     min_runs: int | None,
 ) -> None:
     from mrscore.spec.hashing import setup_hash
@@ -343,7 +343,7 @@ def _check_contents(
 def check_bundle(
     path: Path,
     *,
-    registry: Registry | None = None,
+    registry: SetupDatabase | None = None,
     min_runs: int | None = None,
     limits: BundleLimits = DEFAULT_LIMITS,
 ) -> CheckReport:

@@ -43,7 +43,7 @@ from mrscore.report.tables import to_csv
 from mrscore.spec.bundle import CheckReport
 
 if TYPE_CHECKING:
-    from mrscore.setups.registry import Registry
+    from mrscore.setups.registry import SetupDatabase
 
 #: Label prefix of reference baseline rows.
 BASELINE_PREFIX = "baseline: "
@@ -160,7 +160,7 @@ def build_site(
     *,
     include_baselines: bool = True,
     baselines: Path | None = None,
-    registry: Registry | None = None,
+    registry: SetupDatabase | None = None,
     min_runs: int | None = None,
 ) -> Path:
     """Check every bundle and render the verified ones into a static site.

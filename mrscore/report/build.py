@@ -33,7 +33,7 @@ from mrscore.spec.scorecard import PAPER_METRICS, ScoreCard
 from mrscore.spec.setup import Setup
 
 if TYPE_CHECKING:
-    from mrscore.setups.registry import Registry
+    from mrscore.setups.registry import SetupDatabase
 
 InputKind = Literal["run", "sweep", "table"]
 
@@ -83,7 +83,7 @@ def detect_input(results: Path) -> InputKind:
                               "give an existing run directory, sweep directory or results file"))
 
 
-def reference_setup(setup_id: str, registry: Registry | None = None) -> Setup | None:
+def reference_setup(setup_id: str, registry: SetupDatabase | None = None) -> Setup | None:
     """The setup ``setup_id`` from ``registry`` (default: the reference database), or ``None``
     if it is not there."""
     from mrscore.setups.registry import default_registry
@@ -114,7 +114,7 @@ def _read_card(run_dir: Path) -> ScoreCard | None:
     return read_scorecard(path) if path.is_file() else None
 
 
-def run_section(run_dir: Path, key: str = "run", registry: Registry | None = None) -> RunView:
+def run_section(run_dir: Path, key: str = "run", registry: SetupDatabase | None = None) -> RunView:
     """The run section of the run stored in ``run_dir`` (RunLog and/or ``scorecard.json``).
 
     Without a scorecard the run is scored against its reference setup.
@@ -161,7 +161,7 @@ def _runs_rows(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, object]]:
 
 
 def _protocol(
-    rows: Sequence[Mapping[str, Any]], registry: Registry | None
+    rows: Sequence[Mapping[str, Any]], registry: SetupDatabase | None
 ) -> tuple[float, float | None, float | None]:
     """Confidence level, target fraction and timeout of the table's setups (first found)."""
     for setup_id in dict.fromkeys(str(r["setup_id"]) for r in rows):
@@ -199,7 +199,7 @@ def sweep_section(
     progress: bool = False,
     alpha: float = 0.05,
     series_name: str = "algorithm",
-    registry: Registry | None = None,
+    registry: SetupDatabase | None = None,
     run_links: Mapping[str, str] | None = None,
 ) -> SweepView:
     """The sweep part of a report from results-table rows (and the run folders for the
@@ -259,7 +259,7 @@ def write_run_pages(
     out_dir: Path,
     *,
     progress: bool = False,
-    registry: Registry | None = None,
+    registry: SetupDatabase | None = None,
 ) -> dict[str, str]:
     """Write ``out_dir/runs/<run id>.html`` for every scored run folder under ``runs_dir``.
 
@@ -331,7 +331,7 @@ def build_report(
     out_dir: Path | None = None,
     *,
     progress: bool = False,
-    registry: Registry | None = None,
+    registry: SetupDatabase | None = None,
     run_pages: bool = False,
 ) -> Path:
     """Write a self-contained ``report.html`` and return its path.
@@ -387,7 +387,7 @@ def _build(
     kind: InputKind,
     out_dir: Path,
     progress: bool,
-    registry: Registry | None,
+    registry: SetupDatabase | None,
     run_pages: bool,
 ) -> Path:
     runs: list[RunView] = []

@@ -246,11 +246,11 @@ def _build_report(results_dir: Path, reference: str, *, run_pages: bool) -> Path
         from mrscore.report import build_report
     except ImportError:
         return None
-    from mrscore.setups.registry import Registry
+    from mrscore.setups.registry import SetupDatabase
 
     path = Path(reference)
     # A sweep given as a file is not in the reference database: its folder is its registry.
-    registry = Registry(path.resolve().parent) if path.is_file() else None
+    registry = SetupDatabase(path.resolve().parent) if path.is_file() else None
     try:
         return Path(build_report(results_dir, registry=registry, run_pages=run_pages))
     except MrscoreError as exc:

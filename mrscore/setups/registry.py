@@ -79,7 +79,7 @@ def _terrain_of(setup: Setup) -> str:
     return name
 
 
-class Registry:
+class SetupDatabase:
     """The setups and sweeps found under ``root`` (default: the shipped reference setups).
 
     Files are read on first use. A file that fails to load does not hide the others: its error
@@ -201,7 +201,7 @@ class Registry:
                     "id",
                     setup_id,
                     f"is a sweep of {self._sweeps[setup_id].size} setups, not one setup",
-                    "use Registry.sweep() or one of its concrete ids (mrscore setups list)",
+                    "use SetupDatabase.sweep() or one of its concrete ids (mrscore setups list)",
                 )
                 raise RegistryError(msg)
             raise self._miss(setup_id)
@@ -454,9 +454,9 @@ def copy_setup(setup: Setup, folder: Path, *, setup_id: str | None = None) -> Pa
 
 
 @functools.cache
-def default_registry() -> Registry:
+def default_registry() -> SetupDatabase:
     """The registry of the shipped reference setups (built once per process)."""
-    return Registry()
+    return SetupDatabase()
 
 
 def load_setup(ref: str | Path) -> Setup:
@@ -478,8 +478,8 @@ def load_setup(ref: str | Path) -> Setup:
 
 
 __all__ = [
-    "Registry",
     "RegistryEntry",
+    "SetupDatabase",
     "copy_setup",
     "default_registry",
     "load_setup",

@@ -17,7 +17,7 @@ from mrscore.adapters.ground_truth import load_ground_truth
 from mrscore.adapters.map_server import read_map
 from mrscore.cli.app import app
 from mrscore.errors import MrscoreError
-from mrscore.setups.registry import Registry
+from mrscore.setups.registry import SetupDatabase
 from mrscore.spec.hashing import setup_hash
 from mrscore.spec.loader import load_setup, parse_document
 from mrscore.validate import validate_paths
@@ -27,7 +27,7 @@ runner = CliRunner()
 
 
 @pytest.fixture
-def registry(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Registry:
+def registry(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> SetupDatabase:
     db = tmp_path / "db"
     shutil.copytree(CORPUS, db / "test")
     (db / "test" / "room.setup.yaml").unlink()
@@ -35,13 +35,13 @@ def registry(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Registry:
         office = yaml.safe_load((CORPUS / "room.setup.yaml").read_text())
         office["id"] = f"test/office-v{version}"
         (db / "test" / f"office-v{version}.yaml").write_text(yaml.safe_dump(office))
-    reg = Registry(db)
+    reg = SetupDatabase(db)
     assert reg.load_errors == []
     monkeypatch.setattr(setups_cli, "default_registry", lambda: reg)
     return reg
 
 
-def test_list_json_has_every_entry(registry: Registry) -> None:
+def test_list_json_has_every_entry(registry: SetupDatabase) -> None:
     result = runner.invoke(app, ["setups", "list", "--json"])
     assert result.exit_code == 0, result.output
     rows = {r["id"]: r for r in json.loads(result.output)}
@@ -61,7 +61,7 @@ def test_list_json_has_every_entry(registry: Registry) -> None:
     assert rows["test/room-sweep-v1"]["kind"] == "sweep"
 
 
-def test_list_table(registry: Registry) -> None:
+def test_list_table(registry: SetupDatabase) -> None:
     result = runner.invoke(app, ["setups", "list"])
     assert result.exit_code == 0
     assert "9 reference entries" in result.output
@@ -71,7 +71,7 @@ def test_list_table(registry: Registry) -> None:
     assert json.loads(only.output) == []
 
 
-def test_show_prints_the_resolved_setup_and_its_hash(registry: Registry) -> None:
+def test_show_prints_the_resolved_setup_and_its_hash(registry: SetupDatabase) -> None:
     result = runner.invoke(app, ["setups", "show", "test/hall-n2-v1"])
     assert result.exit_code == 0, result.output
     first, rest = result.output.split("\n", 1)
@@ -90,7 +90,7 @@ def test_show_prints_the_resolved_setup_and_its_hash(registry: Registry) -> None
     assert by_path.exit_code == 0 and "id: test/room-n2-v1" in by_path.output
 
 
-def test_describe_table_and_json(registry: Registry) -> None:
+def test_describe_table_and_json(registry: SetupDatabase) -> None:
     result = runner.invoke(app, ["setups", "describe", "test/room-n1-v1", "--json"])
     assert result.exit_code == 0, result.output
     values = json.loads(result.output)
@@ -102,7 +102,7 @@ def test_describe_table_and_json(registry: Registry) -> None:
     assert table.exit_code == 0 and "explorable_area_m2" in table.output
 
 
-def test_describe_a_sweep_is_a_one_line_error(registry: Registry) -> None:
+def test_describe_a_sweep_is_a_one_line_error(registry: SetupDatabase) -> None:
     result = runner.invoke(app, ["setups", "describe", "test/room-sweep-v1"])
     assert result.exit_code != 0
     assert isinstance(result.exception, MrscoreError)
@@ -112,7 +112,7 @@ def test_describe_a_sweep_is_a_one_line_error(registry: Registry) -> None:
     )
 
 
-def test_export_map_writes_the_ground_truth_grid(registry: Registry, tmp_path: Path) -> None:
+def test_export_map_writes_the_ground_truth_grid(registry: SetupDatabase, tmp_path: Path) -> None:
     out = tmp_path / "maps"
     result = runner.invoke(
         app, ["setups", "export-map", "test/room-n1-v1", "--resolution", "0.5", "--out", str(out)]
@@ -208,7 +208,7 @@ def _shown_text(output: str) -> str:
 
 
 def test_a_shown_setup_is_valid_from_another_folder(
-    registry: Registry, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    registry: SetupDatabase, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     result = runner.invoke(app, ["setups", "show", "test/hall-n2-v1"])
     assert result.exit_code == 0, result.output
@@ -248,7 +248,7 @@ def test_a_shown_reference_setup_names_its_terrain_in_the_database(
 
 
 def test_copy_writes_an_editable_setup_that_is_the_reference_until_edited(
-    registry: Registry, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    registry: SetupDatabase, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     import mrscore.cli.score  # noqa: F401  (registers the score verb)
 
@@ -297,7 +297,7 @@ def test_copy_writes_an_editable_setup_that_is_the_reference_until_edited(
     assert doc["metrics"]["map_quality"] == pytest.approx(1.0)
 
 
-def test_copy_with_a_new_id_and_never_over_files(registry: Registry, tmp_path: Path) -> None:
+def test_copy_with_a_new_id_and_never_over_files(registry: SetupDatabase, tmp_path: Path) -> None:
     folder = tmp_path / "variant"
     result = runner.invoke(
         app, ["setups", "copy", "test/room-n1-v1", str(folder), "--id", "lab/room-v3"]

@@ -212,13 +212,13 @@ def test_pack_takes_bags_with_a_profile_file(tmp_path: Path,
 
     from mrscore.maps.grid import OccupancyGrid
     from mrscore.resources import data_dir
-    from mrscore.setups.registry import Registry
+    from mrscore.setups.registry import SetupDatabase
 
     gt = np.zeros((6, 8), np.int8)
     gt[0, :] = 100
     write_map_setup(tmp_path / "reg", "test/strip-v1", OccupancyGrid(gt, 0.5, (-0.5, 0.0, 0.0)),
                     [(0.25, 1.25), (0.25, 1.75)], {"scoring_resolution_m": 0.5, "runs": 2})
-    registry = Registry(tmp_path / "reg")
+    registry = SetupDatabase(tmp_path / "reg")
     monkeypatch.setattr(registry_module, "default_registry", lambda: registry)
     _load_verbs()
     lab = tmp_path / "lab"

@@ -26,14 +26,14 @@ from mrscore.leaderboard.bundle import (
     write_manifest,
 )
 from mrscore.runlog.model import RunLog
-from mrscore.setups.registry import Registry
+from mrscore.setups.registry import SetupDatabase
 
 NOISY = "tiny/noisy-n1-v1"
 SEEDED = "tiny/seeded-n1-v1"
 
 
 @pytest.fixture(scope="module")
-def registry(tmp_path_factory: pytest.TempPathFactory) -> Registry:
+def registry(tmp_path_factory: pytest.TempPathFactory) -> SetupDatabase:
     """Three one-robot setups of the tiny room: noise-free with 5 runs, noisy (the seed
     changes every run), and one listing its own seeds."""
     root = tmp_path_factory.mktemp("registry")
@@ -45,11 +45,11 @@ def registry(tmp_path_factory: pytest.TempPathFactory) -> Registry:
     seeded["protocol"]["seeds"] = [11, 12]  # type: ignore[index]
     for name, doc in (("room", plain), ("noisy", noisy), ("seeded", seeded)):
         (root / f"{name}.yaml").write_text(yaml.safe_dump(doc))
-    return Registry(root)
+    return SetupDatabase(root)
 
 
 @pytest.fixture()
-def cli(registry: Registry, monkeypatch: pytest.MonkeyPatch) -> CliRunner:
+def cli(registry: SetupDatabase, monkeypatch: pytest.MonkeyPatch) -> CliRunner:
     monkeypatch.setattr(registry_module, "default_registry", lambda: registry)
     _load_verbs()
     return CliRunner()
@@ -59,7 +59,7 @@ def _with(log: RunLog, **meta: Any) -> RunLog:
     return dataclasses.replace(log, meta=log.meta.model_copy(update=meta))
 
 
-def _run_folder(out: Path, registry: Registry, logs: list[RunLog]) -> Path:
+def _run_folder(out: Path, registry: SetupDatabase, logs: list[RunLog]) -> Path:
     """A ``mrscore run``-shaped folder of the given RunLogs, scored by the library."""
     from mrscore.runlog.io import write_runlog
     from mrscore.scoring.score import score_run, write_scorecard
@@ -72,13 +72,13 @@ def _run_folder(out: Path, registry: Registry, logs: list[RunLog]) -> Path:
     return out
 
 
-def _runs(registry: Registry, setup_id: str, indices: range) -> list[RunLog]:
+def _runs(registry: SetupDatabase, setup_id: str, indices: range) -> list[RunLog]:
     setup = registry.get(setup_id)
     return [make_runlog(setup, explorer="frontier", merger="greedy", run_index=i)
             for i in indices]
 
 
-def _bundle(tmp_path: Path, registry: Registry, logs: list[RunLog], name: str = "b") -> Path:
+def _bundle(tmp_path: Path, registry: SetupDatabase, logs: list[RunLog], name: str = "b") -> Path:
     meta = BundleMetadata(algorithm="A", version="1", authors=("X",))
     return pack(_run_folder(tmp_path / f"{name}-src", registry, logs), tmp_path / name, meta)
 
@@ -108,7 +108,7 @@ def _codes(report: Any) -> list[str]:
 
 
 def test_one_entry_listed_five_times_is_refused(
-    cli: CliRunner, registry: Registry, tmp_path: Path
+    cli: CliRunner, registry: SetupDatabase, tmp_path: Path
 ) -> None:
     bundle = _bundle(tmp_path, registry, _runs(registry, "tiny/room-n1-v1", range(1)))
     (entry,) = _entries(bundle)
@@ -123,7 +123,7 @@ def test_one_entry_listed_five_times_is_refused(
 
 
 def test_one_folder_copied_five_times_is_refused(
-    cli: CliRunner, registry: Registry, tmp_path: Path
+    cli: CliRunner, registry: SetupDatabase, tmp_path: Path
 ) -> None:
     bundle = _bundle(tmp_path, registry, _runs(registry, "tiny/room-n1-v1", range(1)))
     (entry,) = _entries(bundle)
@@ -148,7 +148,7 @@ def test_one_folder_copied_five_times_is_refused(
 
 
 def test_a_copy_given_the_next_seeds_is_refused_on_a_noisy_setup(
-    registry: Registry, tmp_path: Path
+    registry: SetupDatabase, tmp_path: Path
 ) -> None:
     # The careful cheat: every copy gets its own run id, run index and protocol seed in
     # runlog.json. With noise, another seed cannot give the same data.
@@ -169,7 +169,7 @@ def test_a_copy_given_the_next_seeds_is_refused_on_a_noisy_setup(
 
 
 def test_the_same_trajectories_under_another_map_are_refused_on_a_noisy_setup(
-    registry: Registry, tmp_path: Path
+    registry: SetupDatabase, tmp_path: Path
 ) -> None:
     from mrscore.runlog.model import InMemoryMaps, MapSnapshot
 
@@ -188,7 +188,7 @@ def test_the_same_trajectories_under_another_map_are_refused_on_a_noisy_setup(
 
 
 def test_identical_data_under_distinct_seeds_passes_on_a_noise_free_setup(
-    registry: Registry, tmp_path: Path
+    registry: SetupDatabase, tmp_path: Path
 ) -> None:
     # Without noise a deterministic algorithm repeats itself under every seed: such runs are
     # the protocol's runs, not copies (what the simulator gives on the tiny room).
@@ -214,7 +214,7 @@ def test_identical_data_under_distinct_seeds_passes_on_a_noise_free_setup(
     ],
 )
 def test_a_simulated_run_must_use_the_protocols_seed(
-    registry: Registry,
+    registry: SetupDatabase,
     tmp_path: Path,
     setup_id: str,
     index: int | None,
@@ -231,7 +231,7 @@ def test_a_simulated_run_must_use_the_protocols_seed(
 
 
 def test_listed_seeds_pass_and_many_seeds_need_a_stated_minimum(
-    registry: Registry, tmp_path: Path
+    registry: SetupDatabase, tmp_path: Path
 ) -> None:
     logs = [_with(log, seed=11 + log.meta.run_index)
             for log in _runs(registry, SEEDED, range(2))]
@@ -364,7 +364,7 @@ def test_foreign_logs_listed_twice_or_with_the_same_trajectories_are_refused(
 
 
 def test_a_runlog_converted_from_foreign_logs_is_not_a_simulated_run(
-    registry: Registry, tmp_path: Path
+    registry: SetupDatabase, tmp_path: Path
 ) -> None:
     (log,) = _runs(registry, "tiny/room-n1-v1", range(1))
     bundle = _bundle(tmp_path, registry, [_with(log, status="foreign", seed=None)])

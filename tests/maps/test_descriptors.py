@@ -14,7 +14,7 @@ from mrscore.maps.descriptors import describe, describe_grid
 from mrscore.maps.grid import OCCUPIED
 from mrscore.maps.rasterize import rasterize
 from mrscore.setups.generators import PAPER_MAZE_HORIZONTAL, PAPER_MAZE_VERTICAL
-from mrscore.setups.registry import Registry
+from mrscore.setups.registry import SetupDatabase
 from mrscore.spec.setup import Extent, Setup
 
 RES = 0.25
@@ -75,8 +75,8 @@ def test_nothing_reachable() -> None:
 
 
 @functools.cache
-def _registry() -> Registry:
-    return Registry()
+def _registry() -> SetupDatabase:
+    return SetupDatabase()
 
 
 def _paper(terrain_name: str) -> Setup:

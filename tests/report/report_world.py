@@ -13,7 +13,7 @@ import yaml
 
 from mrscore.maps.grid import OccupancyGrid
 from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, RunLog
-from mrscore.setups.registry import Registry
+from mrscore.setups.registry import SetupDatabase
 from mrscore.spec.runlog import AlgorithmInfo, RunMeta
 from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
@@ -76,7 +76,7 @@ def make_registry(
     fleets: tuple[int, ...] = (1, 2),
     runs: int = 2,
     resolution_m: float = 0.5,
-) -> Registry:
+) -> SetupDatabase:
     """A registry under ``root`` with one setup per terrain × fleet size (the scoring
     resolution is also the simulator's map resolution)."""
     root.mkdir(parents=True, exist_ok=True)
@@ -85,7 +85,7 @@ def make_registry(
         for n in fleets:
             doc = setup_doc(terrain, n, runs, resolution_m)
             (root / f"{terrain}-n{n}.yaml").write_text(yaml.safe_dump(doc))
-    return Registry(root)
+    return SetupDatabase(root)
 
 
 def make_runlog(
@@ -147,7 +147,7 @@ class Sweep:
     """What :func:`make_sweep` wrote."""
 
     out: Path
-    registry: Registry
+    registry: SetupDatabase
     cards: list[ScoreCard]
 
 

@@ -108,10 +108,10 @@ def test_run_report_shows_map_coverage_and_metrics(sweep: Sweep, tmp_path: Path)
 
 
 def test_run_report_without_the_setup_says_so(sweep: Sweep, tmp_path: Path) -> None:
-    from mrscore.setups.registry import Registry
+    from mrscore.setups.registry import SetupDatabase
 
     run_dir = sorted((sweep.out / "runs").iterdir())[0]
-    html = build_report(run_dir, tmp_path, registry=Registry(tmp_path / "empty")).read_text()
+    html = build_report(run_dir, tmp_path, registry=SetupDatabase(tmp_path / "empty")).read_text()
     assert "ground truth is not available here" in html
     assert html.count("<img ") == 1  # the coverage curve only
 
@@ -263,7 +263,7 @@ def test_run_pages_are_linked_from_the_sweep_report(tmp_path: Path) -> None:
 def test_a_run_without_scorecard_is_scored_or_refused(sweep: Sweep, tmp_path: Path) -> None:
     import shutil
 
-    from mrscore.setups.registry import Registry
+    from mrscore.setups.registry import SetupDatabase
 
     run_dir = tmp_path / "run"
     shutil.copytree(sorted((sweep.out / "runs").iterdir())[0], run_dir)
@@ -271,4 +271,4 @@ def test_a_run_without_scorecard_is_scored_or_refused(sweep: Sweep, tmp_path: Pa
     html = build_report(run_dir, tmp_path / "a", registry=sweep.registry).read_text()
     assert "<td>exploration_time</td>" in html
     with pytest.raises(ReportError, match=r"scorecard.json: is missing and setup 'tiny/"):
-        build_report(run_dir, tmp_path / "b", registry=Registry(tmp_path / "empty"))
+        build_report(run_dir, tmp_path / "b", registry=SetupDatabase(tmp_path / "empty"))

@@ -33,7 +33,7 @@ from mrscore.runner.options import LASER_BACKENDS
 from mrscore.runner.reference import default_out_dir, plan_sweep
 from mrscore.scoring.results import read_results
 from mrscore.scoring.score import read_scorecard
-from mrscore.setups.registry import Registry
+from mrscore.setups.registry import SetupDatabase
 from mrscore.sim import LaserBackend, register_explorer, unregister_explorer
 from mrscore.sim.explorers import FrontierView
 from mrscore.spec.hashing import setup_hash
@@ -447,7 +447,7 @@ def test_registry_ids_resolve_with_the_sweep_algorithms(
 ) -> None:
     root = tmp_path / "db" / "test"
     write_sweep(root, explorers=("nearest_frontier",), mergers=("greedy", "probabilistic"))
-    registry = Registry(tmp_path / "db")
+    registry = SetupDatabase(tmp_path / "db")
     monkeypatch.setattr("mrscore.setups.registry.default_registry", lambda: registry)
     summary = _seed_run("test/room-sweep-v1", out_dir=tmp_path / "out", runs=1)
     assert summary.planned == 4

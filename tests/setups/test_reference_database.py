@@ -13,15 +13,15 @@ from mrscore.adapters.ground_truth import load_ground_truth
 from mrscore.maps.ground_truth import GroundTruth, start_cells
 from mrscore.maps.regions import explorable_region
 from mrscore.resources import data_dir
-from mrscore.setups.registry import Registry
+from mrscore.setups.registry import SetupDatabase
 from mrscore.spec.setup import Setup
 
 FAMILIES = ("paper2015", "mazes", "office", "fields", "large", "hetero", "comms", "dynamic")
 
 
 @functools.cache
-def registry() -> Registry:
-    return Registry()
+def registry() -> SetupDatabase:
+    return SetupDatabase()
 
 
 @functools.cache

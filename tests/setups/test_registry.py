@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from mrscore.errors import RegistryError, SpecError
-from mrscore.setups.registry import Registry, default_registry, split_version
+from mrscore.setups.registry import SetupDatabase, default_registry, split_version
 from mrscore.spec.setup import Setup
 from mrscore.validate import validate_setup
 
@@ -40,7 +40,7 @@ def root(tmp_path: Path) -> Path:
 
 
 def test_ids_sweeps_and_get(root: Path) -> None:
-    reg = Registry(root)
+    reg = SetupDatabase(root)
     assert reg.ids() == [
         "lab/office-v1",
         "lab/office-v2",
@@ -61,7 +61,7 @@ def test_ids_sweeps_and_get(root: Path) -> None:
 
 
 def test_entries_mark_old_versions_deprecated(root: Path) -> None:
-    entries = {e.id: e for e in Registry(root).entries()}
+    entries = {e.id: e for e in SetupDatabase(root).entries()}
     assert entries["lab/office-v1"].deprecated
     assert entries["lab/office-v1"].superseded_by == "lab/office-v2"
     assert not entries["lab/office-v2"].deprecated
@@ -71,11 +71,11 @@ def test_entries_mark_old_versions_deprecated(root: Path) -> None:
     assert (hall.kind, hall.family, hall.fleet_size, hall.terrain) == ("setup", "test", 3, "hall")
     assert entries["lab/office-v1"].terrain == "room"
     # The old version still loads, so old results stay reproducible.
-    assert Registry(root).get("lab/office-v1").title == "Office v1"
+    assert SetupDatabase(root).get("lab/office-v1").title == "Office v1"
 
 
 def test_resolve_by_id_sweep_id_and_path(root: Path) -> None:
-    reg = Registry(root)
+    reg = SetupDatabase(root)
     one = reg.resolve("lab/office-v2")
     assert isinstance(one, Setup) and one.id == "lab/office-v2"
     many = reg.resolve("test/room-sweep-v1")
@@ -95,15 +95,15 @@ def test_a_miss_suggests_the_closest_ids(root: Path) -> None:
         match=r"^id = 'test/hal-n2-v1': is not in the reference database; did you mean "
         r"'test/hall-n2-v1'",
     ):
-        Registry(root).get("test/hal-n2-v1")
+        SetupDatabase(root).get("test/hal-n2-v1")
     with pytest.raises(
         RegistryError, match=r"'zzz/qqq-v1': .*; list the ids with: mrscore setups list"
     ):
-        Registry(root).get("zzz/qqq-v1")
+        SetupDatabase(root).get("zzz/qqq-v1")
 
 
 def test_version_hints(root: Path) -> None:
-    reg = Registry(root)
+    reg = SetupDatabase(root)
     with pytest.raises(
         RegistryError,
         match=r"id = 'lab/office-v3': does not exist; the newest version is lab/office-v2; use "
@@ -126,13 +126,13 @@ def test_version_hints(root: Path) -> None:
         match=r"id = 'lab/office-v1': is not in the reference database; it has been replaced by "
         r"lab/office-v2; use lab/office-v2",
     ):
-        Registry(root).get("lab/office-v1")
+        SetupDatabase(root).get("lab/office-v1")
     assert split_version("a/b-c-v12") == ("a/b-c", 12)
     assert split_version("a/b") == ("a/b", None)
 
 
 def test_asking_a_sweep_id_for_one_setup(root: Path) -> None:
-    reg = Registry(root)
+    reg = SetupDatabase(root)
     with pytest.raises(
         RegistryError, match=r"'test/room-sweep-v1': is a sweep of 6 setups, not one setup"
     ):
@@ -144,7 +144,7 @@ def test_asking_a_sweep_id_for_one_setup(root: Path) -> None:
 def test_broken_and_duplicate_files_are_reported_without_hiding_the_rest(root: Path) -> None:
     (root / "lab" / "broken.yaml").write_text("kind: setup\nspec_version: 1\nid: lab/broken-v1\n")
     (root / "lab" / "dup.yaml").write_text(yaml.safe_dump(_room(id="lab/office-v2")))
-    reg = Registry(root)
+    reg = SetupDatabase(root)
     errors = reg.load_errors
     assert len(errors) == 2
     assert any("broken.yaml: robot_types: field required" in e for e in errors)
@@ -162,8 +162,8 @@ def test_broken_and_duplicate_files_are_reported_without_hiding_the_rest(root: P
 
 
 def test_empty_or_missing_root(tmp_path: Path) -> None:
-    assert Registry(tmp_path / "none").ids() == []
-    assert Registry(tmp_path).entries() == []
+    assert SetupDatabase(tmp_path / "none").ids() == []
+    assert SetupDatabase(tmp_path).entries() == []
 
 
 def test_the_shipped_database_loads_without_errors() -> None:
