@@ -16,7 +16,9 @@ and scores are the same, bit for bit.
 
 Usage: ``python benchmarks/run_digests.py [--quick] [--out FILE]``. ``--quick`` runs fewer
 setups and caps every run at :data:`QUICK_SIM_S` simulated seconds (the cap is the protocol's
-timeout, so the capped runs end as ``timeout`` and are scored as such).
+timeout, so the capped runs end as ``timeout`` and are scored as such). The script runs itself
+with ``PYTHONHASHSEED=0``, so that anything ordered by string hashes is ordered alike in both
+trees.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import os
 import sys
 import time
 from collections.abc import Iterable
@@ -142,6 +145,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="fewer, shorter runs")
     parser.add_argument("--out", default=None, help="also write the lines to this file")
     args = parser.parse_args(argv)
+    if argv is None and os.environ.get("PYTHONHASHSEED") != "0":
+        # Set iteration order follows the string hash seed, which Python draws per process;
+        # a fixed seed makes two trees' runs comparable even where an order depends on it.
+        env = {**os.environ, "PYTHONHASHSEED": "0"}
+        os.execve(sys.executable, [sys.executable, *sys.argv], env)
     sample = QUICK if args.quick else FULL
     lines: list[str] = []
     t0 = time.perf_counter()
