@@ -1,32 +1,18 @@
-"""Exploration strategies (where each robot goes next) and the :class:`Explorer` interface.
-
-When a robot needs a goal the simulator builds a :class:`FrontierView` of its own map and asks
-the run's explorer to pick one of the frontier targets. Baselines:
-
-- ``nearest_frontier``: Yamauchi (1998), decentralised; each robot heads for the nearest
-  frontier on its own map (the strategy of the paper).
-- ``utility``: Burgard et al. (2005), coordinated; the utility of targets near the goals of
-  robots it can communicate with is reduced, and the robot picks the best utility minus cost.
-- ``minpos``: Bautin et al. (2012); each robot picks the frontier for which it has the best
-  rank (fewest communicating robots closer to it), ties broken by its own distance.
-"""
+"""What an explorer sees when a robot needs a goal: :class:`FrontierView` and :class:`PeerInfo`."""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
 from mrscore.sim.planning import dijkstra, extract_path
-from mrscore.sim.plugins import Registry
 
 FloatArray = npt.NDArray[np.float64]
-F = TypeVar("F", bound=Callable[[], object])
 
 
 @dataclass(frozen=True)
@@ -165,126 +151,4 @@ class FrontierView:
         )
 
 
-@runtime_checkable
-class Explorer(Protocol):
-    """Chooses the next goal of a robot. One instance serves every robot of a run."""
-
-    def reset(self, seed: int) -> None:
-        """Forget everything; called once before a run with the run's seed."""
-        ...
-
-    def choose(self, view: FrontierView) -> int | None:
-        """Index into ``view.frontier_xy_m`` of the robot's next goal, or None to wait."""
-        ...
-
-
-_REGISTRY: Registry[Explorer] = Registry("explorer", "mrscore.explorers")
-
-
-def register_explorer(name: str) -> Callable[[F], F]:
-    """Decorator registering an :class:`Explorer` factory (e.g. the class) under ``name``."""
-    return _REGISTRY.register(name)
-
-
-def unregister_explorer(name: str) -> None:
-    """Remove explorer ``name`` from the registry (no error if absent)."""
-    _REGISTRY.unregister(name)
-
-
-def explorers() -> list[str]:
-    """Names of every registered explorer, sorted."""
-    return _REGISTRY.names()
-
-
-def create_explorer(name: str) -> Explorer:
-    """A new explorer called ``name``; raises :class:`~mrscore.errors.SimulationError` if
-    unknown."""
-    return _REGISTRY.create(name)
-
-
-@register_explorer("nearest_frontier")
-class NearestFrontierExplorer:
-    """Yamauchi (1998): go to the nearest reachable frontier of my own map."""
-
-    def reset(self, seed: int) -> None:
-        pass
-
-    def choose(self, view: FrontierView) -> int | None:
-        return view.nearest()
-
-
-@register_explorer("utility")
-class UtilityExplorer:
-    """Burgard et al. (2005): maximise ``U - beta * V`` where V is my path cost normalised by
-    the largest reachable one and U starts at 1 and is reduced by ``1 - d / laser range`` for
-    every communicating robot's goal at distance ``d`` (the chance that robot sees the target).
-
-    Args:
-        beta: weight of the cost against the utility.
-    """
-
-    def __init__(self, beta: float = 1.0) -> None:
-        self.beta = beta
-
-    def reset(self, seed: int) -> None:
-        pass
-
-    def choose(self, view: FrontierView) -> int | None:
-        d = view.distances_m()
-        ok = np.isfinite(d)
-        if not ok.any():
-            return None
-        utility = np.ones(len(view))
-        for peer in view.peers.values():
-            if peer.goal_xy_m is None:
-                continue
-            gap = np.hypot(
-                view.frontier_xy_m[:, 0] - peer.goal_xy_m[0],
-                view.frontier_xy_m[:, 1] - peer.goal_xy_m[1],
-            )
-            utility -= np.clip(1.0 - gap / view.laser_range_m, 0.0, None)
-        cost = d / max(float(d[ok].max()), 1e-9)
-        score = np.where(ok, utility - self.beta * cost, -np.inf)
-        return int(np.argmax(score))
-
-
-@register_explorer("minpos")
-class MinPosExplorer:
-    """Bautin et al. (2012): for each frontier cluster, my rank is the number of communicating
-    robots closer to it than me (path distances on my map); pick the cluster where my rank is
-    lowest, then the nearest target in it."""
-
-    def reset(self, seed: int) -> None:
-        pass
-
-    def choose(self, view: FrontierView) -> int | None:
-        d = view.distances_m()
-        ok = np.isfinite(d)
-        if not ok.any():
-            return None
-        labels = view.clusters()
-        # One representative target per cluster: the one nearest to me.
-        reps: list[int] = []
-        for lab in np.unique(labels[ok]):
-            idx = np.flatnonzero((labels == lab) & ok)
-            reps.append(int(idx[np.argmin(d[idx])]))
-        rank = np.zeros(len(reps), dtype=np.int64)
-        for peer in view.peers.values():
-            dp = view.distances_from_m(peer.xy_m)
-            rank += np.asarray([dp[i] < d[i] for i in reps], dtype=np.int64)
-        order = sorted(range(len(reps)), key=lambda k: (rank[k], d[reps[k]]))
-        return reps[order[0]]
-
-
-__all__ = [
-    "Explorer",
-    "FrontierView",
-    "MinPosExplorer",
-    "NearestFrontierExplorer",
-    "PeerInfo",
-    "UtilityExplorer",
-    "create_explorer",
-    "explorers",
-    "register_explorer",
-    "unregister_explorer",
-]
+__all__ = ["FloatArray", "FrontierView", "PeerInfo"]
