@@ -16,11 +16,11 @@ profiler). Then it estimates the wall time of the paper's whole sweep
   is measured), divided by the speed-up measured for running one run per core at once (runs
   are independent, one per process; two cores of a virtual machine may give less than 2x).
 
-Both laser backends are measured: ``pybullet`` (batched ray tests, the default of
-:func:`mrscore.sim.simulate`) and ``compiled`` (:mod:`mrscore.sim.raycast`).
+Runs cast their lasers with pybullet's batched ray tests, the simulator's one caster (the
+compiled caster of :mod:`mrscore.sim.raycast` is a test oracle and casts no run).
 
 Usage: ``python benchmarks/bench_sim.py [--sim-s S] [--repeat 3] [--sweep-sizes 1,10,30]
-[--no-sweep] [--no-profile] [--backends pybullet,compiled]``.
+[--no-sweep] [--no-profile] [--backends pybullet]``.
 Pin it to one core for clean figures, e.g. ``taskset -c 0 python benchmarks/bench_sim.py``.
 """
 
@@ -177,8 +177,8 @@ def main() -> None:
     parser.add_argument("--no-profile", action="store_true", help="skip the cProfile tables")
     parser.add_argument(
         "--backends",
-        default="pybullet,compiled",
-        help="laser backends to measure (the sweep uses the last one)",
+        default="pybullet",
+        help="laser backends to measure (the sweep uses the last one); only pybullet",
     )
     args = parser.parse_args()
     backends = args.backends.split(",")

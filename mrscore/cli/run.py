@@ -151,7 +151,8 @@ def run_command(
         str,
         typer.Option(
             "--laser",
-            help=f"How the simulator casts laser beams: {' or '.join(LASER_BACKENDS)}.",
+            help=f"How the simulator casts laser beams: {', '.join(LASER_BACKENDS)} (one caster, "
+            "so that a setup and seed give one run; 'compiled' is a test oracle and refused).",
         ),
     ] = LASER_BACKENDS[0],
     list_plan: Annotated[

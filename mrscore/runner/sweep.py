@@ -64,9 +64,9 @@ RESULTS_EVERY_S = 2.0
 #: beyond, rendering every run would take longer than the sweep is worth browsing run by run.
 RUN_PAGES_MAX_RUNS = 24
 
-#: The simulator's laser backends (``mrscore.sim.simulate(laser_backend=...)``); the default
-#: first.
-LASER_BACKENDS: tuple[str, ...] = ("pybullet", "compiled")
+#: The simulator's laser backends (``mrscore.sim.simulate(laser_backend=...)``): one caster,
+#: so that a setup and seed give one run (``mrscore.sim.options``).
+LASER_BACKENDS: tuple[str, ...] = ("pybullet",)
 
 
 @dataclass(frozen=True)
@@ -174,6 +174,17 @@ def check_laser_backend(laser_backend: str) -> None:
     Raises:
         MrscoreError: ``laser_backend`` is not one of :data:`LASER_BACKENDS`.
     """
+    if laser_backend == "compiled":
+        raise MrscoreError(
+            problem(
+                None,
+                "--laser",
+                laser_backend,
+                "the compiled caster is a test oracle, not a caster of runs: one setup and seed "
+                "give one run, cast with pybullet's ray tests",
+                "use --laser pybullet or leave the option out",
+            )
+        )
     if laser_backend not in LASER_BACKENDS:
         raise MrscoreError(
             problem(
@@ -341,6 +352,17 @@ def _merge_with_stored(
                 "these runs were made for this subset of setups, now "
                 + (where_text(where) or "(none)"),
                 f"resume with the same --where, or {fix}",
+            )
+        )
+    if stored_laser == "compiled":
+        raise MrscoreError(
+            problem(
+                store.plan_path,
+                "options.laser_backend",
+                stored_laser,
+                "these runs were cast with the compiled laser, which no run uses any more (it "
+                "gave other runs than pybullet's for the same seeds)",
+                f"results of two casters must not mix; {fix}",
             )
         )
     if stored_laser != laser:
@@ -582,7 +604,7 @@ def run(
         where: ``AXIS=VALUES`` filters on the setups' labels (see
             :func:`mrscore.runner.plan.parse_where`); only the selected setups run. Recorded
             in ``plan.json``; a resume must give the same filters.
-        laser_backend: ``"pybullet"`` or ``"compiled"``, passed to
+        laser_backend: ``"pybullet"`` (the one caster; ``"compiled"`` is refused), passed to
             :func:`mrscore.sim.simulate`; recorded in ``plan.json`` (a resume must use the
             same) and by the simulator in every RunLog.
 

@@ -41,7 +41,7 @@ class RunJob:
         attempt: 1 for the first attempt, 2 for the first retry, ...
         max_wall_s: wall-clock budget of the simulation in seconds (``None``: unbounded).
         laser_backend: how the simulator casts the laser beams, ``"pybullet"`` (its batched
-            ray tests) or ``"compiled"``; recorded by the simulator in the RunLog's
+            ray tests, the one caster); recorded by the simulator in the RunLog's
             ``meta.notes["simulator"]["laser_backend"]``.
     """
 

@@ -1,7 +1,11 @@
 """The reference simulator: a pybullet world, a per-robot exploration stack (mapping, frontiers,
 planning, path following, map exchange) and the explorer and merger baselines as plugins.
 
-``simulate(setup)`` runs one setup and returns its :class:`~mrscore.runlog.model.RunLog`.
+``simulate(setup)`` runs one setup and returns its :class:`~mrscore.runlog.model.RunLog`;
+``simulate_options(setup, SimOptions(...))`` takes the same options as one object. The fleet
+loop (:mod:`mrscore.sim.fleet`) drives the stages of :mod:`mrscore.sim.stages`; the compiled
+kernels they call live beside them (:mod:`mrscore.sim.mapping`, :mod:`mrscore.sim.planning`,
+:mod:`mrscore.sim.motion`, ...).
 """
 
 from mrscore.sim.explorers import (
@@ -13,7 +17,14 @@ from mrscore.sim.explorers import (
     register_explorer,
     unregister_explorer,
 )
-from mrscore.sim.fleet import DT_S, EXCHANGE_PERIOD_S, FleetSimulation, LaserBackend, simulate
+from mrscore.sim.fleet import (
+    DT_S,
+    EXCHANGE_PERIOD_S,
+    FleetSimulation,
+    LaserBackend,
+    simulate,
+    simulate_options,
+)
 from mrscore.sim.mergers import (
     GreedyMerger,
     Merger,
@@ -23,6 +34,7 @@ from mrscore.sim.mergers import (
     register_merger,
     unregister_merger,
 )
+from mrscore.sim.options import SimOptions
 
 __all__ = [
     "DT_S",
@@ -35,6 +47,7 @@ __all__ = [
     "Merger",
     "PeerInfo",
     "ProbabilisticMerger",
+    "SimOptions",
     "create_explorer",
     "create_merger",
     "explorers",
@@ -42,6 +55,7 @@ __all__ = [
     "register_explorer",
     "register_merger",
     "simulate",
+    "simulate_options",
     "unregister_explorer",
     "unregister_merger",
 ]

@@ -1,7 +1,7 @@
 """One motion step of the whole fleet, compiled: path following, contacts, odometry.
 
 :func:`move_fleet` does for every robot, in fleet order, what :mod:`mrscore.sim.following`
-and the contact rule of :class:`~mrscore.sim.fleet.FleetSimulation` describe: advance the
+and the contact rule of :mod:`mrscore.sim.stages.motion` describe: advance the
 look-ahead waypoint, compute the command, integrate it over one step at the true heading, and
 refuse a step that would bring the body (or the laser's ray starts) closer than the keep-out
 distance to a wall or into another robot or moving obstacle, sliding along a wall when one
@@ -10,7 +10,7 @@ its predecessors in the fleet order already took in this step. Then every robot'
 reports the step with the spec's noise (see :mod:`mrscore.sim.odometry`) and dead reckoning
 composes it into the estimated pose.
 
-The fleet loop keeps the events (collisions, bumps, blocked timers) in Python; this kernel
+The motion stage keeps the events (collisions, bumps, blocked timers) in Python; this kernel
 reports who touched what.
 """
 

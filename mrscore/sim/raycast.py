@@ -3,9 +3,13 @@
 Lasers are horizontal, so a beam below the obstacle height meets exactly the polygon edges
 that the pybullet side faces are made of; robots and moving obstacles are circles. Edges are
 bucketed in a uniform grid of :data:`BUCKET_M` cells and each ray walks the buckets it crosses,
-so the cost per ray grows with the distance travelled, not with the number of walls. The
-answer is the same hit fraction as :meth:`mrscore.sim.world.World.cast` (tested against it),
-at a fraction of the cost: pybullet's ``rayTestBatch`` builds Python tuples for every ray.
+so the cost per ray grows with the distance travelled, not with the number of walls.
+
+The simulator's motion model measures clearances to walls with :meth:`EdgeIndex.distance` and
+walks the same buckets. :meth:`EdgeIndex.cast` is the tests' oracle of the laser: it answers
+the hit fraction :meth:`mrscore.sim.world.World.cast` gives on walls to under a millimetre, but
+sees robots as exact circles (pybullet as 16-sided prisms), so no run casts with it: one setup
+and seed give one run (see :mod:`mrscore.sim.options`).
 """
 
 from __future__ import annotations

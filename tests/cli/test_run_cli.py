@@ -98,21 +98,21 @@ def test_where_and_laser_through_the_command_line(
 ) -> None:
     sweep_file = write_sweep(tmp_path / "in", sizes=(1, 2))
     out = tmp_path / "out"
-    args = [str(sweep_file), "--where", "n=2", "--laser", "compiled", "--out", str(out)]
+    args = [str(sweep_file), "--where", "n=2", "--laser", "pybullet", "--out", str(out)]
     code = _main(monkeypatch, *args, "--workers", "1", "--no-progress", "--no-report")
     assert code == 0, capsys.readouterr().err
     assert "1 runs: 0 already done, 1 run now, 1 successful" in capsys.readouterr().out
     plan = json.loads((out / "plan.json").read_text())
     assert plan["options"]["where"] == {"n": ["2"]}
-    assert plan["options"]["laser_backend"] == "compiled"
+    assert plan["options"]["laser_backend"] == "pybullet"
     assert sorted(p.name for p in (out / "runs").iterdir()) == [
         "test__room-n2-v1__nearest_frontier__greedy__r0"
     ]
-    # Resuming with the other backend is refused in one line.
-    code = _main(monkeypatch, str(sweep_file), "--where", "n=2", "--out", str(out), "--resume")
+    # The compiled caster of earlier versions is refused in one line that says why.
+    code = _main(monkeypatch, *args[:-4], "--laser", "compiled", "--out", str(out), "--resume")
     err = capsys.readouterr().err
     assert code == 1 and err.count("\n") == 1
-    assert "options.laser_backend = 'compiled': these runs were simulated with this" in err
+    assert "--laser = 'compiled': the compiled caster is a test oracle, not a caster of runs" in err
 
 
 @pytest.mark.parametrize(
@@ -123,8 +123,9 @@ def test_where_and_laser_through_the_command_line(
         (["--where", "n=1..x"], r"--where n = '1..x': a range needs a number at each end"),
         (
             ["--laser", "gpu"],
-            r"--laser = 'gpu': unknown laser backend; use one of pybullet, compiled",
+            r"--laser = 'gpu': unknown laser backend; use one of pybullet\n",
         ),
+        (["--laser", "compiled"], r"--laser = 'compiled': the compiled caster is a test oracle"),
     ],
 )
 @pytest.mark.parametrize("listing", [False, True])

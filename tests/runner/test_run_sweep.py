@@ -578,51 +578,43 @@ def test_the_laser_backends_are_the_simulators() -> None:
     assert LASER_BACKENDS[0] == "pybullet"  # the default of simulate()
 
 
-def test_the_compiled_laser_is_used_recorded_and_never_mixed(tmp_path: Path) -> None:
+def test_the_compiled_laser_is_refused_and_the_caster_is_recorded(tmp_path: Path) -> None:
     setup_file = write_setup(tmp_path / "in")
     out = tmp_path / "out"
-    summary = run(
-        str(setup_file),
-        out_dir=out,
-        laser_backend="compiled",
-        workers=1,
-        progress=False,
-        report=False,
-    )
-    run_id = "test__room-v1__nearest_frontier__greedy__r0"
-    assert summary.failed == () and summary.successes == 1
-    runlog = read_runlog(out / "runs" / run_id)
-    assert runlog.meta.notes["simulator"]["laser_backend"] == "compiled"
-    assert json.loads((out / "plan.json").read_text())["options"]["laser_backend"] == "compiled"
-
     with pytest.raises(
         MrscoreError,
-        match=r"plan.json: options.laser_backend = 'compiled': these runs were simulated with "
-        r"this laser backend, now pybullet; results of two backends must not mix; resume with "
-        r"--laser compiled, or run it into a new --out folder$",
+        match=r"^--laser = 'compiled': the compiled caster is a test oracle, not a caster of "
+        r"runs: one setup and seed give one run, cast with pybullet's ray tests; use --laser "
+        r"pybullet or leave the option out$",
+    ):
+        run(str(setup_file), out_dir=out, laser_backend="compiled", workers=1, progress=False)
+    assert not out.exists()
+
+    run(str(setup_file), out_dir=out, workers=1, progress=False, report=False)
+    run_id = "test__room-v1__nearest_frontier__greedy__r0"
+    notes = read_runlog(out / "runs" / run_id).meta.notes
+    assert notes["simulator"]["laser_backend"] == "pybullet"
+    plan_path = out / "plan.json"
+    plan = json.loads(plan_path.read_text())
+    assert plan["options"]["laser_backend"] == "pybullet"
+
+    # A folder whose runs an earlier version cast with the compiled laser is not resumed.
+    plan["options"]["laser_backend"] = "compiled"
+    plan_path.write_text(json.dumps(plan))
+    with pytest.raises(
+        MrscoreError,
+        match=r"plan.json: options.laser_backend = 'compiled': these runs were cast with the "
+        r"compiled laser, which no run uses any more \(it gave other runs than pybullet's for "
+        r"the same seeds\); results of two casters must not mix; run it into a new --out "
+        r"folder$",
     ):
         run(str(setup_file), out_dir=out, workers=1, resume=True, progress=False, report=False)
-    again = run(
-        str(setup_file),
-        out_dir=out,
-        laser_backend="compiled",
-        workers=1,
-        resume=True,
-        progress=False,
-        report=False,
-    )
-    assert (again.skipped, again.executed) == (1, 0)
-
-    default = tmp_path / "default"
-    run(str(setup_file), out_dir=default, workers=1, progress=False, report=False)
-    notes = read_runlog(default / "runs" / run_id).meta.notes
-    assert notes["simulator"]["laser_backend"] == "pybullet"
 
 
 def test_an_unknown_laser_backend_is_refused_before_anything_is_written(tmp_path: Path) -> None:
     with pytest.raises(
         MrscoreError,
-        match=r"^--laser = 'optix': unknown laser backend; use one of pybullet, compiled$",
+        match=r"^--laser = 'optix': unknown laser backend; use one of pybullet$",
     ):
         run(str(write_setup(tmp_path / "in")), out_dir=tmp_path / "out", laser_backend="optix")
     assert not (tmp_path / "out").exists()

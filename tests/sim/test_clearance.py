@@ -66,23 +66,10 @@ def test_robot_passes_a_one_metre_door_between_two_rooms(tmp_path: Path) -> None
         target=0.95,
         max_range_m=2.0,
     )
-    log = simulate(setup, seed=1, laser_backend="compiled")
+    log = simulate(setup, seed=1)
     assert log.meta.status == "completed"
     xy = log.trajectories["robot_0"]["ground_truth"].xy_m
     assert xy[:, 0].max() > 6.5  # it went through the door into the right room
-
-
-class _Watched(FleetSimulation):
-    """Records the least distance of every robot centre to the exact static geometry after
-    every step."""
-
-    least_m = math.inf
-
-    def _move(self) -> None:
-        super()._move()
-        walls = shapely.union_all(self._static_polygons)
-        for r in self.robots:
-            self.least_m = min(self.least_m, float(walls.distance(shapely.Point(r.x, r.y))))
 
 
 def test_robot_driving_at_a_wall_never_overlaps_it(tmp_path: Path) -> None:
@@ -90,25 +77,24 @@ def test_robot_driving_at_a_wall_never_overlaps_it(tmp_path: Path) -> None:
     gt = load_ground_truth(setup)
     grid = gt.grid(0.2, gt.initially_open)
     region = explorable_region(grid.trinary(), start_cells(setup, grid))
-    sim = _Watched(
-        setup,
-        gt,
-        np.asarray(region, dtype=bool),
-        NearestFrontierExplorer(),
-        GreedyMerger(),
-        0,
-        laser_backend="compiled",
+    sim = FleetSimulation(
+        setup, gt, np.asarray(region, dtype=bool), NearestFrontierExplorer(), GreedyMerger()
     )
+    walls = shapely.union_all(sim.world.static_polygons)
+    least_m = math.inf
     r = sim.robots[0]
     # A straight path through the right wall (x = 5.8 .. 6.0), as a wrong map would give.
     r.path = np.asarray([[3.0, 2.0], [4.0, 2.0], [5.0, 2.0], [7.0, 2.0]])
     r.goal_xy = (7.0, 2.0)
-    for _ in range(80):  # 8 s at 1.2 m/s: far enough to hit the wall many times over
-        sim._move()
-        sim.t += 0.1
-    sim.world.close()
+    try:
+        for _ in range(80):  # 8 s at 1.2 m/s: far enough to hit the wall many times over
+            sim.motion.move()
+            sim.fleet.t += 0.1
+            least_m = min(least_m, float(walls.distance(shapely.Point(r.x, r.y))))
+    finally:
+        sim.world.close()
     assert r.x > 5.0  # it did drive up to the wall...
     # ...without its body, or the laser's ray starts just outside it, entering the wall.
-    assert sim.least_m >= RADIUS_M
-    assert sim.least_m >= r.laser.start_m
+    assert least_m >= RADIUS_M
+    assert least_m >= r.laser.start_m
     assert "wall" in r.contacts

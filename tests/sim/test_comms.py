@@ -149,14 +149,14 @@ def test_compiled_merge_equals_the_merger(name: str) -> None:
 
 
 def test_leave_one_out_shortcut_equals_prefix_suffix() -> None:
-    from mrscore.sim.fleet import _leave_one_out
+    from mrscore.sim.stages.exchange import leave_one_out
 
     rng = np.random.default_rng(2)
     maps = [rng.choice([-1.5, 0.0, 0.9], size=(5, 5)).astype(np.float32) for _ in range(4)]
     merger = ProbabilisticMerger()
     fast = merger.combine_others(maps)
-    slow = _leave_one_out(merger, maps)
+    slow = leave_one_out(merger, maps)
     for a, b in zip(fast, slow, strict=True):
         assert np.allclose(a, b, atol=1e-5)
-    greedy = _leave_one_out(GreedyMerger(), maps)
+    greedy = leave_one_out(GreedyMerger(), maps)
     assert np.array_equal(greedy[0], GreedyMerger().combine(maps[1:]))

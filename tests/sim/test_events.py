@@ -34,7 +34,7 @@ def _sim(setup):  # type: ignore[no-untyped-def]
     grid = gt.grid(setup.protocol.scoring_resolution_m, gt.initially_open)
     region = explorable_region(grid.trinary(), start_cells(setup, grid))
     return FleetSimulation(
-        setup, gt, region, create_explorer("nearest_frontier"), create_merger("greedy"), 0
+        setup, gt, region, create_explorer("nearest_frontier"), create_merger("greedy")
     )
 
 
@@ -82,12 +82,12 @@ def test_collisions_are_counted_and_prevented(tmp_path: Path) -> None:
         c.path = np.array([[0.6, 2.0], [-1.0, 2.0]])
         c.yaw = c.eyaw = math.pi
         for _ in range(30):
-            sim._move()
-            sim.steps += 1
-            sim.t = sim.steps * 0.1
+            sim.motion.move()
+            sim.fleet.steps += 1
+            sim.fleet.t = sim.fleet.steps * 0.1
             assert math.hypot(a.x - b.x, a.y - b.y) >= 0.5 - 1e-9
             assert c.x >= 0.2 + 0.25 - 0.2  # never deeper than one cell into the wall
-        hits = [(e.robot, e.data["with"]) for e in sim.events if e.kind == "collision"]
+        hits = [(e.robot, e.data["with"]) for e in sim.fleet.events if e.kind == "collision"]
         assert ("robot_0", "robot_1") in hits and ("robot_1", "robot_0") in hits
         assert ("robot_2", "wall") in hits
     finally:

@@ -277,7 +277,7 @@ def test_path_blocked_looks_at_the_next_waypoints_only() -> None:
 def test_link_components_are_labelled_like_scipy() -> None:
     from scipy.sparse.csgraph import connected_components
 
-    from mrscore.sim.fleet import _components
+    from mrscore.sim.stages.exchange import components
 
     rng = np.random.default_rng(7)
     for _ in range(200):
@@ -286,5 +286,5 @@ def test_link_components_are_labelled_like_scipy() -> None:
         links = links | links.T
         np.fill_diagonal(links, False)
         want_n, want = connected_components(links.astype(np.int8), directed=False)
-        got_n, got = _components(links)
+        got_n, got = components(links)
         assert got_n == want_n and np.array_equal(got, want)

@@ -1,4 +1,5 @@
-"""The compiled ray caster agrees with pybullet and with exact geometry."""
+"""The compiled ray caster, the test oracle of the simulator's pybullet laser, agrees with
+exact geometry and with pybullet, on chosen rays and on the rays of a run; runs refuse it."""
 
 from __future__ import annotations
 
@@ -10,7 +11,11 @@ from shapely.geometry import LineString, Point, box
 from shapely.ops import unary_union
 from sim_setups import build_setup
 
-from mrscore.sim import simulate
+from mrscore.errors import SimulationError
+from mrscore.maps.ground_truth import load_ground_truth, start_cells
+from mrscore.maps.regions import explorable_region
+from mrscore.sim import FleetSimulation, GreedyMerger, SimOptions, simulate
+from mrscore.sim.explorers import NearestFrontierExplorer
 from mrscore.sim.raycast import EDGE, NOTHING, EdgeIndex, polygon_edges
 from mrscore.sim.world import World
 
@@ -63,13 +68,71 @@ def test_compiled_caster_sees_circles_first() -> None:
     assert frac[0] == pytest.approx(0.7) and what[0] == EDGE
 
 
-def test_compiled_backend_runs_the_same_exploration(tmp_path: Path) -> None:
+def test_runs_refuse_the_compiled_caster_and_say_why(tmp_path: Path) -> None:
+    setup = build_setup(tmp_path)
+    with pytest.raises(
+        SimulationError,
+        match=r"^laser_backend = 'compiled': the compiled caster is a test oracle, not a caster "
+        r"of runs: one setup and seed give one run, cast with pybullet's ray tests; "
+        r"use 'pybullet'$",
+    ):
+        simulate(setup, laser_backend="compiled")  # type: ignore[arg-type]
+    with pytest.raises(SimulationError, match="test oracle"):
+        SimOptions(laser_backend="compiled")  # type: ignore[arg-type]
+
+
+def test_the_run_caster_agrees_with_the_oracle_on_the_rays_of_a_run(tmp_path: Path) -> None:
+    # Two robots in a room with an inner wall: their beams meet walls and each other.
     setup = build_setup(tmp_path, walls=((5.0, 0.0, 5.2, 7.5),), starts=((1.5, 1.5), (1.5, 3.5)))
-    ref = simulate(setup, seed=4)
-    fast = simulate(setup, seed=4, laser_backend="compiled")
-    assert fast.meta.status == ref.meta.status == "completed"
-    assert fast.meta.notes["simulator"]["laser_backend"] == "compiled"
-    a = ref.maps.snapshot("merged", 0).grid.trinary()
-    b = fast.maps.snapshot("merged", 0).grid.trinary()
-    known = (a >= 0) & (b >= 0)
-    assert (a[known] == b[known]).mean() > 0.97
+    gt = load_ground_truth(setup)
+    grid = gt.grid(setup.protocol.scoring_resolution_m, gt.initially_open)
+    region = explorable_region(grid.trinary(), start_cells(setup, grid))
+    sim = FleetSimulation(
+        setup, gt, np.asarray(region, dtype=bool), NearestFrontierExplorer(), GreedyMerger()
+    )
+    recorded: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []  # type: ignore[type-arg]
+    run_cast = sim.sensing.cast
+
+    def recording_cast(ray_from, ray_to):  # type: ignore[no-untyped-def]
+        frac, teammate = run_cast(ray_from, ray_to)
+        circles = np.asarray([(r.x, r.y, r.locomotion.footprint_radius_m) for r in sim.robots])
+        recorded.append((ray_from.copy(), ray_to.copy(), circles, frac, teammate))
+        return frac, teammate
+
+    sim.sensing.cast = recording_cast  # type: ignore[method-assign]
+    try:
+        for _ in range(150):
+            if sim.step():
+                break
+    finally:
+        sim.world.close()
+    assert len(recorded) > 10
+    oracle = EdgeIndex(
+        polygon_edges(sim.world.static_polygons),
+        (0.0, 0.0, setup.environment.extent.x_max_m, setup.environment.extent.y_max_m),
+    )
+    robot_hits = inside = 0
+    for ray_from, ray_to, circles, frac, teammate in recorded:
+        length = np.hypot(*(ray_to - ray_from)[:, :2].T)
+        want, what = oracle.cast(ray_from, ray_to, circles)
+        circle = what >= 0
+        # Walls (and no hit): pybullet's triangles agree with the exact outlines to well under
+        # a millimetre.
+        walls = ~teammate & ~circle
+        assert np.abs(frac[walls] - want[walls]).max() * length.max() < 1e-3
+        # Robots: pybullet's 16-sided prisms have their corners on the footprint circle, so a
+        # beam that meets both stops no sooner than at the circle and between the circle and
+        # the prism's inscribed circle, r cos(pi / 16) from the centre.
+        both = teammate & circle
+        robot_hits += int(both.sum())
+        assert (frac[both] - want[both]).min() * length.max() > -1e-6
+        hit_xy = ray_from[both, :2] + frac[both, None] * (ray_to - ray_from)[both, :2]
+        centre = circles[what[both]]
+        off_m = np.hypot(*(hit_xy - centre[:, :2]).T)
+        assert (off_m > centre[:, 2] * np.cos(np.pi / 16) - 1e-6).all()
+        assert (off_m < centre[:, 2] + 1e-6).all()
+        # The run's ranges are pybullet's: some beams end on a prism side, inside the circle.
+        inside += int((off_m < centre[:, 2] - 1e-4).sum())
+        # A beam grazing a robot may meet the circle and miss the prism: a few only.
+        assert (teammate != circle).sum() <= 0.01 * len(frac)
+    assert robot_hits > 0 and inside > 0

@@ -12,7 +12,7 @@ from mrscore.errors import SimulationError
 from mrscore.maps.ground_truth import load_ground_truth, start_cells
 from mrscore.maps.regions import explorable_region
 from mrscore.runlog.model import MERGED
-from mrscore.sim import simulate
+from mrscore.sim import SimOptions, simulate, simulate_options
 from mrscore.spec.hashing import setup_hash
 
 # A 10 m x 10 m room split by a wall with a 2 m gap at the top: the robot must drive through.
@@ -160,6 +160,22 @@ def test_unknown_laser_backend_is_refused(room) -> None:  # type: ignore[no-unty
         simulate(room, laser_backend="gpu")  # type: ignore[arg-type]
 
 
+def test_the_options_object_runs_the_same_run_and_records_the_caster(room) -> None:  # type: ignore[no-untyped-def]
+    room = room.model_copy(update={"protocol": room.protocol.model_copy(update={"timeout_s": 8.0})})
+    fractions: list[float] = []
+    by_keywords = simulate(room, merger="probabilistic", seed=3, run_index=2)
+    by_options = simulate_options(
+        room, SimOptions(merger="probabilistic", seed=3, run_index=2, progress=fractions.append)
+    )
+    for log in (by_keywords, by_options):
+        assert log.meta.run_id == "test--room-v1--nearest_frontier-probabilistic--r2-s3"
+        assert log.meta.notes["simulator"]["laser_backend"] == "pybullet"
+    a = by_keywords.trajectories["robot_0"]["ground_truth"]
+    b = by_options.trajectories["robot_0"]["ground_truth"]
+    assert np.array_equal(a.xy_m, b.xy_m) and np.array_equal(a.yaw_rad, b.yaw_rad)
+    assert fractions[-1] == 1.0 and fractions == sorted(fractions)
+
+
 def test_explorable_region_must_match_the_grid(room) -> None:  # type: ignore[no-untyped-def]
     from mrscore.sim import FleetSimulation, create_explorer, create_merger
 
@@ -171,5 +187,4 @@ def test_explorable_region_must_match_the_grid(room) -> None:  # type: ignore[no
             np.ones((3, 3), dtype=bool),
             create_explorer("nearest_frontier"),
             create_merger("greedy"),
-            0,
         )

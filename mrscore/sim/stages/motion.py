@@ -1,0 +1,132 @@
+"""The motion stage: every robot follows its path for one step, and contacts are recorded.
+
+The compiled kernel :func:`mrscore.sim.motion.move_fleet` moves the whole fleet (path
+following, contacts with walls, robots and moving obstacles, odometry noise and dead
+reckoning); this stage packs the fleet's state into its arrays, draws the step's odometry
+noise, and turns what it reports into events (a ``collision`` for every new contact), blocked
+timers and bumper marks in the robot's map (:meth:`mrscore.sim.stages.mapping.MappingStage.bump`).
+A robot's progress towards its goal is sampled here for the planning stage's progress rule.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+from mrscore.sim.motion import FREE, NO_PATH, WALL, move_fleet
+from mrscore.sim.raycast import BUCKET_M
+from mrscore.sim.stages.mapping import MappingStage
+from mrscore.sim.stages.planning import PROGRESS_DISTANCE_M
+from mrscore.sim.stages.state import DT_S, FleetState, RobotState
+from mrscore.sim.stages.world import WorldStage
+
+#: Gap kept between a wall and the start of the laser's rays, metres.
+CONTACT_MARGIN_M = 0.001
+
+_NO_MOVING = np.zeros((0, 3))
+
+
+class MotionArrays:
+    """The fleet's state as the arrays :func:`~mrscore.sim.motion.move_fleet` works on."""
+
+    def __init__(self, robots: Sequence[RobotState]) -> None:
+        n = len(robots)
+        self.pose = np.zeros((n, 3))
+        self.est = np.zeros((n, 3))
+        self.path_index = np.zeros(n, dtype=np.int64)
+        self.v_max = np.asarray([r.locomotion.max_linear_speed_m_s for r in robots], dtype=float)
+        self.w_max = np.asarray([r.locomotion.max_angular_speed_rad_s for r in robots], dtype=float)
+        self.holonomic = np.asarray([r.locomotion.model == "holonomic" for r in robots])
+        self.radii = np.asarray([r.locomotion.footprint_radius_m for r in robots], dtype=float)
+        # The body must stay off the walls, and so must the laser's ray starts (just outside
+        # the body): a ray starting inside a wall would see through it.
+        self.keep = np.asarray(
+            [
+                max(r.locomotion.footprint_radius_m, r.laser.start_m) + CONTACT_MARGIN_M
+                for r in robots
+            ],
+            dtype=float,
+        )
+        self.perfect = np.asarray([r.perfect for r in robots])
+        self.pos_std = np.asarray([r.pos_std_m for r in robots], dtype=float)
+        self.rot_std = np.asarray([r.rot_std_rad for r in robots], dtype=float)
+        self.paths = np.zeros((0, 2))
+        self.path_start = np.zeros(n + 1, dtype=np.int64)
+
+    def set_paths(self, paths: Sequence[npt.NDArray[np.float64]]) -> None:
+        self.path_start[1:] = np.cumsum([p.shape[0] for p in paths])
+        self.paths = np.ascontiguousarray(np.concatenate([p.reshape(-1, 2) for p in paths]))
+
+
+class MotionStage:
+    """Moves the fleet one step."""
+
+    def __init__(self, fleet: FleetState, world: WorldStage, mapping: MappingStage) -> None:
+        self.fleet = fleet
+        self.world = world
+        self.mapping = mapping
+        self._arrays: MotionArrays | None = None
+
+    def move(self) -> None:
+        """Move every robot one step of :data:`~mrscore.sim.stages.state.DT_S` along its path."""
+        fleet = self.fleet
+        robots = fleet.robots
+        n = len(robots)
+        if self._arrays is None:
+            self._arrays = MotionArrays(robots)
+        m = self._arrays
+        if fleet.paths_changed:
+            fleet.paths_changed = False
+            m.set_paths([r.path for r in robots])
+        for i, r in enumerate(robots):
+            m.pose[i] = (r.x, r.y, r.yaw)
+            m.est[i] = (r.ex, r.ey, r.eyaw)
+            m.path_index[i] = r.path_index
+            if r.path.shape[0] and (
+                math.hypot(r.x - r.progress_xy[0], r.y - r.progress_xy[1]) > PROGRESS_DISTANCE_M
+            ):
+                r.progress_xy = (r.x, r.y)
+                r.progress_t = fleet.t
+        noise = fleet.rng.standard_normal((3, n))
+        obstacles = self.world.moving
+        moving = _NO_MOVING
+        if obstacles:
+            radii = [ob.radius_m for ob in obstacles]
+            moving = np.column_stack([self.world.moving_xy, radii]).astype(np.float64)
+        ei = self.world.edge_index
+        touched, bump_dir, robot_hits, moving_hits = move_fleet(
+            DT_S, m.paths, m.path_start, m.path_index, m.pose, m.est,
+            m.v_max, m.w_max, m.holonomic, m.radii, m.keep, m.perfect, m.pos_std, m.rot_std,
+            noise, moving, ei.edges, ei.start, ei.index, ei.origin[0], ei.origin[1], BUCKET_M,
+            ei.rows, ei.cols,
+        )  # fmt: skip
+        for i, r in enumerate(robots):
+            code = int(touched[i])
+            if code == NO_PATH:
+                r.blocked_since = None
+            elif code == FREE:
+                r.blocked_since = None
+                r.contacts = set()
+            else:
+                hit: set[str] = {robots[j].rid for j in np.flatnonzero(robot_hits[i])}
+                hit |= {obstacles[j].name for j in np.flatnonzero(moving_hits[i])}
+                if code & WALL:
+                    hit.add("wall")
+                if r.blocked_since is None:
+                    r.blocked_since = fleet.t
+                for what in hit - r.contacts:
+                    fleet.event("collision", r.rid, **{"with": what})
+                if code & WALL:
+                    self.mapping.bump(r, float(bump_dir[i]))
+                r.contacts = hit
+            x, y, yaw = m.pose[i]
+            r.x, r.y, r.yaw = float(x), float(y), float(yaw)
+            ex, ey, eyaw = m.est[i]
+            r.ex, r.ey, r.eyaw = float(ex), float(ey), float(eyaw)
+            r.path_index = int(m.path_index[i])
+
+
+__all__ = ["CONTACT_MARGIN_M", "MotionArrays", "MotionStage"]

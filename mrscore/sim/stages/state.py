@@ -1,0 +1,188 @@
+"""What every stage of the fleet loop shares: the robots, their maps, the clock and the events.
+
+:class:`FleetState` holds the fleet (one :class:`RobotState` per robot, their log-odds maps as
+slices of one array), the explorable region E the coverage is counted on, the simulated clock,
+the random stream of every draw, the communication links of the last exchange and the events.
+Each stage keeps its own state beside it and reads or writes this one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from mrscore.errors import SimulationError, problem
+from mrscore.maps.grid import OccupancyGrid
+from mrscore.runlog.model import RunEvent
+from mrscore.sim.lidar import LaserModel
+from mrscore.sim.planning import PlanningState, block_size, disc_offsets, inflation_offsets
+from mrscore.spec.setup import Locomotion, Setup
+
+#: Simulation step, seconds. Lasers faster than 1 / DT_S scan once per step.
+DT_S = 0.1
+
+#: Row and column offsets of the cells of a disc (a footprint or an inflation).
+Offsets = tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]
+
+
+@dataclass
+class RobotState:
+    """One robot: its spec, true and estimated pose, map and the state of its stack."""
+
+    rid: str
+    locomotion: Locomotion
+    laser: LaserModel
+    perfect: bool
+    pos_std_m: float
+    rot_std_rad: float
+    x: float
+    y: float
+    yaw: float
+    ex: float
+    ey: float
+    eyaw: float
+    logodds: npt.NDArray[np.float32]
+    first_known: npt.NDArray[np.float32]
+    known_e: int = 0
+    next_scan_s: float = 0.0
+    map_changed: bool = True
+    replan: bool = True
+    goal_block: int | None = None
+    goal_xy: tuple[float, float] | None = None
+    path: npt.NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
+    path_index: int = 0
+    progress_xy: tuple[float, float] = (0.0, 0.0)
+    progress_t: float = 0.0
+    blocked_since: float | None = None
+    contacts: set[str] = field(default_factory=set)
+    idle_until: float = -1.0
+    blacklist: list[tuple[float, float, float]] = field(default_factory=list)
+    scan_pose: tuple[float, float, float] | None = None
+    scan_t: float = -1.0
+    same_pose_scans: int = 0
+    force_scan: bool = False
+    planning: PlanningState | None = None
+
+
+class FleetState:
+    """The state every stage shares.
+
+    Args:
+        setup: the setup.
+        grid: the ground-truth grid at the protocol's scoring resolution (its frame is every
+            map's frame).
+        explorable: bool mask of E on that grid.
+        seed: seed of the random stream.
+
+    Raises:
+        SimulationError: E does not match the grid or is empty, or the fleet has no start
+            poses.
+    """
+
+    def __init__(
+        self,
+        setup: Setup,
+        grid: OccupancyGrid,
+        explorable: npt.NDArray[np.bool_],
+        seed: int,
+    ) -> None:
+        self.setup = setup
+        self.rng = np.random.default_rng(seed)
+        self.res = setup.protocol.scoring_resolution_m
+        self.origin = grid.origin
+        self.shape: tuple[int, int] = (int(grid.data.shape[0]), int(grid.data.shape[1]))
+        if explorable.shape != self.shape:
+            raise SimulationError(
+                problem(
+                    setup.id,
+                    "explorable region",
+                    explorable.shape,
+                    f"does not match the ground-truth grid {self.shape}",
+                    "compute it on the grid at protocol.scoring_resolution_m",
+                )
+            )
+        self.explorable = explorable.astype(np.uint8)
+        self.explorable_cells = int(self.explorable.sum())
+        if self.explorable_cells == 0:
+            raise SimulationError(
+                problem(
+                    setup.id,
+                    "environment",
+                    None,
+                    "the explorable region around the start poses is empty",
+                    "check that the start poses lie in free space",
+                )
+            )
+        #: Planning blocks: k x k map cells of block_m metres.
+        self.k = block_size(self.res)
+        self.block_m = self.k * self.res
+        self.t = 0.0
+        self.steps = 0
+        self.events: list[RunEvent] = []
+        self._build_robots()
+        n = len(self.robots)
+        #: Who could send maps to whom at the last exchange.
+        self.links = np.zeros((n, n), dtype=bool)
+        #: Set when a robot's path changes (the motion stage then re-packs the paths).
+        self.paths_changed = True
+
+    def _build_robots(self) -> None:
+        try:
+            starts = self.setup.start_poses()
+        except ValueError as exc:
+            raise SimulationError(
+                problem(self.setup.id, "fleet.start", None, str(exc), "add start poses")
+            ) from None
+        self.robots: list[RobotState] = []
+        # Every robot's map is a slice of one array, so that a group exchange is one pass.
+        n = len(starts)
+        self.maps = np.zeros((n, *self.shape), dtype=np.float32)
+        self.first_known = np.full((n, *self.shape), np.nan, dtype=np.float32)
+        for i, ((rid, rtype), pose) in enumerate(zip(self.setup.robots(), starts, strict=True)):
+            logodds, first_known = self.maps[i], self.first_known[i]
+            self.robots.append(
+                RobotState(
+                    rid=rid,
+                    locomotion=rtype.locomotion,
+                    laser=LaserModel.from_spec(rtype.laser, rtype.locomotion.footprint_radius_m),
+                    perfect=rtype.localization == "perfect",
+                    pos_std_m=rtype.odometry_noise.position_std_m,
+                    rot_std_rad=rtype.odometry_noise.rotation_std_rad,
+                    x=pose.x_m,
+                    y=pose.y_m,
+                    yaw=pose.yaw_rad,
+                    ex=pose.x_m,
+                    ey=pose.y_m,
+                    eyaw=pose.yaw_rad,
+                    logodds=logodds,
+                    first_known=first_known,
+                )
+            )
+        radii = {r.locomotion.footprint_radius_m for r in self.robots}
+        #: Inflation offsets (planning) and footprint offsets (mapping) by footprint radius.
+        self.inflation: dict[float, Offsets] = {
+            rad: inflation_offsets(rad, self.res) for rad in radii
+        }
+        self.footprints: dict[float, Offsets] = {rad: disc_offsets(rad / self.res) for rad in radii}
+
+    def cell(self, x: float, y: float) -> tuple[int, int]:
+        """(row, col) of the map cell containing the world point (may lie outside the map)."""
+        return (
+            math.floor((y - self.origin[1]) / self.res),
+            math.floor((x - self.origin[0]) / self.res),
+        )
+
+    def event(self, kind: str, robot: str | None = None, **data: Any) -> None:
+        """Record an event at the current time."""
+        self.events.append(RunEvent(t_s=round(self.t, 6), kind=kind, robot=robot, data=data))
+
+    def coverage(self) -> float:
+        """Current coverage: the best robot's known share of the explorable region."""
+        return max(r.known_e for r in self.robots) / self.explorable_cells
+
+
+__all__ = ["DT_S", "FleetState", "Offsets", "RobotState"]
