@@ -117,7 +117,8 @@ class MotionStage:
                     hit.add("wall")
                 if r.blocked_since is None:
                     r.blocked_since = fleet.t
-                for what in hit - r.contacts:
+                # Sorted: a set's order follows the per-process string hash seed.
+                for what in sorted(hit - r.contacts):
                     fleet.event("collision", r.rid, **{"with": what})
                 if code & WALL:
                     self.mapping.bump(r, float(bump_dir[i]))
