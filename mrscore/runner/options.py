@@ -15,9 +15,9 @@ from pathlib import Path
 
 from mrscore.errors import MrscoreError, problem
 
-#: The simulator's laser backends (``mrscore.sim.simulate(laser_backend=...)``); the default
-#: first.
-LASER_BACKENDS: tuple[str, ...] = ("pybullet", "compiled")
+#: The simulator's laser backends (``mrscore.sim.simulate(laser_backend=...)``): one caster,
+#: so that a setup and seed give one run (``mrscore.sim.options``).
+LASER_BACKENDS: tuple[str, ...] = ("pybullet",)
 
 #: The executor (see :func:`mrscore.runner.make_executor`) unless told otherwise.
 DEFAULT_EXECUTOR = "local"
@@ -32,6 +32,17 @@ def check_laser_backend(laser_backend: str) -> None:
     Raises:
         MrscoreError: ``laser_backend`` is not one of :data:`LASER_BACKENDS`.
     """
+    if laser_backend == "compiled":
+        raise MrscoreError(
+            problem(
+                None,
+                "--laser",
+                laser_backend,
+                "the compiled caster is a test oracle, not a caster of runs: one setup and seed "
+                "give one run, cast with pybullet's ray tests",
+                "use --laser pybullet or leave the option out",
+            )
+        )
     if laser_backend not in LASER_BACKENDS:
         raise MrscoreError(
             problem(

@@ -101,6 +101,17 @@ def merge_with_stored(
                 f"resume with the same --where, or {fix}",
             )
         )
+    if stored_laser == "compiled":
+        raise MrscoreError(
+            problem(
+                store.plan_path,
+                "options.laser_backend",
+                stored_laser,
+                "these runs were cast with the compiled laser, which no run uses any more (it "
+                "gave other runs than pybullet's for the same seeds)",
+                f"results of two casters must not mix; {fix}",
+            )
+        )
     if stored_laser != laser:
         raise MrscoreError(
             problem(
