@@ -47,12 +47,14 @@ def test_the_defaults_are_those_of_mrscore_run() -> None:
 
 
 def test_check_refuses_what_no_run_could_use() -> None:
-    RunOptions(retries=0, laser_backend="compiled").check()
+    RunOptions(retries=0, laser_backend="pybullet").check()
+    with pytest.raises(MrscoreError, match=r"^--laser = 'compiled': the compiled caster is a test"):
+        RunOptions(laser_backend="compiled").check()
     with pytest.raises(MrscoreError, match=r"^--retries = -1: must be 0 or more; give --retries"):
         RunOptions(retries=-1).check()
     with pytest.raises(
         MrscoreError,
-        match=r"^--laser = 'optix': unknown laser backend; use one of pybullet, compiled$",
+        match=r"^--laser = 'optix': unknown laser backend; use one of pybullet$",
     ):
         RunOptions(laser_backend="optix").check()
 

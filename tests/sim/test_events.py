@@ -125,12 +125,14 @@ def test_third_party_explorer_is_used_by_simulate(tmp_path: Path) -> None:
 def test_registry_loads_entry_points(monkeypatch: pytest.MonkeyPatch) -> None:
     from importlib.metadata import EntryPoint
 
-    import mrscore.sim.plugins as plugins
+    import mrscore.registry
 
     ep = EntryPoint(
         "ep_nearest", "mrscore.sim.explorers:NearestFrontierExplorer", "mrscore.explorers"
     )
-    monkeypatch.setattr(plugins, "entry_points", lambda group: [ep] if group == "g" else [])
+    monkeypatch.setattr(
+        mrscore.registry, "entry_points", lambda group: [ep] if group == "g" else []
+    )
     reg: Registry[object] = Registry("explorer", "g")
     assert reg.names() == ["ep_nearest"]
     assert type(reg.create("ep_nearest")).__name__ == "NearestFrontierExplorer"

@@ -11,8 +11,9 @@ from shapely.geometry import LineString, Point, box
 from shapely.ops import unary_union
 from sim_setups import build_setup
 
+from mrscore.adapters.ground_truth import load_ground_truth
 from mrscore.errors import SimulationError
-from mrscore.maps.ground_truth import load_ground_truth, start_cells
+from mrscore.maps.ground_truth import start_cells
 from mrscore.maps.regions import explorable_region
 from mrscore.sim import FleetSimulation, GreedyMerger, SimOptions, simulate
 from mrscore.sim.explorers import NearestFrontierExplorer
