@@ -298,6 +298,19 @@ def _check_nesting(text: str, source: str) -> None:
                     )
             elif isinstance(event, yaml.CollectionEndEvent):
                 depth -= 1
+    except yaml.MarkedYAMLError as exc:
+        # Newer PyYAML bounds the nesting itself (its scanner looks ahead of the events).
+        if "nesting depth" not in str(exc.problem):
+            raise
+        mark = exc.problem_mark
+        where = f"line {mark.line + 1}: " if mark is not None else ""
+        raise _fail(
+            source,
+            None,
+            None,
+            f"{where}the document nests collections more than {MAX_NESTING} deep",
+            "flatten it",
+        ) from None
     finally:
         loader.dispose()
 
