@@ -1,7 +1,7 @@
-"""Browser fixtures: a real headless Chromium and the pages under test, built from a tiny real
-sweep.
+"""Browser fixtures: a real headless Chromium driven by Selenium through Debian's
+``chromium-driver``, and the pages under test, built from a tiny real sweep.
 
-Without Chromium the browser tests are skipped, with the install line; with
+Without Chromium or its driver the browser tests are skipped, with the install line; with
 ``MRSCORE_REQUIRE_BROWSER=1`` in the environment (as CI sets it) they fail instead, so that a
 machine that lost its browser cannot pass them silently.
 """
@@ -9,24 +9,80 @@ machine that lost its browser cannot pass them silently.
 from __future__ import annotations
 
 import os
+import shutil
 import sys
-from collections.abc import Iterator
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import pytest
+from selenium import webdriver
+from selenium.common.exceptions import NoAlertPresentException
+from selenium.webdriver.chrome.service import Service
+from selenium.webdriver.support.ui import WebDriverWait
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent / "report"))
 
-from cdp import Browser, find_chromium  # noqa: E402
 from report_world import make_sweep  # noqa: E402
 
 EVIL = "<script>alert(1)</script>"
 
 #: Set to 1 where the browser tests must run (CI): a missing Chromium then fails them.
 REQUIRE_BROWSER = "MRSCORE_REQUIRE_BROWSER"
+
+BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
+
+#: Only stops a hung test: every wait ends as soon as its condition holds.
+HUNG_S = 300.0
+
+
+@dataclass
+class Browser:
+    """One headless Chromium with one window, and the problems its pages reported."""
+
+    driver: webdriver.Chrome
+    seen: list[str] = field(default_factory=list)
+
+    def open(self, url: str) -> None:
+        """Load ``url`` (Selenium returns after the load event) with a fresh problem list."""
+        self._take_log()
+        self.seen.clear()
+        self.driver.get(url)
+
+    def evaluate(self, expression: str) -> Any:
+        """The value of a JavaScript expression in the page."""
+        return self.driver.execute_script(f"return ({expression});")
+
+    def pump_until(self, done: Callable[[], Any]) -> Any:
+        """Wait until ``done()`` is truthy and return its value."""
+        return WebDriverWait(self.driver, HUNG_S, poll_frequency=0.02).until(lambda _: done())
+
+    def wait_until(self, condition: str) -> Any:
+        """Wait until the JavaScript expression ``condition`` is truthy; return its value."""
+        return self.pump_until(lambda: self.evaluate(condition))
+
+    def _take_log(self) -> None:
+        # The browser log holds console errors and warnings, uncaught exceptions and
+        # refusals by the page policy; reading it empties it, so keep what was read.
+        for entry in self.driver.get_log("browser"):  # type: ignore[no-untyped-call]
+            if entry["level"] in ("SEVERE", "WARNING"):
+                self.seen.append(f"{entry['source']}: {entry['message']}")
+
+    def problems(self) -> list[str]:
+        """Console errors and warnings, uncaught exceptions, policy refusals and an open
+        dialog (alert, which is then dismissed) of the current page so far."""
+        try:
+            alert = self.driver.switch_to.alert
+        except NoAlertPresentException:
+            pass
+        else:
+            self.seen.append(f"dialog: {alert.text}")
+            alert.dismiss()
+        self._take_log()
+        return list(self.seen)
 
 
 @dataclass(frozen=True)
@@ -79,15 +135,37 @@ def pages(tmp_path_factory: pytest.TempPathFactory) -> Pages:
 
 @pytest.fixture(scope="session")
 def browser(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Browser]:
-    exe = find_chromium()
-    if exe is None:
+    exe = next(filter(None, map(shutil.which, BROWSERS)), None)
+    driver_exe = shutil.which("chromedriver")
+    if exe is None or driver_exe is None:
         missing = (
-            "no Chromium binary on PATH; install it with "
-            "'apt-get update && apt-get install -y chromium'"
+            f"no {'Chromium' if exe is None else 'chromedriver'} binary on PATH; install them "
+            "with 'apt-get update && apt-get install -y chromium chromium-driver'"
         )
         if os.environ.get(REQUIRE_BROWSER) == "1":
             pytest.fail(f"{REQUIRE_BROWSER}=1 and {missing}", pytrace=False)
         pytest.skip(missing)
-    b = Browser(exe, tmp_path_factory.mktemp("chromium-profile"))
-    yield b
-    b.close()
+    options = webdriver.ChromeOptions()
+    options.binary_location = exe
+    for arg in (
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--disable-extensions",
+        "--mute-audio",
+        # Any attempt to reach the network fails: pages must work offline.
+        "--host-resolver-rules=MAP * ~NOTFOUND",
+        f"--user-data-dir={tmp_path_factory.mktemp('chromium-profile')}",
+    ):
+        options.add_argument(arg)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    # Leave an alert open for the test to see (Browser.problems) instead of closing it unseen.
+    options.set_capability("unhandledPromptBehavior", "ignore")
+    driver = webdriver.Chrome(options=options, service=Service(driver_exe))
+    driver.set_script_timeout(HUNG_S)
+    yield Browser(driver)
+    driver.quit()

@@ -8,8 +8,7 @@ from pathlib import Path
 from urllib.parse import unquote, urlparse
 
 import pytest
-from cdp import Browser
-from conftest import EVIL, Pages
+from conftest import EVIL, Browser, Pages
 
 pytestmark = pytest.mark.browser
 
@@ -20,8 +19,7 @@ READY = "document.documentElement.dataset.mrscoreReady === '1'"
 
 def _open(browser: Browser, page: Path, *, ready: bool = True) -> None:
     """Load ``page``; with ``ready``, also wait for its script to report it ready."""
-    browser.events.clear()
-    browser.goto(page.as_uri())
+    browser.open(page.as_uri())
     if ready:
         browser.wait_until(READY)
 
@@ -146,9 +144,10 @@ def test_the_checks_see_an_alert_and_a_blocked_script(browser: Browser, tmp_path
 
     plain = tmp_path / "alert.html"
     plain.write_text("<html><body><script>alert(1)</script></body></html>")
-    # No page script here; the alert blocks the parser, so it is seen before the load event.
+    # No page script here: wait for the alert itself, which then counts among the problems.
     _open(browser, plain, ready=False)
-    assert any(p.startswith("dialog: alert") for p in browser.problems())
+    browser.pump_until(lambda: browser.problems())
+    assert "dialog: 1" in browser.problems()
 
     # As if a template had used |safe on bundle text.
     page = render_page("report.html", {
