@@ -107,6 +107,13 @@ class DocumentVersionError(SpecVersionError):
         super().__init__(_message(self.problems))
 
 
+def document_error(
+    file: str, field: str | None, value: object, message: str, fix: str | None = None
+) -> DocumentError:
+    """A :class:`DocumentError` of one problem (see :class:`Problem` for the arguments)."""
+    return DocumentError([Problem(file=file, field=field, value=value, message=message, fix=fix)])
+
+
 def problems_of(exc: MrscoreError, file: str) -> list[Problem]:
     """The problems an error carries, or one problem made from its message."""
     if isinstance(exc, DocumentError | DocumentVersionError) and exc.problems:
@@ -386,6 +393,7 @@ __all__ = [
     "DocumentVersionError",
     "Problem",
     "Severity",
+    "document_error",
     "json_safe",
     "one_line",
     "problems_of",

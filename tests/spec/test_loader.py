@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from mrscore.errors import MrscoreError, SpecError, SpecVersionError
-from mrscore.spec import loader
+from mrscore.spec import loader, reading
 from mrscore.spec.loader import (
     dump_yaml,
     load_document,
@@ -282,7 +282,7 @@ def test_bad_json_syntax(tmp_path: Path) -> None:
 def test_file_too_large_is_refused_before_parsing(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setattr(loader, "MAX_FILE_BYTES", 64)
+    monkeypatch.setattr(reading, "MAX_FILE_BYTES", 64)
     path = tmp_path / "big.yaml"
     path.write_text("kind: setup\n" + "# padding\n" * 20)
     with pytest.raises(DocumentError, match=r"file is 212 bytes, more than the limit of 64 bytes"):
@@ -290,7 +290,7 @@ def test_file_too_large_is_refused_before_parsing(
 
 
 def test_alias_bomb_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(loader, "MAX_NODES", 1000)
+    monkeypatch.setattr(reading, "MAX_NODES", 1000)
     lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
     for i in range(1, 6):
         prev = f"*a{i - 1}"
