@@ -7,6 +7,10 @@ Every metric of a run is evaluated at one instant, t_end (metric definition v2,
 ``docs/metrics.md``): the instant the target was reached within the timeout, else t0 + timeout,
 or the log's last instant if that is earlier. What a log holds after t_end is ignored and
 counted (:class:`AfterEnd`).
+
+One module over 500 lines on purpose: one value (:class:`MetricInputs`) and the one function
+that prepares it (:func:`prepare_inputs`); every helper here serves that preparation and the
+one rule of t_end.
 """
 
 from __future__ import annotations

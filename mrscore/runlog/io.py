@@ -12,6 +12,9 @@ Layout (see ``spec/v1/runlog.md``)::
 A RunLog is written into a hidden sibling directory, every file fsynced, then renamed into
 place, so a reader sees either no RunLog or a complete one. Maps are read on demand: reading
 a RunLog loads the snapshot index, and each raster is decompressed when asked for.
+
+One module over 500 lines on purpose: the one writer and the one reader of one on-disk format,
+sharing its file names, schemas and codec, kept together so that they cannot drift.
 """
 
 from __future__ import annotations

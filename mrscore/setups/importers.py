@@ -11,6 +11,10 @@ Each importer writes the ground truth as a map_server map (read back with
 :func:`mrscore.adapters.map_server.read_map`) and a setup YAML with the paper's robot and
 protocol, and start poses on the free cells of the largest free region that have the most
 clearance. It returns the path of the setup file.
+
+One module over 500 lines on purpose: the importers share one way of making a setup from a
+ground truth (robot, protocol, start poses, the written file), kept beside them so that
+imported setups cannot differ by the format they came from.
 """
 
 from __future__ import annotations
