@@ -125,3 +125,13 @@ def test_paper_terrains_span_the_paper_extent() -> None:
         e = g.extent
         assert (e.x_min_m, e.y_min_m, e.x_max_m, e.y_max_m) == (-40.0, -40.0, 40.0, 40.0)
         assert free_components(g, 0.4) == 1
+
+
+def test_every_generator_name_is_importable_from_generators() -> None:
+    # One module per family of terrain; ``generators`` re-exports them all, as the same objects.
+    from mrscore.setups import fields, generators, geometry_files, mazes, offices, paper2015
+
+    for module in (fields, geometry_files, mazes, offices, paper2015):
+        for name in module.__all__:
+            assert name in generators.__all__, name
+            assert getattr(generators, name) is getattr(module, name), name

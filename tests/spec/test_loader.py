@@ -339,3 +339,19 @@ def test_relative_ground_truth_resolves_from_the_file_folder(tmp_path: Path) -> 
     shutil.copytree(CORPUS / "v1", tmp_path / "v1")
     setup = load_setup(tmp_path / "v1" / "room.setup.yaml")
     assert setup.base_dir == (tmp_path / "v1").resolve()
+
+
+def test_the_reading_names_are_the_loaders_names() -> None:
+    # Reading text is its own module; the loader's names for it are the same objects, so a
+    # limit changed in one place is the limit everywhere.
+    names = [
+        "MAX_FILE_BYTES",
+        "MAX_INT_DIGITS",
+        "MAX_NESTING",
+        "MAX_NODES",
+        "parse_text",
+        "read_mapping",
+    ]
+    for name in names:
+        assert name in loader.__all__
+        assert getattr(loader, name) is getattr(reading, name), name
