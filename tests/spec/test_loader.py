@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from mrscore.errors import MrscoreError, SpecError, SpecVersionError
-from mrscore.spec import loader
+from mrscore.spec import loader, reading
 from mrscore.spec.loader import (
     dump_yaml,
     load_document,
@@ -282,7 +282,7 @@ def test_bad_json_syntax(tmp_path: Path) -> None:
 def test_file_too_large_is_refused_before_parsing(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setattr(loader, "MAX_FILE_BYTES", 64)
+    monkeypatch.setattr(reading, "MAX_FILE_BYTES", 64)
     path = tmp_path / "big.yaml"
     path.write_text("kind: setup\n" + "# padding\n" * 20)
     with pytest.raises(DocumentError, match=r"file is 212 bytes, more than the limit of 64 bytes"):
@@ -290,7 +290,7 @@ def test_file_too_large_is_refused_before_parsing(
 
 
 def test_alias_bomb_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(loader, "MAX_NODES", 1000)
+    monkeypatch.setattr(reading, "MAX_NODES", 1000)
     lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
     for i in range(1, 6):
         prev = f"*a{i - 1}"
@@ -339,3 +339,19 @@ def test_relative_ground_truth_resolves_from_the_file_folder(tmp_path: Path) -> 
     shutil.copytree(CORPUS / "v1", tmp_path / "v1")
     setup = load_setup(tmp_path / "v1" / "room.setup.yaml")
     assert setup.base_dir == (tmp_path / "v1").resolve()
+
+
+def test_the_reading_names_are_the_loaders_names() -> None:
+    # Reading text is its own module; the loader's names for it are the same objects, so a
+    # limit changed in one place is the limit everywhere.
+    names = [
+        "MAX_FILE_BYTES",
+        "MAX_INT_DIGITS",
+        "MAX_NESTING",
+        "MAX_NODES",
+        "parse_text",
+        "read_mapping",
+    ]
+    for name in names:
+        assert name in loader.__all__
+        assert getattr(loader, name) is getattr(reading, name), name
