@@ -294,8 +294,8 @@ class SetupDatabase:
             what = "has no version"
             fix = f"add one: {', '.join(versions)} (newest {versions[-1]})"
         elif versions:
-            newest_version = split_version(versions[-1])[1] or 0
-            if version is not None and version < newest_version:
+            numbers = [split_version(v)[1] or 0 for v in versions]
+            if version is not None and 1 <= version < max(numbers):
                 what = f"is not in the reference database; it has been replaced by {versions[-1]}"
                 fix = f"use {versions[-1]}"
             else:

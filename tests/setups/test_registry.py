@@ -127,6 +127,12 @@ def test_version_hints(root: Path) -> None:
         r"lab/office-v2; use lab/office-v2",
     ):
         SetupDatabase(root).get("lab/office-v1")
+    # Versions start at 1: a v0 was never replaced by anything.
+    with pytest.raises(
+        RegistryError,
+        match=r"id = 'lab/office-v0': does not exist; the newest version is lab/office-v2",
+    ):
+        SetupDatabase(root).get("lab/office-v0")
     assert split_version("a/b-c-v12") == ("a/b-c", 12)
     assert split_version("a/b") == ("a/b", None)
 
