@@ -29,7 +29,7 @@ _DRIVER = """
 import sys
 from pathlib import Path
 import mrscore.setups.registry as registry_module
-registry = registry_module.Registry(Path(sys.argv[1]))
+registry = registry_module.SetupDatabase(Path(sys.argv[1]))
 registry_module.default_registry = lambda: registry
 sys.argv = ["mrscore", *sys.argv[2:]]
 from mrscore.cli import main
@@ -68,8 +68,8 @@ def read_only(tmp_path: Path, sweep: Sweep) -> Path:
     folder.mkdir()
     folder.chmod(0o555)
     probe = _run(["--help"], sweep.registry.root)
-    if probe.returncode != 0:
-        pytest.skip(f"the CLI does not start without root's overrides: {probe.stderr[-200:]}")
+    # The CLI must start in the child (a failure here is a bug, not a machine's limit).
+    assert probe.returncode == 0, probe.stderr
     test = subprocess.run(
         [sys.executable, "-c", f"open({str(folder / 'x')!r}, 'w')"],
         preexec_fn=_preexec(),  # type: ignore[arg-type]

@@ -69,8 +69,8 @@ def require_mode_bits(folder: Path) -> None:
     if proc.returncode == 0 or probe.exists():
         probe.unlink(missing_ok=True)
         pytest.skip("a child process still writes a read-only folder (mode bits are bypassed)")
-    if "PermissionError" not in proc.stderr:
-        pytest.skip(f"the write probe failed for another reason: {proc.stderr.strip()[-200:]}")
+    # Any other failure of the probe is a bug of the test set-up, not a limit of the machine.
+    assert "PermissionError" in proc.stderr, proc.stderr
 
 
 def read_only(folder: Path) -> Path:

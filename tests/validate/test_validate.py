@@ -431,8 +431,7 @@ def test_the_shipped_adapter_profiles_are_valid() -> None:
     from mrscore.resources import data_dir
 
     folder = data_dir("adapters")
-    if not folder.is_dir() or not any(folder.glob("*.yaml")):
-        pytest.skip("no adapter profiles are shipped in this tree yet")
+    assert len(list(folder.glob("*.yaml"))) >= 5  # the shipped profiles
     report = validate_paths([folder], strict=True)
     assert report.problems == [], lines(report)
     assert len(report.files) == len(list(folder.glob("*.yaml")))
