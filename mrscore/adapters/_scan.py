@@ -1,120 +1,101 @@
-"""A fast scanner for text tables of numbers (TUM, KITTI, EuRoC, CSV trajectory files).
+"""Tables of numbers in text files (TUM, KITTI, EuRoC and CSV trajectories).
 
-Two readers give the same rows:
+:func:`read_numbers` reads the rows of a table with numpy's ``loadtxt`` (correctly rounded,
+like Python's ``float``): blank lines and lines starting with ``#`` are skipped, a ``#`` later
+in a line ends the row, fields are separated by blanks (or commas). A table that ``loadtxt``
+refuses is read line by line in Python, which names the first bad line (a row of another
+width, a field that is not a number) or reads what only Python's ``float`` takes (``1_000``).
 
-* numpy's C ``loadtxt`` (correctly rounded, like Python's ``float``) for a well-formed table:
-  every line after the leading comments is a row of the expected width. It needs no start-up,
-  so it is the first choice until a process has read :data:`NUMBA_AFTER_BYTES` of tables.
-* a compiled pass (numba) that finds the rows, checks every row's field count and parses the
-  numbers about twice as fast, but whose start-up (importing numba and loading the cached
-  machine code) costs about half a second. It also reads what ``loadtxt`` refuses, and
-  finds the line numbers of the rows and of the first bad row for the error messages.
-  Numbers it cannot convert exactly (more than 15 significant digits with a fraction,
-  ``nan``, ``inf``, or anything that is not a number) are handed back by byte offset and
-  converted by Python's ``float``, which is the reference for exactness.
-
-A large regular table (:data:`ARROW_AFTER_BYTES` or more) is first offered to pyarrow's CSV
-reader, which parses about twice as fast as ``loadtxt`` and is already a dependency, in
-batches of about a megabyte (:func:`arrow_batches`), so that a reader can reduce each batch
-while it is still in the cache. Its numbers are correctly rounded too. It is used only when
-every line after the leading comments is a row of ``ncols`` numbers separated by exactly one
-blank (or comma), the file has no carriage return, and every number is finite; anything else
-(where the readers might disagree, or where an error must be named) goes to the two readers
-above, as before.
+A large table (:data:`ARROW_AFTER_BYTES` or more) in which every line after the leading
+comments is a row of finite numbers separated by exactly one blank (or comma), without
+carriage returns, is read by pyarrow's CSV reader instead: its numbers are correctly rounded
+too, and it parses several times faster than ``loadtxt``, which is what lets ``mrscore score``
+read a million poses in a fraction of a second. Any other table goes to ``loadtxt`` as above.
 """
 
 from __future__ import annotations
 
 import io
-import math
-import mmap
+import re
 import warnings
-from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
+from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
 
-#: A table's bytes: read into memory, or a read-only map of the file.
-Buffer = bytes | mmap.mmap
-
-# Status codes returned by the compiled scanner.
-_OK = 0
-_BAD_COUNT = 1
-
-#: Bytes of tables a process reads with ``loadtxt`` before it switches to the compiled
-#: scanner, whose start-up has paid for itself by then (it parses about 0.3 s faster per
-#: 100 MB and starts in about 0.5 s).
-NUMBA_AFTER_BYTES = 160_000_000
+from mrscore.errors import AdapterError
 
 #: Tables of at least this many bytes are offered to pyarrow's CSV reader first: below it,
-#: importing pyarrow (about 0.04 s) costs more than its faster parsing saves.
+#: importing pyarrow costs more than its faster parsing saves.
 ARROW_AFTER_BYTES = 8_000_000
-
-#: Bytes of text that pyarrow parses into one batch of rows.
-ARROW_BLOCK_BYTES = 1 << 20
-
-_numba_scan: Any = None
-_bytes_read = 0
-
-
-class NotRegularError(Exception):
-    """Raised by :func:`arrow_batches` when the table is not one that it reads exactly like
-    the other readers; the caller then uses :func:`scan_numbers` without it."""
 
 
 @dataclass(frozen=True)
-class ScanResult:
-    """Rows of numbers found in a text table.
+class NumberTable:
+    """The rows of numbers of a text table.
 
     Attributes:
-        values: float64 (rows, ncols), the parsed numbers; NaN where a field failed to parse.
-        bad_line: 1-based line of the first row with the wrong number of fields (0: none).
-        bad_count: the number of fields found on ``bad_line``.
-        slow: int64 (k, 4) of fields left to Python: (row, col, byte start, byte end).
-        lines: int64 (rows,), the 1-based line number of every row in the file; None when
-            the rows are consecutive lines from ``first_line`` on (no array is made for them
-            unless :attr:`line_numbers` is asked for: messages need one line, not all).
-        first_line: the line of the first row when ``lines`` is None.
+        values: float64 (rows, ncols).
+        first_line: the 1-based line of the first row.
+        consecutive: the rows are the consecutive lines from ``first_line`` on (no blank or
+            comment line between them); otherwise :attr:`line_numbers` finds each row's line.
     """
 
     values: npt.NDArray[np.float64]
-    bad_line: int
-    bad_count: int
-    slow: npt.NDArray[np.int64]
-    lines: npt.NDArray[np.int64] | None = None
-    first_line: int = 1
+    first_line: int
+    consecutive: bool
+    buf: bytes
+    start: int
+    comma: bool
 
     @cached_property
     def line_numbers(self) -> npt.NDArray[np.int64]:
-        """int64 (rows,): the 1-based line number of every row in the file."""
-        if self.lines is not None:
-            return self.lines
-        return np.arange(self.first_line, self.first_line + self.values.shape[0], dtype=np.int64)
+        """int64 (rows,): the 1-based line of every row in the file."""
+        n = self.values.shape[0]
+        if self.consecutive:
+            return np.arange(self.first_line, self.first_line + n, dtype=np.int64)
+        first = self.buf.count(b"\n", 0, self.start) + 1
+        lines = [
+            number
+            for number, line in enumerate(self.buf[self.start :].split(b"\n"), first)
+            if _fields(line, self.comma)
+        ]
+        return np.asarray(lines[:n], dtype=np.int64)
+
+    def line_of(self, row: int) -> int:
+        """The 1-based line of row ``row``."""
+        if self.consecutive:
+            return self.first_line + row
+        return int(self.line_numbers[row])
 
 
-def _compile() -> Any:
-    """The compiled scanner (compiled once, then cached on disk by numba)."""
-    global _numba_scan
-    if _numba_scan is None:
-        from mrscore.adapters._scan_kernel import scan
+def read_bytes(path: Path, what: str, limit: int = -1) -> bytes:
+    """The bytes of ``path`` (its first ``limit`` bytes when ``limit >= 0``).
 
-        _numba_scan = scan
-    return _numba_scan
+    Raises:
+        AdapterError: a missing file, a folder, or a file that cannot be read.
+    """
+    try:
+        with path.open("rb") as fh:
+            return fh.read(limit)
+    except FileNotFoundError:
+        raise AdapterError(
+            f"{path}: no such file; give the path of an existing {what} file"
+        ) from None
+    except IsADirectoryError:
+        raise AdapterError(f"{path}: is a folder, not a {what} file") from None
+    except OSError as exc:
+        raise AdapterError(f"{path}: cannot be read ({exc.strerror})") from None
 
 
-def _no_slow() -> npt.NDArray[np.int64]:
-    return np.zeros((0, 4), dtype=np.int64)
-
-
-def data_start(buf: Buffer, start: int) -> int:
+def data_start(buf: bytes, start: int) -> int:
     """The byte offset of the first line at or after ``start`` that is neither blank nor a
     comment (``len(buf)`` or more when there is none)."""
     pos = start
     n = len(buf)
-    while pos < n:  # leading comment lines (a header), typically one
+    while pos < n:
         end = buf.find(b"\n", pos)
         end = n if end < 0 else end
         line = buf[pos:end].strip()
@@ -124,23 +105,39 @@ def data_start(buf: Buffer, start: int) -> int:
     return pos
 
 
-def _scan_regular(buf: bytes, start: int, ncols: int, comma: bool) -> ScanResult | None:
-    """The rows by ``loadtxt`` when the table is regular, else None (use the scanner).
+_BLANKS = re.compile(rb"[ \t\r]+")
+_BLANKS_OR_COMMAS = re.compile(rb"[ \t\r,]+")
 
-    Regular: after the leading blank and comment lines, every line is a row of ``ncols``
-    numbers (a ``#`` may end a row), with blanks between fields, or commas when ``comma``.
+
+def _fields(line: bytes, comma: bool) -> list[bytes]:
+    """The fields of one line: up to a ``#``, split at blanks (and commas)."""
+    text = line.split(b"#", 1)[0]
+    return [f for f in (_BLANKS_OR_COMMAS if comma else _BLANKS).split(text) if f]
+
+
+def read_numbers(
+    path: Path, buf: bytes, *, ncols: int, rule: str, start: int = 0, comma: bool = False
+) -> NumberTable:
+    """The rows of exactly ``ncols`` numbers in ``buf`` from byte ``start`` on (see the
+    module's documentation); ``rule`` is the format rule quoted by messages.
+
+    Raises:
+        AdapterError: ``path:LINE: RULE, found N`` for a row of another width, or
+            ``path:LINE: 'TOKEN' is not a number; RULE``, for the first such line.
     """
     pos = data_start(buf, start)
-    n = len(buf)
-    if pos >= n:
-        return None
-    lines = buf.count(b"\n", pos) + (0 if buf.endswith(b"\n") else 1)
+    first_line = buf.count(b"\n", 0, pos) + 1
+    if pos >= len(buf):
+        empty = np.zeros((0, ncols), dtype=np.float64)
+        return NumberTable(empty, first_line, True, buf, start, comma)
+    if len(buf) - pos >= ARROW_AFTER_BYTES:
+        values = _read_regular(buf, pos, ncols, comma)
+        if values is not None:
+            return NumberTable(values, first_line, True, buf, start, comma)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             values = np.loadtxt(
-                # From ``start``, not ``pos``: loadtxt skips the leading comment lines itself,
-                # and the whole buffer is not copied for the usual start of 0.
                 io.BytesIO(buf if start == 0 else buf[start:]),
                 dtype=np.float64,
                 comments="#",
@@ -148,57 +145,55 @@ def _scan_regular(buf: bytes, start: int, ncols: int, comma: bool) -> ScanResult
                 ndmin=2,
             )
     except (ValueError, UnicodeDecodeError):
-        return None  # a bad field or row: the scanner finds and names it
-    if values.shape != (lines, ncols):
-        return None  # comment or blank lines between rows, or another width
-    return ScanResult(
-        values=values,
-        bad_line=0,
-        bad_count=0,
-        slow=_no_slow(),
-        first_line=buf.count(b"\n", 0, pos) + 1,
-    )
+        return _read_lines(path, buf, start, ncols, comma, rule)
+    if values.shape[1] != ncols:
+        return _read_lines(path, buf, start, ncols, comma, rule)  # names the first bad line
+    end = len(buf) - 1 if buf.endswith(b"\n") else len(buf)
+    consecutive = buf.count(b"\n", pos, end) + 1 == values.shape[0]
+    return NumberTable(values, first_line, consecutive, buf, start, comma)
 
 
-def first_line_of(buf: Buffer, pos: int) -> int:
-    """The 1-based line number of byte ``pos``."""
-    return buf[:pos].count(b"\n") + 1
+def _read_lines(
+    path: Path, buf: bytes, start: int, ncols: int, comma: bool, rule: str
+) -> NumberTable:
+    """:func:`read_numbers` line by line, for the tables that ``loadtxt`` refuses."""
+    rows: list[list[float]] = []
+    lines: list[int] = []
+    first = buf.count(b"\n", 0, start) + 1
+    for number, line in enumerate(buf[start:].split(b"\n"), first):
+        fields = _fields(line, comma)
+        if not fields:
+            continue
+        if len(fields) != ncols:
+            raise AdapterError(f"{path}:{number}: {rule}, found {len(fields)}")
+        row = []
+        for token in fields:
+            try:
+                row.append(float(token))
+            except ValueError:
+                shown = token.decode("utf-8", "replace")
+                raise AdapterError(f"{path}:{number}: {shown!r} is not a number; {rule}") from None
+        rows.append(row)
+        lines.append(number)
+    values = np.array(rows, dtype=np.float64).reshape(len(rows), ncols)
+    consecutive = not lines or lines[-1] - lines[0] + 1 == len(lines)
+    return NumberTable(values, lines[0] if lines else first, consecutive, buf, start, comma)
 
 
-def row_capacity(buf: Buffer, pos: int, ncols: int) -> int:
-    """An upper bound on the rows from byte ``pos`` on: a row takes at least two bytes a
-    field (a digit and a separator). Arrays of this length are allocated, not filled, so
-    the pages beyond the rows found are never touched."""
-    return (len(buf) - pos) // (2 * ncols) + 2
-
-
-def arrow_batches(
-    buf: Buffer, pos: int, ncols: int, comma: bool, end: int | None = None
-) -> Iterator[list[npt.NDArray[np.float64]]]:
-    """The rows from byte ``pos`` (the first data line, or the start of any line after it)
-    to byte ``end`` (the end of the buffer, or the start of a line), by pyarrow's CSV reader,
-    in batches of consecutive rows: each batch is ``ncols`` float64 column arrays
-    (read-only). pyarrow does not hold the GIL while it parses, so two threads can read two
-    parts of one buffer at once.
-
-    Raises:
-        NotRegularError: a line is not ``ncols`` finite numbers separated by one blank (or one
-            comma when ``comma``), the table has a carriage return, or a line is blank or a
-            comment; possibly after some batches were given.
-    """
-    end = len(buf) if end is None else end
-    if pos >= end or buf.find(b"\r", pos, end) >= 0:
-        raise NotRegularError
+def _read_regular(buf: bytes, pos: int, ncols: int, comma: bool) -> npt.NDArray[np.float64] | None:
+    """The rows from byte ``pos`` (the first data line) by pyarrow's CSV reader, or None
+    when a line is not ``ncols`` finite numbers separated by one blank (or comma), or the
+    table has a carriage return."""
+    if buf.find(b"\r", pos) >= 0:
+        return None
     import pyarrow as pa
     import pyarrow.csv as pacsv
 
     names = [f"f{i}" for i in range(ncols)]
     try:
-        reader = pacsv.open_csv(
-            pa.BufferReader(pa.py_buffer(buf).slice(pos, end - pos)),
-            read_options=pacsv.ReadOptions(
-                column_names=names, use_threads=False, block_size=ARROW_BLOCK_BYTES
-            ),
+        table = pacsv.read_csv(
+            pa.BufferReader(pa.py_buffer(buf).slice(pos)),
+            read_options=pacsv.ReadOptions(column_names=names),
             parse_options=pacsv.ParseOptions(
                 delimiter="," if comma else " ", quote_char=False, ignore_empty_lines=False
             ),
@@ -206,93 +201,24 @@ def arrow_batches(
                 column_types={name: pa.float64() for name in names},
                 null_values=[],
                 strings_can_be_null=False,
-                quoted_strings_can_be_null=False,
             ),
         )
-        for batch in reader:
-            columns = [_float_column(batch.column(i)) for i in range(ncols)]
-            for col in columns:
-                # NaN, infinities (and "nan(...)", which Python's float refuses) are left to
-                # the other readers, which also name the line of a bad one.
-                if col.size and not (math.isfinite(col.min()) and math.isfinite(col.max())):
-                    raise NotRegularError
-            yield columns
     except (pa.ArrowException, ValueError):
-        # A wrong field count, an empty field, or a field that is not a number.
-        raise NotRegularError from None
-
-
-def count_lines(buf: Buffer, start: int, end: int) -> int:
-    """The newlines in ``buf[start:end]`` (counted a megabyte at a time, without a copy)."""
-    data = np.frombuffer(buf, dtype=np.uint8)
-    step = 1 << 20
-    return sum(
-        int(np.count_nonzero(data[i : min(end, i + step)] == 10)) for i in range(start, end, step)
-    )
-
-
-def _float_column(array: Any) -> npt.NDArray[np.float64]:
-    """A pyarrow float64 array without nulls as a read-only numpy view of its data (its
-    ``to_numpy`` would import pandas, which takes longer than the whole parse)."""
-    if array.null_count:
-        raise NotRegularError
-    data = array.buffers()[1]
-    return np.frombuffer(data, dtype=np.float64, count=len(array), offset=8 * array.offset)
-
-
-def _scan_arrow(buf: Buffer, start: int, ncols: int, comma: bool) -> ScanResult | None:
-    """The rows by pyarrow's reader when the table is regular, else None."""
-    pos = data_start(buf, start)
-    out = np.empty((ncols, row_capacity(buf, pos, ncols)), dtype=np.float64)
-    rows = 0
-    try:
-        for columns in arrow_batches(buf, pos, ncols, comma):
-            end = rows + columns[0].shape[0]
-            for i, col in enumerate(columns):
-                out[i, rows:end] = col
-            rows = end
-    except NotRegularError:
+        return None  # a wrong field count, an empty field, or a field that is not a number
+    # Column-major: the readers take columns, which are then contiguous. (A column's
+    # ``to_numpy`` would import pandas, which takes longer than the whole parse.)
+    out = np.empty((ncols, table.num_rows), dtype=np.float64)
+    for i in range(ncols):
+        row = 0
+        for chunk in table.column(i).chunks:
+            if chunk.null_count:
+                return None
+            data = chunk.buffers()[1]
+            n = len(chunk)
+            out[i, row : row + n] = np.frombuffer(data, np.float64, n, 8 * chunk.offset)
+            row += n
+    # NaN, infinities (and "nan(...)", which Python's float refuses) are left to the other
+    # readers, which also name the line of a bad one.
+    if not bool(np.isfinite(out).all()):
         return None
-    return ScanResult(
-        # Column-major: the readers take columns, which are then contiguous.
-        values=out[:, :rows].T,
-        bad_line=0,
-        bad_count=0,
-        slow=_no_slow(),
-        first_line=first_line_of(buf, pos),
-    )
-
-
-def scan_numbers(
-    buf: Buffer, *, start: int, ncols: int, comma: bool = False, arrow: bool = True
-) -> ScanResult:
-    """Scan ``buf`` from byte ``start`` for rows of exactly ``ncols`` numbers.
-
-    Fields are separated by blanks (and commas when ``comma``); blank lines and lines whose
-    first character is ``#`` are skipped; a ``#`` later in a line starts a comment. Scanning
-    stops at the first row with a wrong number of fields (``bad_line``). ``arrow=False``
-    skips pyarrow's reader (for a caller that already tried it on this table).
-    """
-    global _bytes_read
-    if arrow and len(buf) - start >= ARROW_AFTER_BYTES:
-        fast = _scan_arrow(buf, start, ncols, comma)
-        if fast is not None:
-            return fast
-    if not isinstance(buf, bytes):
-        buf = buf[:]  # the readers below want bytes
-    if _numba_scan is None and _bytes_read < NUMBA_AFTER_BYTES:
-        _bytes_read += len(buf) - start
-        regular = _scan_regular(buf, start, ncols, comma)
-        if regular is not None:
-            return regular
-    scan = _compile()
-    arr = np.frombuffer(buf, dtype=np.uint8)
-    max_rows = row_capacity(buf, 0, ncols)
-    values, lines, status, bad_line, bad_count, slow = scan(arr, start, ncols, comma, max_rows)
-    return ScanResult(
-        values=values,
-        bad_line=int(bad_line) if status == _BAD_COUNT else 0,
-        bad_count=int(bad_count),
-        slow=slow,
-        lines=lines,
-    )
+    return out.T

@@ -9,15 +9,14 @@ import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any
 
-from mrscore.adapters.ingest import AlignMode, MapInput, TrajectoryInput, ingest
-from mrscore.adapters.trajectory_files import AdapterWarning, TrajectoryFormat
+from mrscore.adapters.ingest import AlignMode, IngestOptions, MapInput, TrajectoryInput, ingest
+from mrscore.adapters.poses import AdapterWarning
 from mrscore.errors import AdapterError, MrscoreError, RegistryError
 from mrscore.runlog.model import RunLog
 from mrscore.scoring.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
-from mrscore.trajectories.trajectory import PoseSource
 
 if TYPE_CHECKING:
     from mrscore.adapters.profile import AdapterProfile
@@ -90,26 +89,20 @@ def score_foreign(
     trajectories: Sequence[TrajectoryInput] = (),
     bags: Sequence[Path | str] = (),
     profile: str | Path | AdapterProfile | None = None,
-    align: AlignMode = "none",
-    clock: Literal["header", "record"] | None = None,
     files_dir: Path | str | None = None,
     runlog_dir: Path | str | None = None,
-    trajectory_format: TrajectoryFormat = "auto",
-    trajectory_source: PoseSource | None = None,
-    allow_unsorted: bool = False,
-    kitti_rate_hz: float | None = None,
+    options: IngestOptions | None = None,
     out_dir: Path | str | None = None,
-    progress: bool = False,
     strict: bool = False,
 ) -> ForeignScore:
     """Read foreign logs (or a native RunLog folder), score them against the setup, and write
     the RunLog and ScoreCard to ``out_dir`` when given.
 
-    Args: as :func:`mrscore.adapters.ingest.ingest`; ``setup`` is a setup, a reference id or a
-    setup file; ``profile`` a profile, a shipped profile's name or a profile file;
-    ``runlog_dir`` a RunLog folder scored as it is (nothing else may be given then).
+    Args: as :func:`mrscore.adapters.ingest.ingest` (``options`` too); ``setup`` is a setup, a
+    reference id or a setup file; ``profile`` a profile, a shipped profile's name or a profile
+    file; ``runlog_dir`` a RunLog folder scored as it is (nothing else may be given then).
     Findings about the logs (pose jumps, poses out of the plane) are
-    :class:`~mrscore.adapters.trajectory_files.AdapterWarning` warnings; ``strict`` makes
+    :class:`~mrscore.adapters.poses.AdapterWarning` warnings; ``strict`` makes
     the first of them an error, raised before anything is written.
 
     Raises:
@@ -150,14 +143,8 @@ def score_foreign(
                     trajectories=trajectories,
                     bags=bags,
                     profile=prof,
-                    align=align,
-                    clock=clock,
-                    progress=progress,
                     files_dir=files_dir,
-                    trajectory_format=trajectory_format,
-                    trajectory_source=trajectory_source,
-                    allow_unsorted=allow_unsorted,
-                    kitti_rate_hz=kitti_rate_hz,
+                    options=options,
                 )
             card = score_run(runlog, the_setup)
             _warn_about_card(card, None if runlog_dir is None else Path(runlog_dir))

@@ -30,13 +30,15 @@ import os
 import re
 import warnings
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from mrscore import __version__
-from mrscore.adapters.trajectory_files import AdapterWarning, TrajectoryFormat, read_trajectory
+from mrscore.adapters.poses import AdapterWarning
+from mrscore.adapters.trajectory_formats import TrajectoryFormat, read_trajectory
 from mrscore.errors import AdapterError
 from mrscore.runlog.model import (
     MERGED,
@@ -61,6 +63,35 @@ if TYPE_CHECKING:
 AlignMode = Literal["none", "auto"] | tuple[float, float, float]
 MapInput = Path | str | tuple[str | None, Path | str]
 TrajectoryInput = tuple[str | None, Path | str]
+
+
+@dataclass(frozen=True)
+class IngestOptions:
+    """How foreign logs are read into a RunLog (``mrscore score``'s options).
+
+    Attributes:
+        align: ``none`` (maps are in the ground-truth frame, or the profile's
+            ``frame_transform`` puts them there), ``auto`` (estimate each map's transform
+            against the ground truth) or a transform ``(x_m, y_m, yaw_rad)`` for all.
+        clock: bag clock, ``header`` or ``record``; None takes the profile's.
+        trajectory_format: the format of the trajectory files (``auto`` guesses; a name of
+            :data:`~mrscore.adapters.trajectory_formats.TRAJECTORY_FORMATS`).
+        trajectory_source: ``ground_truth`` or ``estimate`` for trajectory files (default: the
+            profile's ``files.trajectory_source``, else ``estimate``).
+        allow_unsorted: sort the poses of trajectory files and bags by time instead of raising.
+        kitti_rate_hz: pose rate of KITTI files, which carry no stamps.
+        map_semantics: how map_server images are read (``ros1`` or ``nav2``).
+        progress: show a progress bar while reading bags.
+    """
+
+    align: AlignMode = "none"
+    clock: Literal["header", "record"] | None = None
+    trajectory_format: TrajectoryFormat = "auto"
+    trajectory_source: PoseSource | None = None
+    allow_unsorted: bool = False
+    kitti_rate_hz: float | None = None
+    map_semantics: Literal["ros1", "nav2"] = "ros1"
+    progress: bool = False
 
 
 def _shift_trajectory(tr: Trajectory, dt: float) -> Trajectory:
@@ -169,15 +200,8 @@ def ingest(
     trajectories: Sequence[TrajectoryInput] = (),
     bags: Sequence[Path | str] = (),
     profile: AdapterProfile | None = None,
-    align: AlignMode = "none",
-    clock: Literal["header", "record"] | None = None,
-    progress: bool = False,
     files_dir: Path | str | None = None,
-    trajectory_format: TrajectoryFormat = "auto",
-    trajectory_source: PoseSource | None = None,
-    allow_unsorted: bool = False,
-    map_semantics: Literal["ros1", "nav2"] = "ros1",
-    kitti_rate_hz: float | None = None,
+    options: IngestOptions | None = None,
 ) -> RunLog:
     """Build the RunLog of a foreign run of ``setup`` from the logs the user brings.
 
@@ -189,18 +213,8 @@ def ingest(
             takes the name from the file name (``robot_1.tum`` -> ``robot_1``).
         bags: ROS 1 ``.bag`` files or ROS 2 bag folders, read with ``profile``.
         profile: which topics/files hold what; needed for bags and ``files_dir``.
-        align: ``none`` (maps are in the ground-truth frame, or the profile's
-            ``frame_transform`` puts them there), ``auto`` (estimate each map's transform
-            against the ground truth) or a transform ``(x_m, y_m, yaw_rad)`` for all.
-        clock: bag clock, ``header`` or ``record``; None takes the profile's.
-        progress: show a progress bar while reading bags.
         files_dir: a folder read with the profile's ``files`` patterns.
-        trajectory_format: the format of the trajectory files (``auto`` guesses).
-        trajectory_source: ``ground_truth`` or ``estimate`` for trajectory files (default: the
-            profile's ``files.trajectory_source``, else ``estimate``).
-        allow_unsorted: sort the poses of trajectory files and bags by time instead of raising.
-        map_semantics: how map_server images are read (``ros1`` or ``nav2``).
-        kitti_rate_hz: pose rate of KITTI files, which carry no stamps.
+        options: how the logs are read (:class:`IngestOptions`; None: the defaults).
 
     Returns:
         The RunLog (status ``foreign``).
@@ -213,7 +227,8 @@ def ingest(
     from mrscore.adapters.map_server import read_map
     from mrscore.spec.hashing import setup_hash
 
-    mode = _parse_align(align)
+    options = IngestOptions() if options is None else options
+    mode = _parse_align(options.align)
     if (bags or files_dir is not None) and profile is None:
         raise AdapterError(
             "profile: bags and folders are read through an adapter profile; name one with "
@@ -250,12 +265,12 @@ def ingest(
         raise AdapterError(
             "nothing to score: give a map (--map), trajectories (--trajectory) or a bag (--bag)"
         )
-    source: PoseSource = trajectory_source or (
+    source: PoseSource = options.trajectory_source or (
         profile.files.trajectory_source
         if profile is not None and profile.files is not None
         else "estimate"
     )
-    fmt: TrajectoryFormat = trajectory_format
+    fmt: TrajectoryFormat = options.trajectory_format
     if fmt == "auto" and profile is not None and profile.files is not None:
         fmt = profile.files.trajectory_format
 
@@ -276,9 +291,9 @@ def ingest(
             Path(bag),
             profile,
             sampling_rate_hz=setup.protocol.sampling_rate_hz,
-            clock=clock,
-            progress=progress,
-            allow_unsorted=allow_unsorted,
+            clock=options.clock,
+            progress=options.progress,
+            allow_unsorted=options.allow_unsorted,
         )
         contents.append(c)
     if contents:
@@ -304,7 +319,11 @@ def ingest(
     file_trajs: list[tuple[str, Trajectory, Path]] = []
     for robot, path in traj_inputs:
         tr = read_trajectory(
-            path, fmt, source=source, allow_unsorted=allow_unsorted, rate_hz=kitti_rate_hz
+            path,
+            fmt,
+            source=source,
+            allow_unsorted=options.allow_unsorted,
+            rate_hz=options.kitti_rate_hz,
         )
         file_trajs.append((robot, tr, path))
         files_read.append(str(path))
@@ -330,7 +349,7 @@ def ingest(
         if not contents:
             notes["map_time_known"] = False
         for robot, path in map_inputs:
-            grid = read_map(path, semantics=map_semantics)
+            grid = read_map(path, semantics=options.map_semantics)
             if any(s.robot == robot for s in snapshots):
                 raise AdapterError(
                     f"{path}: the bag already holds a map of {robot!r}; give it once"
@@ -520,6 +539,7 @@ __all__ = [
     "JUMP_SPEED_FACTOR",
     "JUMP_TOLERANCE_M",
     "AlignMode",
+    "IngestOptions",
     "ingest",
     "jump_speed_bound_m_s",
 ]

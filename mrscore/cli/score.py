@@ -79,7 +79,7 @@ def _warnings_as_lines() -> Iterator[None]:
     import sys
     import warnings
 
-    from mrscore.adapters.trajectory_files import AdapterWarning
+    from mrscore.adapters.poses import AdapterWarning
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", AdapterWarning)
@@ -146,7 +146,9 @@ def score_command(
     trajectory_format: Annotated[
         str,
         typer.Option(
-            "--format", help="Trajectory file format: auto, tum, kitti, euroc, csv, parquet."
+            "--format",
+            help="Trajectory file format: auto, tum, kitti, euroc, csv, parquet (or another "
+            "registered format).",
         ),
     ] = "auto",
     pose_source: Annotated[
@@ -184,20 +186,29 @@ def score_command(
     ] = False,
 ) -> None:
     """Score a foreign run (or a RunLog) against a setup's ground truth."""
-    if clock not in (None, "header", "record"):
-        raise AdapterError(f"--clock = {clock!r}: use header or record")
-    if trajectory_format not in ("auto", "tum", "kitti", "euroc", "csv", "parquet"):
-        raise AdapterError(
-            f"--format = {trajectory_format!r}: use auto, tum, kitti, euroc, csv or parquet"
-        )
-    if pose_source not in (None, "ground_truth", "estimate"):
-        raise AdapterError(f"--pose-source = {pose_source!r}: use ground_truth or estimate")
     import sys
 
     # The library is imported here, not at the top: registering the verb must stay cheap
     # for every other command.
     from mrscore.adapters.foreign import parse_align, score_foreign, split_robot, summary_json
+    from mrscore.adapters.ingest import IngestOptions
+    from mrscore.adapters.trajectory_formats import TRAJECTORY_FORMATS, format_names
 
+    if clock not in (None, "header", "record"):
+        raise AdapterError(f"--clock = {clock!r}: use header or record")
+    if trajectory_format != "auto" and trajectory_format not in TRAJECTORY_FORMATS:
+        raise AdapterError(f"--format = {trajectory_format!r}: use {format_names()}")
+    if pose_source not in (None, "ground_truth", "estimate"):
+        raise AdapterError(f"--pose-source = {pose_source!r}: use ground_truth or estimate")
+    options = IngestOptions(
+        align=parse_align(align),
+        clock=clock,  # type: ignore[arg-type]
+        trajectory_format=trajectory_format,
+        trajectory_source=pose_source,  # type: ignore[arg-type]
+        allow_unsorted=allow_unsorted,
+        kitti_rate_hz=kitti_rate_hz,
+        progress=sys.stderr.isatty() if progress is None else progress,
+    )
     with _warnings_as_lines():
         result = score_foreign(
             setup,
@@ -205,16 +216,10 @@ def score_command(
             trajectories=[split_robot(t) for t in trajectory or []],
             bags=list(bag or []),
             profile=profile,
-            align=parse_align(align),
-            clock=clock,  # type: ignore[arg-type]
             files_dir=folder,
             runlog_dir=runlog,
-            trajectory_format=trajectory_format,  # type: ignore[arg-type]
-            trajectory_source=pose_source,  # type: ignore[arg-type]
-            allow_unsorted=allow_unsorted,
-            kitti_rate_hz=kitti_rate_hz,
+            options=options,
             out_dir=out,
-            progress=sys.stderr.isatty() if progress is None else progress,
             strict=strict,
         )
     if as_json:

@@ -702,7 +702,7 @@ def ingest_foreign(foreign: ForeignLogs, root: Path, setup: Setup) -> RunLog:
     Raises:
         MrscoreError: the logs or the profile cannot be read (one line).
     """
-    from mrscore.adapters.ingest import ingest
+    from mrscore.adapters.ingest import IngestOptions, ingest
     from mrscore.adapters.profile import load_profile, profile_names
     from mrscore.errors import AdapterError
     from mrscore.resources import data_dir
@@ -723,12 +723,14 @@ def ingest_foreign(foreign: ForeignLogs, root: Path, setup: Setup) -> RunLog:
         trajectories=[(t.robot, root / t.path) for t in foreign.trajectories],
         bags=[root / b for b in foreign.bags],
         profile=profile,
-        align=foreign.align,
-        clock=foreign.clock,
-        trajectory_format=foreign.trajectory_format,
-        trajectory_source=foreign.pose_source,
-        allow_unsorted=foreign.allow_unsorted,
-        kitti_rate_hz=foreign.kitti_rate_hz,
+        options=IngestOptions(
+            align=foreign.align,
+            clock=foreign.clock,
+            trajectory_format=foreign.trajectory_format,
+            trajectory_source=foreign.pose_source,
+            allow_unsorted=foreign.allow_unsorted,
+            kitti_rate_hz=foreign.kitti_rate_hz,
+        ),
     )
 
 

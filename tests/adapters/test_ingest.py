@@ -10,7 +10,7 @@ import pytest
 from bag_factory import two_robot_scene, write_bag
 from map_setup import write_map_setup
 
-from mrscore.adapters.ingest import ingest
+from mrscore.adapters.ingest import IngestOptions, ingest
 from mrscore.adapters.map_server import write_map
 from mrscore.adapters.profile import load_profile
 from mrscore.adapters.trajectory_files import write_tum
@@ -103,7 +103,7 @@ def test_auto_alignment_of_a_moved_map(tmp_path: Path, setup_file: Path) -> None
     # the same map in a frame shifted by (+3, -2) and turned by 180 degrees
     moved = np.ascontiguousarray(grid[::-1, ::-1])
     write_map(OccupancyGrid(moved, 0.5, (3.0, -2.0, 0.0)), tmp_path / "m.yaml")
-    run = ingest(setup, maps=[tmp_path / "m.yaml"], align="auto")
+    run = ingest(setup, maps=[tmp_path / "m.yaml"], options=IngestOptions(align="auto"))
     est = run.meta.notes["alignment"]["estimates"][MERGED]
     assert abs(math.remainder(est["yaw_rad"] - math.pi, 2 * math.pi)) < math.radians(1)
     assert est["residual_m"] < 0.05 and est["inlier_fraction"] == 1.0
@@ -147,6 +147,8 @@ def test_ingest_errors(
     setup = load_setup(setup_file)
     if kwargs.get("profile") == "mrscore_sim":
         kwargs["profile"] = load_profile("mrscore_sim")
+    if "align" in kwargs:
+        kwargs["options"] = IngestOptions(align=kwargs.pop("align"))  # type: ignore[arg-type]
     with pytest.raises(AdapterError, match=message):
         ingest(setup, **kwargs)  # type: ignore[arg-type]
 

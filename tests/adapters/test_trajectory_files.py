@@ -12,7 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mrscore.adapters import _scan, trajectory_files
+from mrscore.adapters import _scan
 from mrscore.adapters.trajectory_files import (
     AdapterWarning,
     detect_format,
@@ -109,15 +109,12 @@ TUM_ERRORS = [
 ]
 
 
-@pytest.fixture(params=["small", "pyarrow", "pyarrow, two threads"])
+@pytest.fixture(params=["small", "pyarrow"])
 def reader(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
-    """Each way a TUM file is read: as a small file; as a large one through pyarrow (the file
-    mapped, rows reduced batch by batch); and in two halves by two threads."""
+    """Each way a TUM file is read: as a small file, and as a large one (offered to pyarrow's
+    CSV reader first)."""
     if request.param != "small":
         monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
-    if request.param.endswith("two threads"):
-        monkeypatch.setattr(trajectory_files, "TWO_THREADS_AFTER_BYTES", 0)
-        monkeypatch.setattr(trajectory_files, "_cpus", lambda: 2)
     return str(request.param)
 
 
@@ -377,19 +374,29 @@ def test_large_file_readers_give_the_same_trajectory_and_warnings(
     want, want_warnings = read()
     assert any("tilt up to" in w for w in want_warnings)
     monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
-    batches = []
-    real = _scan.arrow_batches
-    monkeypatch.setattr(_scan, "arrow_batches", lambda *a: batches.append(a) or real(*a))
-    monkeypatch.setattr(_scan, "ARROW_BLOCK_BYTES", 4096)  # many batches
-    monkeypatch.setattr(trajectory_files, "TWO_THREADS_AFTER_BYTES", 0)
-    for threads in (1, 2):
-        monkeypatch.setattr(trajectory_files, "_cpus", lambda threads=threads: threads)
-        batches.clear()
-        got, got_warnings = read()
-        assert len(batches) == threads  # one reader a half
-        for field in ("t_s", "xy_m", "yaw_rad"):
-            assert np.array_equal(getattr(got, field), getattr(want, field)), field
-        assert got_warnings == want_warnings
+    used = []
+    real = _scan._read_regular
+    monkeypatch.setattr(_scan, "_read_regular", lambda *a: used.append(real(*a)) or used[-1])
+    got, got_warnings = read()
+    assert len(used) == 1 and used[0] is not None  # read by pyarrow
+    for field in ("t_s", "xy_m", "yaw_rad"):
+        assert np.array_equal(getattr(got, field), getattr(want, field)), field
+    assert got_warnings == want_warnings
+
+
+def test_a_large_regular_file_is_read_by_pyarrow(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    path = tmp_path / "big.tum"
+    _awkward_tum(path, 500, 3)
+    monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
+    found = []
+    real = _scan._read_regular
+    monkeypatch.setattr(_scan, "_read_regular", lambda *a: found.append(real(*a)) or found[-1])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", AdapterWarning)
+        read_tum(path)
+    assert found[0] is not None and found[0].shape == (500, 8)
 
 
 @pytest.mark.parametrize(
@@ -407,7 +414,7 @@ def test_large_file_readers_give_the_same_trajectory_and_warnings(
         (2906, "", r"big\.tum:2907: time stamp"),  # a blank line, then a step back
     ],
 )
-def test_errors_in_either_half_name_their_line(
+def test_errors_in_a_large_file_name_their_line(
     tmp_path: Path,
     monkeypatch: pytest.MonkeyPatch,
     line: int,
@@ -422,8 +429,6 @@ def test_errors_in_either_half_name_their_line(
     path = tmp_path / "big.tum"
     path.write_text("\n".join(lines) + "\n")
     monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
-    monkeypatch.setattr(trajectory_files, "TWO_THREADS_AFTER_BYTES", 0)
-    monkeypatch.setattr(trajectory_files, "_cpus", lambda: 2)
     if message is None:
         assert len(read_tum(path)) == 3000
         return
@@ -462,26 +467,8 @@ def test_large_csv_euroc_and_kitti_files_read_alike(
     want = [r() for r in readers]
     monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
     used = []
-    real = _scan._scan_arrow
-    monkeypatch.setattr(_scan, "_scan_arrow", lambda *a: used.append(1) or real(*a))
+    real = _scan._read_regular
+    monkeypatch.setattr(_scan, "_read_regular", lambda *a: used.append(real(*a)) or used[-1])
     for r, w in zip(readers, want, strict=True):
         _same(r(), w)
-    assert len(used) == 3
-
-
-def test_a_step_back_where_the_halves_meet_is_found(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
-    monkeypatch.setattr(trajectory_files, "TWO_THREADS_AFTER_BYTES", 0)
-    monkeypatch.setattr(trajectory_files, "_cpus", lambda: 2)
-    lines = [f"{i} 0 0 0 0 0 0 1" for i in range(1, 2001)]
-    text = "\n".join(lines) + "\n"
-    middle = text.count("\n", 0, len(text) // 2) + 1  # the line holding the middle byte
-    path = tmp_path / "big.tum"
-    for line in range(middle - 1, middle + 3):
-        back = lines.copy()
-        back[line - 1] = f"{line - 1.5} 0 0 0 0 0 0 1"  # not after the line before
-        path.write_text("\n".join(back) + "\n")
-        with pytest.raises(AdapterError, match=rf"big\.tum:{line}: time stamp"):
-            read_tum(path)
+    assert len(used) == 3 and all(v is not None for v in used)
