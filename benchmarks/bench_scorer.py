@@ -9,10 +9,9 @@
      metrics);
    - ``python -c`` reading the file and computing its path length (the exploration cost);
    - with ``--pinned-too`` (and ``taskset`` on the machine), ``mrscore score`` and evo again,
-     each pinned to one CPU: mrscore parses a large file with two threads when it may use
-     two CPUs, evo uses one;
+     each pinned to one CPU;
    - warm library calls in this process, with each reader of :mod:`mrscore.adapters._scan`:
-     pyarrow's (large regular files), numpy's ``loadtxt`` and the compiled scanner.
+     pyarrow's (large regular files) and numpy's ``loadtxt`` (every other file).
 
    Nothing is cached between the runs but what the operating system caches (the file's
    pages): every run parses the whole file and computes every metric.
@@ -163,18 +162,14 @@ def bench_tum(folder: Path, n: int, repeat: int, pinned_too: bool) -> None:
 
     def with_reader(name: str) -> float:
         """Warm median with one of the readers forced."""
-        saved = _scan.ARROW_AFTER_BYTES, _scan.NUMBA_AFTER_BYTES, _scan._bytes_read
+        saved = _scan.ARROW_AFTER_BYTES
         _scan.ARROW_AFTER_BYTES = 0 if name == "pyarrow" else 10**15
-        _scan.NUMBA_AFTER_BYTES = 0 if name == "compiled" else 10**15
-        _scan._bytes_read = 0
-        if name == "loadtxt":
-            _scan._numba_scan = None  # a cache; the compiled scanner is not lost
         try:
             return warm(read_and_cost, repeat)
         finally:
-            _scan.ARROW_AFTER_BYTES, _scan.NUMBA_AFTER_BYTES, _scan._bytes_read = saved
+            _scan.ARROW_AFTER_BYTES = saved
 
-    warm_times = {name: with_reader(name) for name in ("pyarrow", "loadtxt", "compiled")}
+    warm_times = {name: with_reader(name) for name in ("pyarrow", "loadtxt")}
     cost = read_and_cost()
 
     def row(label: str, wall_cpu: tuple[float, float]) -> None:
@@ -195,7 +190,6 @@ def bench_tum(folder: Path, n: int, repeat: int, pinned_too: bool) -> None:
     print(f"warm library call, read + cost (median of {repeat}):")
     for name, label in (("pyarrow", "pyarrow reader"), ("loadtxt", "loadtxt reader")):
         print(f"  {label + ':':<18}{warm_times[name]:.3f} s")
-    print(f"  compiled scanner: {warm_times['compiled']:.3f} s")
     print(f"  cost = {cost:.3f} m (fresh process: {cost_fresh:.3f} m)")
     if "evo" not in med:
         return

@@ -16,6 +16,7 @@ read a million poses in a fraction of a second. Any other table goes to ``loadtx
 from __future__ import annotations
 
 import io
+import mmap
 import re
 import warnings
 from dataclasses import dataclass
@@ -30,6 +31,9 @@ from mrscore.errors import AdapterError
 #: Tables of at least this many bytes are offered to pyarrow's CSV reader first: below it,
 #: importing pyarrow costs more than its faster parsing saves.
 ARROW_AFTER_BYTES = 8_000_000
+
+#: A table's bytes: read into memory, or a read-only map of the file.
+Buffer = bytes | mmap.mmap
 
 
 @dataclass(frozen=True)
@@ -46,7 +50,7 @@ class NumberTable:
     values: npt.NDArray[np.float64]
     first_line: int
     consecutive: bool
-    buf: bytes
+    buf: Buffer
     start: int
     comma: bool
 
@@ -56,7 +60,7 @@ class NumberTable:
         n = self.values.shape[0]
         if self.consecutive:
             return np.arange(self.first_line, self.first_line + n, dtype=np.int64)
-        first = self.buf.count(b"\n", 0, self.start) + 1
+        first = self.buf[: self.start].count(b"\n") + 1
         lines = [
             number
             for number, line in enumerate(self.buf[self.start :].split(b"\n"), first)
@@ -90,7 +94,25 @@ def read_bytes(path: Path, what: str, limit: int = -1) -> bytes:
         raise AdapterError(f"{path}: cannot be read ({exc.strerror})") from None
 
 
-def data_start(buf: bytes, start: int) -> int:
+def read_table(path: Path, what: str) -> Buffer:
+    """The bytes of a table file: a read-only map of a file of :data:`ARROW_AFTER_BYTES` or
+    more (no copy of it is made in memory, and pages already cached by the system are used
+    as they are), else the bytes read. (A mapped file must not be cut shorter while it is
+    read: logs are read once they are written.)
+
+    Raises:
+        AdapterError: as :func:`read_bytes`.
+    """
+    try:
+        with path.open("rb") as fh:
+            if path.is_file() and path.stat().st_size >= ARROW_AFTER_BYTES:
+                return mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+    except (OSError, ValueError):
+        pass  # reported by read_bytes, with its messages; a file that cannot be mapped is read
+    return read_bytes(path, what)
+
+
+def data_start(buf: Buffer, start: int) -> int:
     """The byte offset of the first line at or after ``start`` that is neither blank nor a
     comment (``len(buf)`` or more when there is none)."""
     pos = start
@@ -105,6 +127,24 @@ def data_start(buf: bytes, start: int) -> int:
     return pos
 
 
+def first_data_line(buf: Buffer, *, skip_comments: bool = False) -> tuple[int, bytes] | None:
+    """(1-based line number, content) of the first non-blank line (and not a comment, when
+    ``skip_comments``) among the first 64 lines."""
+    pos = 0
+    n = len(buf)
+    for number in range(1, 65):
+        if pos > n:
+            break
+        end = buf.find(b"\n", pos)
+        end = n if end < 0 else end
+        line = buf[pos:end]
+        stripped = line.strip()
+        if stripped and not (skip_comments and stripped.startswith(b"#")):
+            return number, line
+        pos = end + 1
+    return None
+
+
 _BLANKS = re.compile(rb"[ \t\r]+")
 _BLANKS_OR_COMMAS = re.compile(rb"[ \t\r,]+")
 
@@ -116,7 +156,7 @@ def _fields(line: bytes, comma: bool) -> list[bytes]:
 
 
 def read_numbers(
-    path: Path, buf: bytes, *, ncols: int, rule: str, start: int = 0, comma: bool = False
+    path: Path, buf: Buffer, *, ncols: int, rule: str, start: int = 0, comma: bool = False
 ) -> NumberTable:
     """The rows of exactly ``ncols`` numbers in ``buf`` from byte ``start`` on (see the
     module's documentation); ``rule`` is the format rule quoted by messages.
@@ -126,7 +166,7 @@ def read_numbers(
             ``path:LINE: 'TOKEN' is not a number; RULE``, for the first such line.
     """
     pos = data_start(buf, start)
-    first_line = buf.count(b"\n", 0, pos) + 1
+    first_line = buf[:pos].count(b"\n") + 1
     if pos >= len(buf):
         empty = np.zeros((0, ncols), dtype=np.float64)
         return NumberTable(empty, first_line, True, buf, start, comma)
@@ -134,6 +174,8 @@ def read_numbers(
         values = _read_regular(buf, pos, ncols, comma)
         if values is not None:
             return NumberTable(values, first_line, True, buf, start, comma)
+    if not isinstance(buf, bytes):
+        buf = buf[:]  # loadtxt and the line reader take bytes
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -180,7 +222,7 @@ def _read_lines(
     return NumberTable(values, lines[0] if lines else first, consecutive, buf, start, comma)
 
 
-def _read_regular(buf: bytes, pos: int, ncols: int, comma: bool) -> npt.NDArray[np.float64] | None:
+def _read_regular(buf: Buffer, pos: int, ncols: int, comma: bool) -> npt.NDArray[np.float64] | None:
     """The rows from byte ``pos`` (the first data line) by pyarrow's CSV reader, or None
     when a line is not ``ncols`` finite numbers separated by one blank (or comma), or the
     table has a carriage return."""
@@ -190,10 +232,16 @@ def _read_regular(buf: bytes, pos: int, ncols: int, comma: bool) -> npt.NDArray[
     import pyarrow.csv as pacsv
 
     names = [f"f{i}" for i in range(ncols)]
+    # Batch by batch into one column-major array (the readers take columns, which are then
+    # contiguous) that has room for every row that could be there: its pages beyond the rows
+    # found are never touched, and no second table of all the numbers is made.
+    out = np.empty((ncols, (len(buf) - pos) // (2 * ncols) + 1), dtype=np.float64)
+    rows = 0
     try:
-        table = pacsv.read_csv(
+        reader = pacsv.open_csv(
             pa.BufferReader(pa.py_buffer(buf).slice(pos)),
-            read_options=pacsv.ReadOptions(column_names=names),
+            # One thread: as fast as several when the machine has other work.
+            read_options=pacsv.ReadOptions(column_names=names, use_threads=False),
             parse_options=pacsv.ParseOptions(
                 delimiter="," if comma else " ", quote_char=False, ignore_empty_lines=False
             ),
@@ -203,20 +251,21 @@ def _read_regular(buf: bytes, pos: int, ncols: int, comma: bool) -> npt.NDArray[
                 strings_can_be_null=False,
             ),
         )
+        for batch in reader:
+            end = rows + batch.num_rows
+            for i, column in enumerate(batch.columns):
+                if column.null_count:
+                    return None
+                # (A column's ``to_numpy`` would import pandas, which takes longer than the
+                # whole parse.)
+                data = np.frombuffer(
+                    column.buffers()[1], np.float64, len(column), 8 * column.offset
+                )
+                out[i, rows:end] = data
+            rows = end
     except (pa.ArrowException, ValueError):
         return None  # a wrong field count, an empty field, or a field that is not a number
-    # Column-major: the readers take columns, which are then contiguous. (A column's
-    # ``to_numpy`` would import pandas, which takes longer than the whole parse.)
-    out = np.empty((ncols, table.num_rows), dtype=np.float64)
-    for i in range(ncols):
-        row = 0
-        for chunk in table.column(i).chunks:
-            if chunk.null_count:
-                return None
-            data = chunk.buffers()[1]
-            n = len(chunk)
-            out[i, row : row + n] = np.frombuffer(data, np.float64, n, 8 * chunk.offset)
-            row += n
+    out = out[:, :rows]
     # NaN, infinities (and "nan(...)", which Python's float refuses) are left to the other
     # readers, which also name the line of a bad one.
     if not bool(np.isfinite(out).all()):

@@ -17,11 +17,10 @@ from typing import Literal
 import numpy as np
 import numpy.typing as npt
 
-from mrscore.adapters._scan import read_bytes, read_numbers
+from mrscore.adapters._scan import first_data_line, read_numbers, read_table
 from mrscore.adapters.poses import (
     FileFormat,
     ReadOptions,
-    first_data_line,
     first_row,
     make_trajectory,
     quaternion_yaw,
@@ -176,7 +175,7 @@ def read_csv(
             numbers, or invalid poses.
     """
     p = Path(path)
-    buf = read_bytes(p, "CSV trajectory")
+    buf = read_table(p, "CSV trajectory")
     first = first_data_line(buf)
     if first is None:
         raise AdapterError(f"{p}: holds no poses; a CSV trajectory has one pose a line")

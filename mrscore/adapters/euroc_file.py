@@ -7,11 +7,10 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from mrscore.adapters._scan import read_bytes, read_numbers
+from mrscore.adapters._scan import first_data_line, read_numbers, read_table
 from mrscore.adapters.poses import (
     FileFormat,
     ReadOptions,
-    first_data_line,
     make_trajectory,
     planarity_warning,
     quaternion_tilt_cos,
@@ -35,7 +34,7 @@ def read_euroc(
         AdapterError: a line without the leading 8 numbers, or invalid poses.
     """
     p = Path(path)
-    buf = read_bytes(p, "EuRoC ground-truth")
+    buf = read_table(p, "EuRoC ground-truth")
     first = first_data_line(buf, skip_comments=True)
     if first is None:
         raise AdapterError(f"{p}: holds no poses; {RULE}")

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from mrscore.adapters._scan import read_bytes, read_numbers
+from mrscore.adapters._scan import read_numbers, read_table
 from mrscore.adapters.poses import (
     FileFormat,
     ReadOptions,
@@ -51,7 +51,7 @@ def read_kitti(
         )
     if rate_hz is not None and not (rate_hz > 0 and math.isfinite(rate_hz)):
         raise AdapterError(f"{p}: rate_hz = {rate_hz!r}: must be a positive number of hertz")
-    table = read_numbers(p, read_bytes(p, "KITTI pose"), ncols=12, rule=RULE)
+    table = read_numbers(p, read_table(p, "KITTI pose"), ncols=12, rule=RULE)
     v = table.values
     n = v.shape[0]
     if n == 0:
@@ -61,7 +61,7 @@ def read_kitti(
     elif isinstance(timestamps, str | Path):
         tp = Path(timestamps)
         rule = "a times file has one number (seconds) a line"
-        t = read_numbers(tp, read_bytes(tp, "KITTI times"), ncols=1, rule=rule).values[:, 0]
+        t = read_numbers(tp, read_table(tp, "KITTI times"), ncols=1, rule=rule).values[:, 0]
     else:
         t = np.asarray(timestamps, dtype=np.float64).reshape(-1)
     if t.shape[0] != n:

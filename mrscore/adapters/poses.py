@@ -207,24 +207,6 @@ def _check_finite(
     )
 
 
-def first_data_line(buf: bytes, *, skip_comments: bool = False) -> tuple[int, bytes] | None:
-    """(1-based line number, content) of the first non-blank line (and not a comment, when
-    ``skip_comments``) among the first 64 lines."""
-    pos = 0
-    n = len(buf)
-    for number in range(1, 65):
-        if pos > n:
-            break
-        end = buf.find(b"\n", pos)
-        end = n if end < 0 else end
-        line = buf[pos:end]
-        stripped = line.strip()
-        if stripped and not (skip_comments and stripped.startswith(b"#")):
-            return number, line
-        pos = end + 1
-    return None
-
-
 def first_row(head: bytes) -> bytes | None:
     """The first line of ``head`` that holds anything but a comment, comment removed and
     stripped (the last line of ``head`` is left out when it may be cut); None when none."""

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mrscore.adapters._scan import read_bytes, read_numbers
+from mrscore.adapters._scan import read_numbers, read_table
 from mrscore.adapters.poses import (
     FileFormat,
     ReadOptions,
@@ -34,12 +34,12 @@ def read_tum(
             NaN poses, stamps that do not increase, or a file without poses.
     """
     p = Path(path)
-    table = read_numbers(p, read_bytes(p, "TUM trajectory"), ncols=8, rule=RULE)
+    table = read_numbers(p, read_table(p, "TUM trajectory"), ncols=8, rule=RULE)
     if table.values.shape[0] == 0:
         raise AdapterError(f"{p}: holds no poses; {RULE}, one line per pose")
     # One contiguous array per field: the element-wise work below is then several times
     # faster than on the strided columns of a row-major table.
-    t, x, y, z, qx, qy, qz, qw = np.ascontiguousarray(table.values.T)
+    t, x, y, z, qx, qy, qz, qw = (np.ascontiguousarray(c) for c in table.values.T)
     zero_q = (qx == 0) & (qy == 0) & (qz == 0) & (qw == 0)
     if bool(zero_q.any()):
         raise AdapterError(
