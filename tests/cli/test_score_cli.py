@@ -754,3 +754,33 @@ def test_a_map_yaml_as_ros_tools_write_it(
     m = json.loads(out)["metrics"]
     assert m["map_completeness"] == pytest.approx(0.5)  # the hand values of the fixture
     assert m["map_quality"] == pytest.approx(0.48)
+
+
+def test_a_registered_format_through_the_cli(
+    world: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A format added from outside the package (one reader, one entry in the table) is read
+    by ``--format NAME`` and by its suffix."""
+    from mrscore.adapters.poses import FileFormat, ReadOptions, make_trajectory
+    from mrscore.adapters.trajectory_formats import TRAJECTORY_FORMATS
+    from mrscore.trajectories.trajectory import Trajectory
+
+    def read_semicolons(path: Path, options: ReadOptions) -> Trajectory:
+        rows = [line.split(";") for line in path.read_text().splitlines() if line.strip()]
+        t, x, y, yaw = np.array(rows, dtype=np.float64).T
+        return make_trajectory(path, t, x, y, yaw, first_line=1, source=options.source)
+
+    # robot_0 as in the world (4 m), robot_1 (3 m) stays a TUM file: the cost is 7 m
+    (world / "robot_0.semi").write_text("".join(f"{t};2.5;{2.5 + t};0\n" for t in range(5)))
+    args = ["score", "--setup", str(world / "setup.yaml"), "--map", str(world / "explored.yaml")]
+    args += ["--trajectory", str(world / "robot_0.semi"), "--json"]
+    code, _out, err = run_cli([*args, "--format", "semicolons"], monkeypatch, capsys)
+    assert code == 1 and "--format = 'semicolons': use auto, tum, kitti, euroc, csv or" in err
+    monkeypatch.setitem(TRAJECTORY_FORMATS, "semicolons", FileFormat(read_semicolons, (".semi",)))
+    code, out, err = run_cli([*args, "--format", "semicolons"], monkeypatch, capsys)
+    assert code == 0, err
+    assert json.loads(out)["metrics"]["exploration_cost"] == pytest.approx(4.0)
+    both = [*args, "--trajectory", f"robot_1={world / 'robot_1.tum'}"]
+    code, out, err = run_cli(both, monkeypatch, capsys)  # auto: by the suffix of each file
+    assert code == 0, err
+    assert json.loads(out)["metrics"]["exploration_cost"] == pytest.approx(7.0)
