@@ -14,8 +14,6 @@ from mrscore.adapters.poses import (
     first_row,
     make_trajectory,
     planarity_warning,
-    quaternion_tilt_cos,
-    quaternion_yaw,
     write_rows,
 )
 from mrscore.errors import AdapterError
@@ -40,23 +38,29 @@ def read_tum(
     # One contiguous array per field: the element-wise work below is then several times
     # faster than on the strided columns of a row-major table.
     t, x, y, z, qx, qy, qz, qw = (np.ascontiguousarray(c) for c in table.values.T)
-    zero_q = (qx == 0) & (qy == 0) & (qz == 0) & (qw == 0)
-    if bool(zero_q.any()):
-        raise AdapterError(
-            f"{p}:{table.line_of(int(np.argmax(zero_q)))}: the quaternion qx qy qz qw is all "
-            "zeros; write a unit quaternion (0 0 0 1 for no rotation)"
-        )
+    # quaternion_yaw and quaternion_tilt_cos, term by term, sharing the squares.
+    sx, sy, sz, sw = qx * qx, qy * qy, qz * qz, qw * qw
+    n2 = sx + sy + sz + sw
+    if not bool(n2.all()):  # also 0 for tiny quaternions
+        zero_q = (qx == 0) & (qy == 0) & (qz == 0) & (qw == 0)
+        if bool(zero_q.any()):
+            raise AdapterError(
+                f"{p}:{table.line_of(int(np.argmax(zero_q)))}: the quaternion qx qy qz qw is "
+                "all zeros; write a unit quaternion (0 0 0 1 for no rotation)"
+            )
     traj = make_trajectory(
         p,
         t,
         x,
         y,
-        quaternion_yaw(qx, qy, qz, qw),
+        np.arctan2(2.0 * (qw * qz + qx * qy), sw + sx - sy - sz),
         line_of=table.line_of,
         source=source,
         allow_unsorted=allow_unsorted,
     )
-    planarity_warning(p, z, quaternion_tilt_cos(qx, qy, qz, qw))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tilt_cos = 1.0 - 2.0 * (sx + sy) / n2
+    planarity_warning(p, z, tilt_cos)
     return traj
 
 
