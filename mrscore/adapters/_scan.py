@@ -19,6 +19,7 @@ import io
 import mmap
 import re
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -156,10 +157,18 @@ def _fields(line: bytes, comma: bool) -> list[bytes]:
 
 
 def read_numbers(
-    path: Path, buf: Buffer, *, ncols: int, rule: str, start: int = 0, comma: bool = False
+    path: Path,
+    buf: Buffer,
+    *,
+    ncols: int,
+    rule: str,
+    start: int = 0,
+    comma: bool = False,
+    regular: bool = True,
 ) -> NumberTable:
     """The rows of exactly ``ncols`` numbers in ``buf`` from byte ``start`` on (see the
-    module's documentation); ``rule`` is the format rule quoted by messages.
+    module's documentation); ``rule`` is the format rule quoted by messages. ``regular=False``
+    does not offer the table to pyarrow's reader (a caller that found it is not regular).
 
     Raises:
         AdapterError: ``path:LINE: RULE, found N`` for a row of another width, or
@@ -170,7 +179,7 @@ def read_numbers(
     if pos >= len(buf):
         empty = np.zeros((0, ncols), dtype=np.float64)
         return NumberTable(empty, first_line, True, buf, start, comma)
-    if len(buf) - pos >= ARROW_AFTER_BYTES:
+    if regular and len(buf) - pos >= ARROW_AFTER_BYTES:
         values = _read_regular(buf, pos, ncols, comma)
         if values is not None:
             return NumberTable(values, first_line, True, buf, start, comma)
@@ -222,21 +231,35 @@ def _read_lines(
     return NumberTable(values, lines[0] if lines else first, consecutive, buf, start, comma)
 
 
-def _read_regular(buf: Buffer, pos: int, ncols: int, comma: bool) -> npt.NDArray[np.float64] | None:
-    """The rows from byte ``pos`` (the first data line) by pyarrow's CSV reader, or None
-    when a line is not ``ncols`` finite numbers separated by one blank (or comma), or the
-    table has a carriage return."""
+class NotRegularError(Exception):
+    """Raised by :func:`regular_batches` for a table that only the other readers read."""
+
+
+def row_capacity(buf: Buffer, pos: int, ncols: int) -> int:
+    """An upper bound on the rows from byte ``pos`` on: a row takes at least two bytes a
+    field. Arrays of this length are allocated, not filled, so their pages beyond the rows
+    found are never touched."""
+    return (len(buf) - pos) // (2 * ncols) + 1
+
+
+def regular_batches(
+    buf: Buffer, pos: int, ncols: int, comma: bool
+) -> Iterator[list[npt.NDArray[np.float64]]]:
+    """The rows from byte ``pos`` (the first data line) by pyarrow's CSV reader, in batches
+    of consecutive rows of about a megabyte of text: each batch is ``ncols`` float64 column
+    arrays (read-only), so that a reader may reduce it while it is in the cache.
+
+    Raises:
+        NotRegularError: a line is not ``ncols`` finite numbers separated by one blank (or one
+            comma when ``comma``), or the table has a carriage return; possibly after some
+            batches were given.
+    """
     if buf.find(b"\r", pos) >= 0:
-        return None
+        raise NotRegularError
     import pyarrow as pa
     import pyarrow.csv as pacsv
 
     names = [f"f{i}" for i in range(ncols)]
-    # Batch by batch into one column-major array (the readers take columns, which are then
-    # contiguous) that has room for every row that could be there: its pages beyond the rows
-    # found are never touched, and no second table of all the numbers is made.
-    out = np.empty((ncols, (len(buf) - pos) // (2 * ncols) + 1), dtype=np.float64)
-    rows = 0
     try:
         reader = pacsv.open_csv(
             pa.BufferReader(pa.py_buffer(buf).slice(pos)),
@@ -252,22 +275,34 @@ def _read_regular(buf: Buffer, pos: int, ncols: int, comma: bool) -> npt.NDArray
             ),
         )
         for batch in reader:
-            end = rows + batch.num_rows
-            for i, column in enumerate(batch.columns):
-                if column.null_count:
-                    return None
+            columns = []
+            for column in batch.columns:
                 # (A column's ``to_numpy`` would import pandas, which takes longer than the
                 # whole parse.)
-                data = np.frombuffer(
-                    column.buffers()[1], np.float64, len(column), 8 * column.offset
-                )
-                out[i, rows:end] = data
-            rows = end
+                data = column.buffers()[1]
+                values = np.frombuffer(data, np.float64, len(column), 8 * column.offset)
+                # NaN, infinities (and "nan(...)", which Python's float refuses) are left to
+                # the other readers, which also name the line of a bad one.
+                if column.null_count or not bool(np.isfinite(values).all()):
+                    raise NotRegularError
+                columns.append(values)
+            yield columns
     except (pa.ArrowException, ValueError):
-        return None  # a wrong field count, an empty field, or a field that is not a number
-    out = out[:, :rows]
-    # NaN, infinities (and "nan(...)", which Python's float refuses) are left to the other
-    # readers, which also name the line of a bad one.
-    if not bool(np.isfinite(out).all()):
+        # A wrong field count, an empty field, or a field that is not a number.
+        raise NotRegularError from None
+
+
+def _read_regular(buf: Buffer, pos: int, ncols: int, comma: bool) -> npt.NDArray[np.float64] | None:
+    """The rows of :func:`regular_batches` as one table (rows, ncols) whose columns are
+    contiguous, or None when the table is not regular."""
+    out = np.empty((ncols, row_capacity(buf, pos, ncols)), dtype=np.float64)
+    rows = 0
+    try:
+        for columns in regular_batches(buf, pos, ncols, comma):
+            end = rows + columns[0].shape[0]
+            for i, values in enumerate(columns):
+                out[i, rows:end] = values
+            rows = end
+    except NotRegularError:
         return None
-    return out.T
+    return out[:, :rows].T

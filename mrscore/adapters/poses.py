@@ -148,6 +148,38 @@ def make_trajectory(
     Raises:
         AdapterError: no poses, a NaN or infinite value, or stamps that do not increase.
     """
+    xy = np.empty((t_s.shape[0], 2), dtype=np.float64)
+    xy[:, 0] = x_m
+    xy[:, 1] = y_m
+    return trajectory_from_xy(
+        path,
+        t_s,
+        xy,
+        yaw_rad,
+        line_numbers=line_numbers,
+        first_line=first_line,
+        line_of=line_of,
+        source=source,
+        allow_unsorted=allow_unsorted,
+        what=what,
+    )
+
+
+def trajectory_from_xy(
+    path: str | Path,
+    t_s: npt.NDArray[np.float64],
+    xy: npt.NDArray[np.float64],
+    yaw_rad: npt.NDArray[np.float64],
+    *,
+    line_numbers: npt.NDArray[np.int64] | None = None,
+    first_line: int | None = None,
+    line_of: Callable[[int], int] | None = None,
+    source: PoseSource = "ground_truth",
+    allow_unsorted: bool = False,
+    what: str = "pose",
+) -> Trajectory:
+    """:func:`make_trajectory` of positions already in one C-contiguous (N, 2) array, which
+    the trajectory keeps (unless it is sorted)."""
     where = str(path)
 
     def loc(i: int) -> str:
@@ -161,9 +193,6 @@ def make_trajectory(
 
     if t_s.shape[0] == 0:
         raise AdapterError(f"{where}: holds no poses; the file must have at least one {what}")
-    xy = np.empty((t_s.shape[0], 2), dtype=np.float64)
-    xy[:, 0] = x_m
-    xy[:, 1] = y_m
     _check_finite(t_s, xy, yaw_rad, loc, what)
     dt = np.diff(t_s)
     if dt.size and not bool((dt > 0).all()):
@@ -183,7 +212,7 @@ def make_trajectory(
         t_s, xy, yaw_rad = t_s[order], xy[order], yaw_rad[order]
     return Trajectory(
         t_s=np.ascontiguousarray(t_s, dtype=np.float64),
-        xy_m=xy,
+        xy_m=np.ascontiguousarray(xy, dtype=np.float64),
         yaw_rad=np.ascontiguousarray(yaw_rad, dtype=np.float64),
         source=source,
     )

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import re
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mrscore.adapters import _scan
+from mrscore.adapters import _scan, tum_file
 from mrscore.adapters.trajectory_files import (
     AdapterWarning,
     detect_format,
@@ -374,29 +375,37 @@ def test_large_file_readers_give_the_same_trajectory_and_warnings(
     want, want_warnings = read()
     assert any("tilt up to" in w for w in want_warnings)
     monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
-    used = []
-    real = _scan._read_regular
-    monkeypatch.setattr(_scan, "_read_regular", lambda *a: used.append(real(*a)) or used[-1])
+    read_through: list[int] = []
+    real = _scan.regular_batches
+
+    def batches(*args: object) -> Iterator[list[np.ndarray]]:
+        yield from real(*args)  # type: ignore[arg-type]
+        read_through.append(1)
+
+    monkeypatch.setattr(tum_file, "regular_batches", batches)
     got, got_warnings = read()
-    assert len(used) == 1 and used[0] is not None  # read by pyarrow
+    assert read_through == [1]  # read by pyarrow, batch by batch
     for field in ("t_s", "xy_m", "yaw_rad"):
         assert np.array_equal(getattr(got, field), getattr(want, field)), field
     assert got_warnings == want_warnings
 
 
-def test_a_large_regular_file_is_read_by_pyarrow(
+def test_a_large_irregular_tum_file_is_read_once_by_pyarrow(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     path = tmp_path / "big.tum"
     _awkward_tum(path, 500, 3)
+    with path.open("a") as fh:
+        fh.write("\n")  # a blank line at the end: not for pyarrow's reader
     monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
-    found = []
-    real = _scan._read_regular
-    monkeypatch.setattr(_scan, "_read_regular", lambda *a: found.append(real(*a)) or found[-1])
+    tried = []
+    real = _scan.regular_batches
+    monkeypatch.setattr(tum_file, "regular_batches", lambda *a: tried.append(1) or real(*a))
+    monkeypatch.setattr(_scan, "regular_batches", lambda *a: tried.append(2) or real(*a))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", AdapterWarning)
-        read_tum(path)
-    assert found[0] is not None and found[0].shape == (500, 8)
+        assert len(read_tum(path)) == 500
+    assert tried == [1]  # then loadtxt, without trying pyarrow again
 
 
 @pytest.mark.parametrize(
