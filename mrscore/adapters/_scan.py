@@ -8,9 +8,10 @@ width, a field that is not a number) or reads what only Python's ``float`` takes
 
 A large table (:data:`ARROW_AFTER_BYTES` or more) in which every line after the leading
 comments is a row of finite numbers separated by exactly one blank (or comma), without
-carriage returns, is read by pyarrow's CSV reader instead: its numbers are correctly rounded
-too, and it parses several times faster than ``loadtxt``, which is what lets ``mrscore score``
-read a million poses in a fraction of a second. Any other table goes to ``loadtxt`` as above.
+carriage returns, is read by pyarrow's CSV reader instead (:func:`regular_batches`): its
+numbers are correctly rounded too, and it parses several times faster than ``loadtxt``, which
+is what lets ``mrscore score`` read a million poses in a fraction of a second. Such a file is
+mapped, not read into memory (:func:`read_table`). Any other table goes to ``loadtxt`` as above.
 """
 
 from __future__ import annotations
@@ -46,6 +47,9 @@ class NumberTable:
         first_line: the 1-based line of the first row.
         consecutive: the rows are the consecutive lines from ``first_line`` on (no blank or
             comment line between them); otherwise :attr:`line_numbers` finds each row's line.
+        buf, start, comma: the table's bytes, where its rows start and whether commas
+            separate fields (for :attr:`line_numbers`, which is made only when asked for: a
+            message needs one line, not all).
     """
 
     values: npt.NDArray[np.float64]

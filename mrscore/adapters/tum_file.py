@@ -1,5 +1,12 @@
 """TUM RGB-D trajectory files: ``timestamp tx ty tz qx qy qz qw`` a line (seconds, metres,
-unit quaternion), fields separated by blanks, ``#`` starts a comment."""
+unit quaternion), fields separated by blanks, ``#`` starts a comment.
+
+A large regular file (the files recorders write) is reduced batch by batch as pyarrow parses
+it (:func:`_read_regular_tum`): the scorer benchmark's fresh ``mrscore score`` of a million
+poses takes about 20 % longer, and 100 MB more memory, when the whole table is built first.
+Every other file is read by :func:`mrscore.adapters._scan.read_numbers`, as the other text
+formats are.
+"""
 
 from __future__ import annotations
 
