@@ -43,7 +43,8 @@ def detect_format(path: str | Path) -> TrajectoryFormat:
     formats that share the suffix (``.csv``: EuRoC, whose first line starts with
     ``#timestamp``, and CSV), the first whose sniff accepts the file, else the last of them.
     A file whose suffix no format claims is of the first format whose sniff accepts it: 8
-    blank-separated numbers on the first line are TUM, 12 KITTI, a comma CSV.
+    blank-separated numbers on the first line are TUM, 12 KITTI, a first line starting with
+    ``#timestamp`` EuRoC, a comma CSV.
 
     Raises:
         AdapterError: the format cannot be told.

@@ -119,6 +119,7 @@ def test_unknown_format_names_the_registered_ones(tmp_path: Path) -> None:
         ("a.txt", "# h\n1 2 3 4 5 6 7 8\n", "tum"),  # no suffix: the first line's fields
         ("a.txt", "1 2 3 4 5 6 7 8 9 10 11 12\n", "kitti"),
         ("a.txt", "1,2,3,4,5,6,7,8\n", "csv"),
+        ("gt.txt", "#timestamp [ns],x\n1,2\n", "euroc"),  # nanosecond stamps, not seconds
     ],
 )
 def test_auto_detection_of_the_shipped_formats(
