@@ -11,7 +11,7 @@ The public API (``docs/api.md``); every name is imported on first use::
     setup = mrscore.load_setup("paper2015/maze-n4-v1")     # an id or a setup file
     runlog = mrscore.simulate(setup, seed=setup.protocol.seed_for(0))
     card = mrscore.score_run(runlog, setup)                 # the five metrics and the extras
-    card = mrscore.score_files(setup, trajectories=["robot_0.tum"]).card  # foreign logs
+    card = mrscore.score_files(setup, trajectories=[("robot_0", "robot_0.tum")]).card
 """
 
 import lazy_loader

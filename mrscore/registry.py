@@ -126,6 +126,12 @@ class Registry(Generic[T]):
         self._load_entry_points()
         return sorted(self._entries)
 
+    def in_order(self) -> list[str]:
+        """Every registered name in the order of registration (entry points last), for
+        registries whose order means something (the order of format detection)."""
+        self._load_entry_points()
+        return list(self._entries)
+
     def __contains__(self, name: object) -> bool:
         self._load_entry_points()
         return name in self._entries

@@ -44,3 +44,12 @@ def test_a_reference_id_loads_and_a_sweep_is_refused() -> None:
     assert mrscore.load_setup("paper2015/maze-n4-v1").fleet.size == 4
     with pytest.raises(mrscore.MrscoreError, match="is a sweep of"):
         mrscore.load_setup("paper2015/sweep-v1")
+
+
+def test_foreign_logs_are_scored_through_the_api(tmp_path: Path) -> None:
+    setup = build_setup(tmp_path)
+    tum = tmp_path / "robot_0.tum"
+    tum.write_text("0 1.0 1.0 0 0 0 0 1\n1 2.0 1.0 0 0 0 0 1\n2 3.0 1.0 0 0 0 0 1\n")
+    result = mrscore.score_files(setup, trajectories=[("robot_0", tum)])
+    assert result.card.status == "unknown"  # no map: only the cost is defined
+    assert result.card.metrics["exploration_cost"].value == pytest.approx(2.0)

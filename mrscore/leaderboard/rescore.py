@@ -63,7 +63,7 @@ def ingest_foreign(foreign: ForeignLogs, root: Path, setup: Setup) -> RunLog:
     Raises:
         MrscoreError: the logs or the profile cannot be read (one line).
     """
-    from mrscore.adapters.ingest import ingest
+    from mrscore.adapters.ingest import IngestOptions, ingest
 
     profile = None if foreign.profile is None else load_bundle_profile(foreign.profile, root)
     return ingest(
@@ -72,12 +72,14 @@ def ingest_foreign(foreign: ForeignLogs, root: Path, setup: Setup) -> RunLog:
         trajectories=[(t.robot, root / t.path) for t in foreign.trajectories],
         bags=[root / b for b in foreign.bags],
         profile=profile,
-        align=foreign.align,
-        clock=foreign.clock,
-        trajectory_format=foreign.trajectory_format,
-        trajectory_source=foreign.pose_source,
-        allow_unsorted=foreign.allow_unsorted,
-        kitti_rate_hz=foreign.kitti_rate_hz,
+        options=IngestOptions(
+            align=foreign.align,
+            clock=foreign.clock,
+            trajectory_format=foreign.trajectory_format,
+            trajectory_source=foreign.pose_source,
+            allow_unsorted=foreign.allow_unsorted,
+            kitti_rate_hz=foreign.kitti_rate_hz,
+        ),
     )
 
 

@@ -9,15 +9,14 @@ import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any
 
-from mrscore.adapters.ingest import AlignMode, MapInput, TrajectoryInput, ingest
-from mrscore.adapters.trajectory_files import AdapterWarning, TrajectoryFormat
+from mrscore.adapters.ingest import AlignMode, IngestOptions, MapInput, TrajectoryInput, ingest
+from mrscore.adapters.poses import AdapterWarning
 from mrscore.errors import AdapterError, MrscoreError
 from mrscore.runlog.model import RunLog
 from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
-from mrscore.trajectories.trajectory import PoseSource
 
 if TYPE_CHECKING:
     from mrscore.adapters.profile import AdapterProfile
@@ -65,12 +64,6 @@ def parse_align(text: str) -> AlignMode:
     return (values[0], values[1], values[2])
 
 
-def score_files(*args: Any, **kwargs: Any) -> ForeignScore:
-    """Score the logs of a run made outside mrscore (``mrscore.score_files``): the same as
-    :func:`score_foreign`, under the name of the public API (``docs/api.md``)."""
-    return score_foreign(*args, **kwargs)
-
-
 def score_foreign(
     setup: str | Setup,
     *,
@@ -78,26 +71,20 @@ def score_foreign(
     trajectories: Sequence[TrajectoryInput] = (),
     bags: Sequence[Path | str] = (),
     profile: str | Path | AdapterProfile | None = None,
-    align: AlignMode = "none",
-    clock: Literal["header", "record"] | None = None,
     files_dir: Path | str | None = None,
     runlog_dir: Path | str | None = None,
-    trajectory_format: TrajectoryFormat = "auto",
-    trajectory_source: PoseSource | None = None,
-    allow_unsorted: bool = False,
-    kitti_rate_hz: float | None = None,
+    options: IngestOptions | None = None,
     out_dir: Path | str | None = None,
-    progress: bool = False,
     strict: bool = False,
 ) -> ForeignScore:
     """Read foreign logs (or a native RunLog folder), score them against the setup, and write
     the RunLog and ScoreCard to ``out_dir`` when given.
 
-    Args: as :func:`mrscore.adapters.ingest.ingest`; ``setup`` is a setup, a reference id or a
-    setup file; ``profile`` a profile, a shipped profile's name or a profile file;
-    ``runlog_dir`` a RunLog folder scored as it is (nothing else may be given then).
+    Args: as :func:`mrscore.adapters.ingest.ingest` (``options`` too); ``setup`` is a setup, a
+    reference id or a setup file; ``profile`` a profile, a shipped profile's name or a profile
+    file; ``runlog_dir`` a RunLog folder scored as it is (nothing else may be given then).
     Findings about the logs (pose jumps, poses out of the plane) are
-    :class:`~mrscore.adapters.trajectory_files.AdapterWarning` warnings; ``strict`` makes
+    :class:`~mrscore.adapters.poses.AdapterWarning` warnings; ``strict`` makes
     the first of them an error, raised before anything is written.
 
     Raises:
@@ -140,14 +127,8 @@ def score_foreign(
                     trajectories=trajectories,
                     bags=bags,
                     profile=prof,
-                    align=align,
-                    clock=clock,
-                    progress=progress,
                     files_dir=files_dir,
-                    trajectory_format=trajectory_format,
-                    trajectory_source=trajectory_source,
-                    allow_unsorted=allow_unsorted,
-                    kitti_rate_hz=kitti_rate_hz,
+                    options=options,
                 )
             card = score_run(runlog, the_setup)
             _warn_about_card(card, None if runlog_dir is None else Path(runlog_dir))
@@ -164,6 +145,10 @@ def score_foreign(
         written = _write_out(out, runlog if runlog_dir is None else None, card, write_scorecard)
     return ForeignScore(runlog=runlog, card=card, out_dir=out, written=written)
 
+
+
+#: ``mrscore.score_files``: the public API's name of :func:`score_foreign` (``docs/api.md``).
+score_files = score_foreign
 
 def _warn_about_card(card: ScoreCard, runlog_dir: Path | None) -> None:
     """Warnings a user should read beside the scores: what the inputs did not define, a map
@@ -296,6 +281,7 @@ def summary_json(result: ForeignScore) -> dict[str, Any]:
 __all__ = [
     "ForeignScore",
     "parse_align",
+    "score_files",
     "score_foreign",
     "split_robot",
     "summary_json",

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import re
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mrscore.adapters import _scan, trajectory_files
+from mrscore.adapters import _scan, tum_file
 from mrscore.adapters.trajectory_files import (
     AdapterWarning,
     detect_format,
@@ -109,15 +110,12 @@ TUM_ERRORS = [
 ]
 
 
-@pytest.fixture(params=["small", "pyarrow", "pyarrow, two threads"])
+@pytest.fixture(params=["small", "pyarrow"])
 def reader(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
-    """Each way a TUM file is read: as a small file; as a large one through pyarrow (the file
-    mapped, rows reduced batch by batch); and in two halves by two threads."""
+    """Each way a TUM file is read: as a small file, and as a large one (offered to pyarrow's
+    CSV reader first)."""
     if request.param != "small":
         monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
-    if request.param.endswith("two threads"):
-        monkeypatch.setattr(trajectory_files, "TWO_THREADS_AFTER_BYTES", 0)
-        monkeypatch.setattr(trajectory_files, "_cpus", lambda: 2)
     return str(request.param)
 
 
@@ -377,19 +375,37 @@ def test_large_file_readers_give_the_same_trajectory_and_warnings(
     want, want_warnings = read()
     assert any("tilt up to" in w for w in want_warnings)
     monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
-    batches = []
-    real = _scan.arrow_batches
-    monkeypatch.setattr(_scan, "arrow_batches", lambda *a: batches.append(a) or real(*a))
-    monkeypatch.setattr(_scan, "ARROW_BLOCK_BYTES", 4096)  # many batches
-    monkeypatch.setattr(trajectory_files, "TWO_THREADS_AFTER_BYTES", 0)
-    for threads in (1, 2):
-        monkeypatch.setattr(trajectory_files, "_cpus", lambda threads=threads: threads)
-        batches.clear()
-        got, got_warnings = read()
-        assert len(batches) == threads  # one reader a half
-        for field in ("t_s", "xy_m", "yaw_rad"):
-            assert np.array_equal(getattr(got, field), getattr(want, field)), field
-        assert got_warnings == want_warnings
+    read_through: list[int] = []
+    real = _scan.regular_batches
+
+    def batches(*args: object) -> Iterator[list[np.ndarray]]:
+        yield from real(*args)  # type: ignore[arg-type]
+        read_through.append(1)
+
+    monkeypatch.setattr(tum_file, "regular_batches", batches)
+    got, got_warnings = read()
+    assert read_through == [1]  # read by pyarrow, batch by batch
+    for field in ("t_s", "xy_m", "yaw_rad"):
+        assert np.array_equal(getattr(got, field), getattr(want, field)), field
+    assert got_warnings == want_warnings
+
+
+def test_a_large_irregular_tum_file_is_read_once_by_pyarrow(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    path = tmp_path / "big.tum"
+    _awkward_tum(path, 500, 3)
+    with path.open("a") as fh:
+        fh.write("\n")  # a blank line at the end: not for pyarrow's reader
+    monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
+    tried = []
+    real = _scan.regular_batches
+    monkeypatch.setattr(tum_file, "regular_batches", lambda *a: tried.append(1) or real(*a))
+    monkeypatch.setattr(_scan, "regular_batches", lambda *a: tried.append(2) or real(*a))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", AdapterWarning)
+        assert len(read_tum(path)) == 500
+    assert tried == [1]  # then loadtxt, without trying pyarrow again
 
 
 @pytest.mark.parametrize(
@@ -407,7 +423,7 @@ def test_large_file_readers_give_the_same_trajectory_and_warnings(
         (2906, "", r"big\.tum:2907: time stamp"),  # a blank line, then a step back
     ],
 )
-def test_errors_in_either_half_name_their_line(
+def test_errors_in_a_large_file_name_their_line(
     tmp_path: Path,
     monkeypatch: pytest.MonkeyPatch,
     line: int,
@@ -422,8 +438,6 @@ def test_errors_in_either_half_name_their_line(
     path = tmp_path / "big.tum"
     path.write_text("\n".join(lines) + "\n")
     monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
-    monkeypatch.setattr(trajectory_files, "TWO_THREADS_AFTER_BYTES", 0)
-    monkeypatch.setattr(trajectory_files, "_cpus", lambda: 2)
     if message is None:
         assert len(read_tum(path)) == 3000
         return
@@ -462,26 +476,8 @@ def test_large_csv_euroc_and_kitti_files_read_alike(
     want = [r() for r in readers]
     monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
     used = []
-    real = _scan._scan_arrow
-    monkeypatch.setattr(_scan, "_scan_arrow", lambda *a: used.append(1) or real(*a))
+    real = _scan._read_regular
+    monkeypatch.setattr(_scan, "_read_regular", lambda *a: used.append(real(*a)) or used[-1])
     for r, w in zip(readers, want, strict=True):
         _same(r(), w)
-    assert len(used) == 3
-
-
-def test_a_step_back_where_the_halves_meet_is_found(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    monkeypatch.setattr(_scan, "ARROW_AFTER_BYTES", 0)
-    monkeypatch.setattr(trajectory_files, "TWO_THREADS_AFTER_BYTES", 0)
-    monkeypatch.setattr(trajectory_files, "_cpus", lambda: 2)
-    lines = [f"{i} 0 0 0 0 0 0 1" for i in range(1, 2001)]
-    text = "\n".join(lines) + "\n"
-    middle = text.count("\n", 0, len(text) // 2) + 1  # the line holding the middle byte
-    path = tmp_path / "big.tum"
-    for line in range(middle - 1, middle + 3):
-        back = lines.copy()
-        back[line - 1] = f"{line - 1.5} 0 0 0 0 0 0 1"  # not after the line before
-        path.write_text("\n".join(back) + "\n")
-        with pytest.raises(AdapterError, match=rf"big\.tum:{line}: time stamp"):
-            read_tum(path)
+    assert len(used) == 3 and all(v is not None for v in used)
