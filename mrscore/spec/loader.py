@@ -47,7 +47,7 @@ M = TypeVar("M", bound=BaseModel)
 #: kind is first read. Every kind's model lives in this package (the file formats).
 KINDS: Registry[type[SpecModel]] = Registry("kind", error=SpecError)
 for _kind, _target in {
-    "adapter_profile": "mrscore.adapters.profile:AdapterProfile",
+    "adapter_profile": "mrscore.spec.adapter_profile:AdapterProfile",
     "bundle": "mrscore.spec.bundle:BundleManifest",
     "geometry": "mrscore.spec.geometry:Geometry",
     "runlog": "mrscore.spec.runlog:RunMeta",
