@@ -33,9 +33,9 @@ import numpy as np
 from mrscore.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 from mrscore.maps.regions import explorable_region
 from mrscore.maps.resample import resample_to_grid
+from mrscore.metrics.catalog import registered_metrics
 from mrscore.metrics.inputs import prepare_inputs
 from mrscore.metrics.paths import path_length_m
-from mrscore.metrics.registry import registered_metrics
 from mrscore.runlog.io import read_runlog, write_runlog
 from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, RunLog
 from mrscore.spec.runlog import RunMeta

@@ -33,12 +33,12 @@ from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
-from mrscore.spec.scorecard import ScoreCard
 
 from mrscore.runlog.model import RunLog
 from mrscore.scoring.score import score_run
 from mrscore.setups.registry import default_registry
 from mrscore.sim import simulate
+from mrscore.spec.scorecard import ScoreCard
 from mrscore.spec.setup import Setup
 
 #: (setup id, explorer, merger, cap on simulated seconds or None) of the full sample.

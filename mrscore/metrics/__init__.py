@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 import lazy_loader
 
 if TYPE_CHECKING:
+    from mrscore.metrics.catalog import get_metric, registered_metrics
     from mrscore.metrics.coverage import (
         CoverageSeries,
         cells_needed,
@@ -28,7 +29,7 @@ if TYPE_CHECKING:
     from mrscore.metrics.inputs import EndMap, MetricInputs, prepare_inputs
     from mrscore.metrics.paths import fleet_motion_start_s, motion_start_s, path_length_m
     from mrscore.metrics.quality import map_error_cells, tolerant_error_cells
-    from mrscore.metrics.registry import MetricSpec, Outcome, get_metric, metric, registered_metrics
+    from mrscore.metrics.registry import MetricSpec, Outcome, metric
 
 __getattr__, __dir__, _ = lazy_loader.attach(
     __name__,
@@ -44,7 +45,8 @@ __getattr__, __dir__, _ = lazy_loader.attach(
         "inputs": ["EndMap", "MetricInputs", "prepare_inputs"],
         "paths": ["fleet_motion_start_s", "motion_start_s", "path_length_m"],
         "quality": ["map_error_cells", "tolerant_error_cells"],
-        "registry": ["MetricSpec", "Outcome", "get_metric", "metric", "registered_metrics"],
+        "catalog": ["get_metric", "registered_metrics"],
+        "registry": ["MetricSpec", "Outcome", "metric"],
     },
 )
 

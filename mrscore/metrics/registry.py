@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 from mrscore.errors import ScoringError
 from mrscore.registry import Registry
-from mrscore.spec.scorecard import PAPER_METRICS, MetricValue, ScoreCard
+from mrscore.spec.scorecard import MetricValue
 
 if TYPE_CHECKING:
     from mrscore.metrics.inputs import MetricInputs
@@ -122,54 +122,3 @@ def metric(
         return function
 
     return register
-
-
-def registered_metrics() -> dict[str, MetricSpec]:
-    """Every registered metric by name, sorted by name (importing the definitions first)."""
-    _load_definitions()
-    return {name: _REGISTRY.get(name) for name in _REGISTRY.names()}
-
-
-def get_metric(name: str) -> MetricSpec:
-    """The metric called ``name``.
-
-    Raises:
-        ScoringError: for an unknown name (the message suggests the closest registered one).
-    """
-    _load_definitions()
-    return _REGISTRY.get(name)
-
-
-def _load_definitions() -> None:
-    # The definitions register themselves on import; importing here keeps the registry
-    # complete whichever module a caller imported first.
-    import mrscore.metrics.definitions  # noqa: F401
-
-
-def outdated_metrics(card: ScoreCard) -> list[tuple[str, int, int | None]]:
-    """The values of ``card`` computed under an older definition than this mrscore's:
-    ``(key, stored version, current version)``, the current version None for a metric this
-    mrscore no longer has (renamed or retired). Empty for a card scored by this version."""
-    current = {name: spec.version for name, spec in registered_metrics().items()}
-    out: list[tuple[str, int, int | None]] = []
-    for key, mv in card.metrics.items():
-        now = current.get(mv.name)
-        if now is None or mv.version < now:
-            out.append((key, mv.version, now))
-    return out
-
-
-def outdated_note(card: ScoreCard) -> str | None:
-    """One sentence for a user, or None when every value is current: how many of the card's
-    values were computed under an older metric definition, naming the paper's metrics among
-    them."""
-    old = outdated_metrics(card)
-    if not old:
-        return None
-    paper = [k for k, _, _ in old if k in PAPER_METRICS]
-    named = f" (including {', '.join(paper)})" if paper else ""
-    versions = sorted({v for _, v, _ in old})
-    return (
-        f"{len(old)} of {len(card.metrics)} values{named} were computed under an older metric "
-        f"definition (version {', '.join(map(str, versions))}); rescore the run to update them"
-    )

@@ -16,7 +16,7 @@ from mrscore import __version__
 from mrscore._atomic import atomic_write_text
 from mrscore.errors import MrscoreError, ReportError, problem
 from mrscore.maps.grid import OccupancyGrid
-from mrscore.metrics.registry import outdated_note
+from mrscore.metrics.catalog import outdated_note
 from mrscore.report.html import ExportTable, FigureView, export_table, render_page
 from mrscore.report.run import RunView, run_view
 from mrscore.report.sweep import (
@@ -365,7 +365,7 @@ def build_report(
 
 def _outdated_rows_note(rows: Sequence[Mapping[str, Any]]) -> str | None:
     """One sentence when results-table rows hold values of an older metric definition."""
-    from mrscore.metrics.registry import registered_metrics
+    from mrscore.metrics.catalog import registered_metrics
 
     current = {name: spec.version for name, spec in registered_metrics().items()}
     def outdated(row: Mapping[str, Any]) -> bool:

@@ -29,7 +29,7 @@ def crashed_scorecard(
     Status ``failed``; each of the paper's metrics has value ``None`` with the reason (the
     last attempt's error) and ``provenance["crashed"] = True``.
     """
-    from mrscore.metrics.registry import registered_metrics
+    from mrscore.metrics.catalog import registered_metrics
 
     known = registered_metrics()
     last = failures[-1] if failures else {}

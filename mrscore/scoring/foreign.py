@@ -154,7 +154,7 @@ def _warn_about_card(card: ScoreCard, runlog_dir: Path | None) -> None:
     """Warnings a user should read beside the scores: what the inputs did not define, a map
     that is probably in the wrong frame, and a stored ScoreCard of the run computed under an
     older metric definition."""
-    from mrscore.metrics.registry import outdated_note
+    from mrscore.metrics.catalog import outdated_note
 
     if card.status == "unknown":
         warnings.warn(

@@ -14,9 +14,9 @@ from mrscore._atomic import atomic_write_text
 from mrscore.errors import ScoringError, SpecError, problem
 from mrscore.maps.grid import FREE
 from mrscore.maps.resample import map_classes
+from mrscore.metrics.catalog import get_metric, registered_metrics
 from mrscore.metrics.coverage import clock_s, thin_curve
 from mrscore.metrics.inputs import MetricInputs, prepare_inputs
-from mrscore.metrics.registry import get_metric, registered_metrics
 from mrscore.runlog.model import MERGED, InMemoryMaps, RunLog
 from mrscore.spec.scorecard import PAPER_METRICS, MetricValue, RunEnd, ScoreCard
 from mrscore.spec.setup import Setup

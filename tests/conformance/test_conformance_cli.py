@@ -18,9 +18,9 @@ PASSING = ("basic_room_success", "t0_rotation_only")
 #: ``map_completeness`` is halved, as a wrong implementation would.
 _BROKEN = """
 import dataclasses, sys
-from mrscore.metrics import registry
+from mrscore.metrics import catalog, registry
 
-spec = registry.get_metric("map_completeness")
+spec = catalog.get_metric("map_completeness")
 def halved(inputs, _f=spec.function):
     out = _f(inputs)
     return dataclasses.replace(out, value=None if out.value is None else out.value / 2)

@@ -15,9 +15,10 @@ from hypothesis import strategies as st
 from mrscore.errors import ScoringError
 from mrscore.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 from mrscore.maps.regions import explorable_region
+from mrscore.metrics.catalog import get_metric, registered_metrics
 from mrscore.metrics.definitions import NO_MAP_HISTORY, NO_TRAJECTORIES
 from mrscore.metrics.inputs import MetricInputs, prepare_inputs
-from mrscore.metrics.registry import Outcome, get_metric, metric, registered_metrics
+from mrscore.metrics.registry import Outcome, metric
 from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, RunEvent
 from mrscore.spec.scorecard import MetricValue
 from mrscore.trajectories.trajectory import Trajectory

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from scoring_world import box_run, write_box
 
-from mrscore.metrics import registry
+from mrscore.metrics import catalog, registry
 from mrscore.metrics.inputs import MetricInputs
 from mrscore.metrics.registry import Outcome, metric
 from mrscore.scoring.score import score_run
@@ -36,4 +36,4 @@ def test_a_metric_registered_outside_mrscore_is_scored(longest_leg: str, tmp_pat
     # robot_0 walks its 4 m square between t0 = 1 s and t_end = 5 s; robot_1 stands still.
     assert value.value == pytest.approx(4.0)
     assert (value.version, value.unit) == (1, "m")
-    assert registry.get_metric(longest_leg).description.startswith("The distance of the robot")
+    assert catalog.get_metric(longest_leg).description.startswith("The distance of the robot")
