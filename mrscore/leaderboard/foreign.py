@@ -34,14 +34,14 @@ from pydantic import Field
 
 from mrscore.errors import AdapterError, BundleError, MrscoreError, problem
 from mrscore.leaderboard.archive import file_sha256
-from mrscore.leaderboard.pack import (
+from mrscore.leaderboard.rescore import ingest_foreign, load_bundle_profile
+from mrscore.leaderboard.staging import (
     check_new_bundle,
     claims_of,
     copy_folder,
     finish_bundle,
     staged_bundle,
 )
-from mrscore.leaderboard.rescore import ingest_foreign, load_bundle_profile
 from mrscore.spec.base import SpecModel
 from mrscore.spec.bundle import (
     BundleEntry,

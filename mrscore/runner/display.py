@@ -27,7 +27,7 @@ from mrscore.runner.plan import where_text
 
 if TYPE_CHECKING:
     from mrscore.runner.reference import PlannedSweep
-    from mrscore.runner.sweep import RunSummary
+    from mrscore.runner.summary import RunSummary
 
 
 def stdout_console() -> Console:

@@ -82,6 +82,39 @@ class SummaryRow:
         return row
 
 
+@dataclass(frozen=True)
+class RunSummary:
+    """What :func:`mrscore.runner.sweep.run` did.
+
+    Attributes:
+        out_dir: the output folder.
+        planned: runs in the plan.
+        skipped: runs already finished on disk (resume), not run again.
+        executed: runs finished by this invocation.
+        successes: finished runs (all of the plan) whose status is success.
+        failed: ids of runs whose every attempt raised (recorded in their error.json).
+        attempts: attempts made by this invocation (retries included).
+        rows: the summary table, one row per setup × algorithm.
+        plan_path, results_path, summary_path: the files written.
+        report_path: the HTML report, when the report module is installed.
+        wall_s: wall-clock seconds of the invocation.
+    """
+
+    out_dir: Path
+    planned: int
+    skipped: int
+    executed: int
+    successes: int
+    failed: tuple[str, ...]
+    attempts: int
+    rows: tuple[SummaryRow, ...]
+    plan_path: Path
+    results_path: Path
+    summary_path: Path
+    report_path: Path | None = None
+    wall_s: float = 0.0
+
+
 def _csv_number(value: float | None) -> str:
     return "" if value is None or not math.isfinite(value) else repr(float(value))
 

@@ -18,7 +18,6 @@ import contextlib
 import dataclasses
 import time
 import warnings
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -49,7 +48,7 @@ from mrscore.runner.resume import (
     recorded_options,
 )
 from mrscore.runner.store import RunStore, write_error, write_json_atomic
-from mrscore.runner.summary import SummaryRow, print_summary
+from mrscore.runner.summary import RunSummary, print_summary
 from mrscore.runner.task import Task, simulate_and_score
 
 __all__ = [
@@ -71,39 +70,6 @@ __all__ = [
 #: The report links one page per run (final map, trajectories, coverage) up to this many runs;
 #: beyond, rendering every run would take longer than the sweep is worth browsing run by run.
 RUN_PAGES_MAX_RUNS = 24
-
-
-@dataclass(frozen=True)
-class RunSummary:
-    """What :func:`run` did.
-
-    Attributes:
-        out_dir: the output folder.
-        planned: runs in the plan.
-        skipped: runs already finished on disk (resume), not run again.
-        executed: runs finished by this invocation.
-        successes: finished runs (all of the plan) whose status is success.
-        failed: ids of runs whose every attempt raised (recorded in their error.json).
-        attempts: attempts made by this invocation (retries included).
-        rows: the summary table, one row per setup × algorithm.
-        plan_path, results_path, summary_path: the files written.
-        report_path: the HTML report, when the report module is installed.
-        wall_s: wall-clock seconds of the invocation.
-    """
-
-    out_dir: Path
-    planned: int
-    skipped: int
-    executed: int
-    successes: int
-    failed: tuple[str, ...]
-    attempts: int
-    rows: tuple[SummaryRow, ...]
-    plan_path: Path
-    results_path: Path
-    summary_path: Path
-    report_path: Path | None = None
-    wall_s: float = 0.0
 
 
 def run(
