@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from mrscore.adapters.map_server import MAX_ORIGIN_M
+from mrscore.adapters.map_yaml import MAX_ORIGIN_M
 from mrscore.adapters.ros_messages import yaw_of
 from mrscore.errors import AdapterError
 from mrscore.maps.grid import OccupancyGrid

@@ -21,7 +21,7 @@ counted); ``record`` uses the time the message was written to the bag.
 Poses follow the rules of trajectory files: stamps must increase strictly per robot and
 source (``allow_unsorted`` sorts them and drops repeats), and an all-zero quaternion is an
 error. Map messages must have a positive resolution and a finite origin within
-:data:`~mrscore.adapters.map_server.MAX_ORIGIN_M` of their frame. A profile written for the
+:data:`~mrscore.adapters.map_yaml.MAX_ORIGIN_M` of their frame. A profile written for the
 other ROS generation (``ros``) than the bag's gives an
 :class:`~mrscore.adapters.trajectory_files.AdapterWarning`.
 """
