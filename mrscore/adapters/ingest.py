@@ -25,10 +25,6 @@ is False: the scorer then scores the final map but gives no exploration time.
 from __future__ import annotations
 
 import hashlib
-import math
-import os
-import re
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,7 +33,14 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from mrscore import __version__
-from mrscore.adapters.poses import AdapterWarning
+from mrscore.adapters.folder_inputs import files_in_folder
+from mrscore.adapters.ingest_alignment import AlignMode, align_run, parse_align
+from mrscore.adapters.pose_jumps import (
+    JUMP_SPEED_FACTOR,
+    JUMP_TOLERANCE_M,
+    jump_speed_bound_m_s,
+    pose_jumps,
+)
 from mrscore.adapters.trajectory_formats import TrajectoryFormat, read_trajectory
 from mrscore.errors import AdapterError
 from mrscore.runlog.model import MERGED, InMemoryMaps, MapSnapshot, RunLog, natural_key
@@ -46,13 +49,10 @@ from mrscore.spec.setup import Setup
 from mrscore.trajectories.trajectory import PoseSource, Trajectory
 
 if TYPE_CHECKING:
-    # Imported where used: the bag reader, profiles and map alignment are not needed to
-    # score files.
+    # Imported where used: the bag reader and profiles are not needed to score files.
     from mrscore.adapters.bags import BagContents
     from mrscore.adapters.profile import AdapterProfile
-    from mrscore.maps.alignment import Alignment
 
-AlignMode = Literal["none", "auto"] | tuple[float, float, float]
 MapInput = Path | str | tuple[str | None, Path | str]
 TrajectoryInput = tuple[str | None, Path | str]
 
@@ -90,11 +90,6 @@ def _shift_trajectory(tr: Trajectory, dt: float) -> Trajectory:
     return Trajectory(t_s=tr.t_s + dt, xy_m=tr.xy_m, yaw_rad=tr.yaw_rad, source=tr.source)
 
 
-def _transform_trajectory(tr: Trajectory, a: Alignment) -> Trajectory:
-    yaw = np.arctan2(np.sin(tr.yaw_rad + a.yaw_rad), np.cos(tr.yaw_rad + a.yaw_rad))
-    return Trajectory(t_s=tr.t_s, xy_m=a.apply(tr.xy_m), yaw_rad=yaw, source=tr.source)
-
-
 def _shift_snapshot(s: MapSnapshot, dt: float) -> MapSnapshot:
     fk = None if s.first_known_s is None else (s.first_known_s + np.float32(dt))
     return MapSnapshot(t_s=s.t_s + dt, robot=s.robot, grid=s.grid, first_known_s=fk)
@@ -103,19 +98,6 @@ def _shift_snapshot(s: MapSnapshot, dt: float) -> MapSnapshot:
 def _robot_from_path(path: Path) -> str:
     name = path.name.split(".")[0]
     return name or path.stem
-
-
-def _parse_align(align: AlignMode) -> AlignMode:
-    if isinstance(align, tuple):
-        if len(align) != 3 or not all(math.isfinite(float(v)) for v in align):
-            raise AdapterError(
-                f"align = {align!r}: give none, auto or three finite numbers X,Y,YAW "
-                "(metres, metres, radians)"
-            )
-        return (float(align[0]), float(align[1]), float(align[2]))
-    if align not in ("none", "auto"):
-        raise AdapterError(f"align = {align!r}: use none, auto or X,Y,YAW")
-    return align
 
 
 def _read_maps(maps: Sequence[MapInput]) -> list[tuple[str, Path]]:
@@ -134,79 +116,6 @@ def _read_maps(maps: Sequence[MapInput]) -> list[tuple[str, Path]]:
         seen[robot] = path
         out.append((robot, path))
     return out
-
-
-def files_in_folder(
-    profile: AdapterProfile, folder: Path
-) -> tuple[list[tuple[str, Path]], list[tuple[str, Path]]]:
-    """The maps and the trajectory files that the ``files`` patterns of ``profile`` find in
-    ``folder`` (what ``files_dir`` reads), as ``(robot, path)`` pairs.
-
-    Raises:
-        AdapterError: ``folder`` is not a readable folder, or the profile has no ``files``.
-    """
-    if not folder.is_dir():
-        raise AdapterError(f"{folder}: no such folder; give the folder holding the logs")
-    if not os.access(folder, os.R_OK | os.X_OK):  # else its files would seem missing
-        raise AdapterError(
-            f"{folder}: the folder cannot be read (Permission denied); give read "
-            "permission to it"
-        )
-    if profile.files is None:
-        raise AdapterError(
-            f"profile = {profile.name!r}: has no files section, so it cannot read a folder; "
-            "use a profile with files patterns (e.g. generic)"
-        )
-    return _files_from_profile(profile, folder)
-
-
-def _files_from_profile(
-    profile: AdapterProfile, folder: Path
-) -> tuple[list[tuple[str, Path]], list[tuple[str, Path]]]:
-    """Maps and trajectory files of a file-based profile inside ``folder``."""
-    assert profile.files is not None
-    files = profile.files
-    maps: list[tuple[str, Path]] = []
-    trajectories: list[tuple[str, Path]] = []
-
-    def matches(pattern: str) -> list[tuple[str, Path]]:
-        rx = _file_regex(profile, pattern)
-        found = []
-        for p in sorted(folder.glob(profile.glob_of(pattern))):
-            m = rx.match(p.relative_to(folder).as_posix())
-            if m is not None and p.is_file():
-                found.append((m.group("robot"), p))
-        return found
-
-    for pattern in files.robot_maps:
-        maps.extend(matches(pattern))
-    if files.merged_map is not None and (folder / files.merged_map).is_file():
-        maps.append((MERGED, folder / files.merged_map))
-    for pattern in files.trajectories:
-        trajectories.extend(matches(pattern))
-    return maps, trajectories
-
-
-def _file_regex(profile: AdapterProfile, pattern: str) -> re.Pattern[str]:
-    """A regex for a file glob with ``{robot}``: ``*`` and ``?`` stay within a folder."""
-    parts = []
-    for piece in pattern.split("{robot}"):
-        parts.append(re.escape(piece).replace(r"\*", "[^/]*").replace(r"\?", "[^/]"))
-    return re.compile("^" + f"(?P<robot>{profile.robot_pattern})".join(parts) + "$")
-
-
-def _alignment_note(a: Alignment) -> dict[str, float | None]:
-    # JSON has no NaN: a transform that was given, not estimated, has no residual (None).
-    def finite(v: float) -> float | None:
-        return v if math.isfinite(v) else None
-
-    return {
-        "x_m": a.x_m,
-        "y_m": a.y_m,
-        "yaw_rad": a.yaw_rad,
-        "residual_m": finite(a.residual_m),
-        "inlier_fraction": finite(a.inlier_fraction),
-    }
 
 
 def ingest(
@@ -244,7 +153,7 @@ def ingest(
     from mrscore.spec.hashing import setup_hash
 
     options = IngestOptions() if options is None else options
-    mode = _parse_align(options.align)
+    mode = parse_align(options.align)
     if (bags or files_dir is not None) and profile is None:
         raise AdapterError(
             "profile: bags and folders are read through an adapter profile; name one with "
@@ -360,7 +269,7 @@ def ingest(
             snapshots.append(MapSnapshot(t_s=t_map, robot=robot, grid=grid))
         notes["inputs"]["maps"] = {robot: str(path) for robot, path in map_inputs}
 
-    jumps = _pose_jumps(setup, trajs, where, origin)
+    jumps = pose_jumps(setup, trajs, where, origin)
     if jumps:
         notes["pose_jumps"] = jumps
 
@@ -369,23 +278,7 @@ def ingest(
         ft = profile.frame_transform
         mode = (ft.x_m, ft.y_m, ft.yaw_rad)
         notes["frame_transform"] = "profile"
-    if isinstance(mode, tuple):
-        from mrscore.maps.alignment import Alignment, apply_alignment
-
-        a = Alignment(*mode)
-        snapshots = [
-            MapSnapshot(s.t_s, s.robot, apply_alignment(s.grid, a), s.first_known_s)
-            for s in snapshots
-        ]
-        trajs = {
-            r: {src: _transform_trajectory(tr, a) for src, tr in by.items()}
-            for r, by in trajs.items()
-        }
-        notes["alignment"] = {"mode": "given", "transform": _alignment_note(a)}
-    elif mode == "auto" and snapshots:
-        snapshots, trajs, notes["alignment"] = _auto_align(setup, snapshots, trajs)
-    else:
-        notes["alignment"] = {"mode": "none"}
+    snapshots, trajs, notes["alignment"] = align_run(setup, mode, snapshots, trajs)
 
     robots = sorted({s.robot for s in snapshots if s.robot != MERGED} | set(trajs), key=natural_key)
     if contents and not robots:
@@ -421,59 +314,6 @@ def ingest(
     return RunLog(meta=meta, trajectories=trajs, maps=InMemoryMaps(snapshots))
 
 
-#: A step between two poses faster than this many times the setup's fastest robot type is a
-#: jump (a corrupt pose or a relocalisation), not driving.
-JUMP_SPEED_FACTOR = 10.0
-#: Steps up to this length (metres) are never jumps, however short their time step: pose
-#: noise between messages stamped milliseconds apart.
-JUMP_TOLERANCE_M = 1.0
-
-
-def jump_speed_bound_m_s(setup: Setup) -> float:
-    """The fastest believable speed of any robot of ``setup`` (m/s):
-    :data:`JUMP_SPEED_FACTOR` times the fastest robot type's ``max_linear_speed_m_s``."""
-    fastest = max(rt.locomotion.max_linear_speed_m_s for rt in setup.robot_types)
-    return JUMP_SPEED_FACTOR * fastest
-
-
-def _pose_jumps(
-    setup: Setup,
-    trajs: dict[str, dict[PoseSource, Trajectory]],
-    where: dict[tuple[str, PoseSource], str],
-    origin: float,
-) -> dict[str, dict[str, dict[str, float | int]]]:
-    """Warn (:class:`AdapterWarning`, one per trajectory) about steps faster than any robot
-    of the setup moves, and return them for the RunLog's notes."""
-    from mrscore.trajectories.jumps import find_jumps
-
-    bound = jump_speed_bound_m_s(setup)
-    found: dict[str, dict[str, dict[str, float | int]]] = {}
-    for robot in sorted(trajs, key=natural_key):
-        for src, tr in sorted(trajs[robot].items()):
-            j = find_jumps(tr, bound, JUMP_TOLERANCE_M)
-            if j.count == 0:
-                continue
-            t_rel = float(tr.t_s[j.first])
-            found.setdefault(robot, {})[src] = {
-                "count": j.count,
-                "t_s": t_rel,
-                "length_m": j.length_m,
-                "dt_s": j.dt_s,
-            }
-            more = f"{j.count} jumps, the first" if j.count > 1 else "a jump"
-            warnings.warn(
-                f"{where.get((robot, src), 'input')}: robot {robot!r} ({src} poses): {more} at "
-                f"t = {t_rel + origin:.6f} s ({t_rel:.3f} s into the run) of {j.length_m:.3g} m "
-                f"in {j.dt_s:.3g} s ({j.speed_m_s:.3g} m/s), faster than any robot of the setup "
-                f"moves (bound {bound:g} m/s: {JUMP_SPEED_FACTOR:g} x the fastest robot type); "
-                "the path length counts it: check the log for a corrupt pose (--strict refuses "
-                "such logs)",
-                AdapterWarning,
-                stacklevel=3,
-            )
-    return found
-
-
 def _no_robot(bag: BagContents, profile: AdapterProfile) -> None:
     """Raise: bags were read and no robot was found (a score without robots measures no
     exploration, whatever its map)."""
@@ -497,45 +337,6 @@ def _run_id(digest: str, inputs: list[str]) -> str:
         if p.is_file():
             h.update(str(p.stat().st_size).encode())
     return f"foreign-{h.hexdigest()[:12]}"
-
-
-def _auto_align(
-    setup: Setup,
-    snapshots: list[MapSnapshot],
-    trajs: dict[str, dict[PoseSource, Trajectory]],
-) -> tuple[list[MapSnapshot], dict[str, dict[PoseSource, Trajectory]], dict[str, Any]]:
-    """Estimate each map's transform to the ground truth; a robot's trajectories follow its
-    own map's transform, or the merged map's when it has none."""
-    from mrscore.adapters.ground_truth import load_ground_truth
-    from mrscore.maps.alignment import apply_alignment, estimate_alignment
-
-    gt = load_ground_truth(setup)
-    truth = gt.grid(setup.protocol.scoring_resolution_m)
-    found: dict[str, Alignment] = {}
-    out_snaps: list[MapSnapshot] = []
-    for s in snapshots:
-        try:
-            a = estimate_alignment(s.grid, truth)
-        except ValueError as exc:
-            raise AdapterError(
-                f"map of {s.robot!r}: cannot be aligned to the ground truth ({exc}); give the "
-                "transform instead (--align X,Y,YAW)"
-            ) from None
-        found[s.robot] = a
-        out_snaps.append(MapSnapshot(s.t_s, s.robot, apply_alignment(s.grid, a), s.first_known_s))
-    out_trajs: dict[str, dict[PoseSource, Trajectory]] = {}
-    for robot, by in trajs.items():
-        a_r = found.get(robot, found.get(MERGED))
-        out_trajs[robot] = (
-            {src: _transform_trajectory(tr, a_r) for src, tr in by.items()}
-            if a_r is not None
-            else dict(by)
-        )
-    note: dict[str, Any] = {
-        "mode": "auto",
-        "estimates": {r: _alignment_note(a) for r, a in found.items()},
-    }
-    return out_snaps, out_trajs, note
 
 
 __all__ = [
