@@ -21,6 +21,8 @@ int8[] data
 
 
 def typestore(ros: int) -> Any:
+    """The rosbags type store of ROS ``ros`` (1 or 2), with the map update and TF types the
+    built-in stores lack."""
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
     store = get_typestore(Stores.ROS1_NOETIC if ros == 1 else Stores.ROS2_HUMBLE)
@@ -103,6 +105,7 @@ def _readable(paths: list[Path]) -> list[Path]:
 
 
 def unreadable_bag(path: Path, exc: BaseException) -> AdapterError:
+    """The error for a bag that rosbags fails on: ``exc`` shortened to one line."""
     text = " ".join(str(exc).split()) or type(exc).__name__
     if len(text) > 160:
         text = text[:157] + "..."

@@ -101,6 +101,8 @@ def to_trajectory(
     allow_unsorted: bool,
     origin_s: float,
 ) -> Trajectory:
+    """A planar trajectory of an (N, 4: t, x, y, yaw) table, with the trajectory files'
+    rules on stamps; ``where`` and ``what`` name the input in errors."""
     # Messages come in record order, times are seconds into the bag; header stamps that
     # repeat or step back are refused as in trajectory files, or sorted with allow_unsorted.
     # (A TF chain is sampled at sorted stamps; its edges were checked in TfBuffer.chain.)

@@ -20,6 +20,8 @@ from mrscore.trajectories.trajectory import PoseSource
 
 @dataclass
 class TopicHandler:
+    """What is done with the messages of one topic."""
+
     kind: Literal["map", "patch", "pose", "tf", "tf_static"]
     robot: str
     index: int  # the profile's source index (poses) or 0
@@ -41,6 +43,12 @@ def robot_sources(profile: AdapterProfile) -> str:
 def match_topics(
     p: Path, profile: AdapterProfile, topics: dict[str, str]
 ) -> dict[str, TopicHandler]:
+    """The handler of every topic of the bag at ``p`` that ``profile`` reads.
+
+    Raises:
+        AdapterError: a required topic is missing, a topic has the wrong type, or the
+            profile reads no topic of the bag.
+    """
     handlers: dict[str, TopicHandler] = {}
     listing = ", ".join(f"{n} ({t})" for n, t in sorted(topics.items())) or "none"
 

@@ -24,6 +24,12 @@ error. Map messages must have a positive resolution and a finite origin within
 :data:`~mrscore.adapters.map_yaml.MAX_ORIGIN_M` of their frame. A profile written for the
 other ROS generation (``ros``) than the bag's gives an
 :class:`~mrscore.adapters.trajectory_files.AdapterWarning`.
+
+This module holds the read loop; the parts it drives live beside it: opening bags
+(:mod:`~mrscore.adapters.bag_files`), message fields (:mod:`~mrscore.adapters.ros_messages`),
+topic matching (:mod:`~mrscore.adapters.bag_topics`), map tracks
+(:mod:`~mrscore.adapters.bag_maps`), pose series (:mod:`~mrscore.adapters.bag_poses`) and the
+TF tree (:mod:`~mrscore.adapters.tf`).
 """
 
 from __future__ import annotations

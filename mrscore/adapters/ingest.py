@@ -20,6 +20,10 @@ exploration.
 A map_server map carries no time. Given without a bag, it is one final snapshot placed at
 the last trajectory stamp (or at 0 without trajectories), and ``meta.notes["map_time_known"]``
 is False: the scorer then scores the final map but gives no exploration time.
+
+This module assembles the RunLog; finding a profile's files in a folder
+(:mod:`~mrscore.adapters.folder_inputs`), pose jumps (:mod:`~mrscore.adapters.pose_jumps`) and
+the frames (:mod:`~mrscore.adapters.ingest_alignment`) live beside it.
 """
 
 from __future__ import annotations

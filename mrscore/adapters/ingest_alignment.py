@@ -21,11 +21,17 @@ AlignMode = Literal["none", "auto"] | tuple[float, float, float]
 
 
 def transform_trajectory(tr: Trajectory, a: Alignment) -> Trajectory:
+    """``tr`` moved by the transform ``a`` (yaw wrapped to (-pi, pi])."""
     yaw = np.arctan2(np.sin(tr.yaw_rad + a.yaw_rad), np.cos(tr.yaw_rad + a.yaw_rad))
     return Trajectory(t_s=tr.t_s, xy_m=a.apply(tr.xy_m), yaw_rad=yaw, source=tr.source)
 
 
 def parse_align(align: AlignMode) -> AlignMode:
+    """``align`` checked: ``none``, ``auto`` or three finite numbers (m, m, rad).
+
+    Raises:
+        AdapterError: anything else.
+    """
     if isinstance(align, tuple):
         if len(align) != 3 or not all(math.isfinite(float(v)) for v in align):
             raise AdapterError(
@@ -39,6 +45,8 @@ def parse_align(align: AlignMode) -> AlignMode:
 
 
 def alignment_note(a: Alignment) -> dict[str, float | None]:
+    """The RunLog note of transform ``a``."""
+
     # JSON has no NaN: a transform that was given, not estimated, has no residual (None).
     def finite(v: float) -> float | None:
         return v if math.isfinite(v) else None

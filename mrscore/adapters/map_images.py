@@ -18,6 +18,7 @@ PGM_UNKNOWN = 205
 
 
 def unreadable(path: Path, exc: OSError, what: str) -> str:
+    """The one-line error for a ``what`` file at ``path`` that cannot be opened."""
     reason = exc.strerror or type(exc).__name__
     return problem(
         path, None, None, f"the {what} cannot be read ({reason})", "give read permission to it"

@@ -82,6 +82,11 @@ def as_number(value: object) -> float | None:
 
 
 def load_yaml(yaml_path: Path) -> dict[str, Any]:
+    """The mapping of a map YAML file, numbers read as the map servers read them.
+
+    Raises:
+        AdapterError: the file is missing, unreadable, not YAML or not a mapping.
+    """
     if not yaml_path.is_file():
         raise AdapterError(problem(yaml_path, None, None, "map YAML file does not exist"))
     try:

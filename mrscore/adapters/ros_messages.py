@@ -11,11 +11,13 @@ Clock = Literal["header", "record"]
 
 
 def yaw_of(q: Any) -> float:
+    """The yaw (rad) of quaternion ``q`` (any object with x, y, z, w)."""
     x, y, z, w = float(q.x), float(q.y), float(q.z), float(q.w)
     return math.atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)
 
 
 def is_zero_quaternion(q: Any) -> bool:
+    """Whether ``q`` is the all-zero quaternion."""
     return float(q.x) == 0.0 and float(q.y) == 0.0 and float(q.z) == 0.0 and float(q.w) == 0.0
 
 
@@ -40,6 +42,7 @@ def stamp_ns(header: Any) -> int:
 
 
 def msgtype_matches(found: str | None, expected: str) -> bool:
+    """Whether message type ``found`` is ``expected``, in ROS 1 or ROS 2 spelling."""
     if found is None:
         return False
     return found.replace("/msg/", "/") == expected.replace("/msg/", "/")
