@@ -6,7 +6,8 @@ holding a ``manifest.json`` of kind ``bundle``, and a ``.zip``, ``.tar.gz`` or `
 is a submission bundle, checked by :func:`mrscore.leaderboard.bundle.check_bundle`. A YAML
 without ``kind`` that is a map_server map is data: a map that a setup or sweep checked in the
 same call names is linted through it; any other map (named on its own, or in a folder that no
-setup refers to it from) is linted on its own.
+setup refers to it from) is linted on its own. A ROS 2 bag's ``metadata.yaml`` found in a
+folder is data too, and skipped.
 
 A path that cannot be read, and a folder holding nothing to check, are errors.
 """
@@ -70,6 +71,11 @@ class ValidationReport:
     def to_json(self) -> list[dict[str, Any]]:
         """The problems as JSON-safe objects (file, field, value, severity, message, fix)."""
         return [p.to_dict() for p in self.problems]
+
+
+def _is_bag_metadata(data: dict[str, Any]) -> bool:
+    """A ROS 2 bag's ``metadata.yaml``: data that ``mrscore score --bag`` reads, no document."""
+    return "kind" not in data and "rosbag2_bagfile_information" in data
 
 
 def _is_map_yaml(data: dict[str, Any]) -> bool:
@@ -334,6 +340,8 @@ class _Run:
             data = read_mapping(path)
         except MrscoreError as exc:
             return True, problems_of(exc, name)
+        if _is_bag_metadata(data) and not explicit:
+            return False, []
         if _is_map_yaml(data):
             if explicit:
                 return True, map_yaml_lints(path, name, None)
