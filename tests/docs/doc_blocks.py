@@ -7,7 +7,8 @@ A page's fenced blocks are read in page order:
   starts with ``mrscore: error:`` is documented to fail: it must exit 1.
 - plain ```` ``` ````, ```` ```bash ```` and ```` ```shell ```` blocks: every line starting
   with a program the pages use (``mrscore``, ``pip``, ``python``, ``apt-get``, ``dask``,
-  ``taskset``) is a command; other lines (file trees, error messages, comments) are not.
+  ``taskset``, ``rosbag``, ``ros2``) is a command; other lines (file trees, error messages,
+  comments) are not.
 - ```` ```python ```` blocks: executed, in one namespace per page.
 
 A command line holding several commands joined by ``&&`` gives one step per command.
@@ -21,7 +22,7 @@ from pathlib import Path
 from typing import Literal
 
 #: Programs whose lines are commands in a plain (non-console) block.
-PROGRAMS = ("mrscore", "pip", "python", "apt-get", "dask", "taskset")
+PROGRAMS = ("mrscore", "pip", "python", "apt-get", "dask", "taskset", "rosbag", "ros2")
 _FENCE = re.compile(r"^```(\S*)\s*$")
 _PLAIN = ("", "bash", "shell", "sh")
 

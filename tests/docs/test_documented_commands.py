@@ -54,6 +54,7 @@ SKIP_ALWAYS: list[tuple[str, str]] = [
     (r"^apt-get\b", "installs system packages: CI installs them before the tests run"),
     (r"^python -m pytest\b", "runs the test suite, which this test is part of"),
     (r"^taskset\b|benchmarks/", "a benchmark: minutes of measurements, run by hand"),
+    (r"^(rosbag|ros2) ", "records a ROS system: needs the robots and a ROS installation"),
 ]
 
 #: Documented steps that cannot run here: (page, text the step contains) -> reason.
