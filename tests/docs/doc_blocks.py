@@ -4,7 +4,8 @@ A page's fenced blocks are read in page order:
 
 - ```` ```console ```` blocks: every line starting with ``$ `` is a command (a line ending in
   ``\\`` goes on in the next one); the other lines are its output. A command whose output
-  starts with ``mrscore: error:`` is documented to fail: it must exit 1.
+  starts with ``mrscore: error:`` is documented to fail: it must exit 1 (only in console
+  blocks, where output and commands are told apart by the prompt).
 - plain ```` ``` ````, ```` ```bash ```` and ```` ```shell ```` blocks: every line starting
   with a program the pages use (``mrscore``, ``pip``, ``python``, ``apt-get``, ``dask``,
   ``taskset``, ``rosbag``, ``ros2``) is a command; other lines (file trees, error messages,
@@ -62,16 +63,16 @@ def fenced_blocks(text: str) -> list[tuple[str, int, list[str]]]:
     return out
 
 
-def _joined(body: list[str], first: int) -> list[tuple[int, str, list[str]]]:
-    """Logical lines (continuations joined) with their line number and the raw lines after."""
-    out: list[tuple[int, str, list[str]]] = []
+def _joined(body: list[str], first: int) -> list[tuple[int, str]]:
+    """Logical lines (continuations joined) with their first line's number."""
+    out: list[tuple[int, str]] = []
     k = 0
     while k < len(body):
         line, number = body[k], first + k
         while line.endswith("\\") and k + 1 < len(body):
             k += 1
             line = line[:-1].rstrip() + " " + body[k].strip()
-        out.append((number, line, []))
+        out.append((number, line))
         k += 1
     return out
 
@@ -91,7 +92,7 @@ def page_steps(page: str, text: str) -> list[Step]:
         if info not in ("console", *_PLAIN):
             continue
         logical = _joined(body, first)
-        for n, (number, line, _) in enumerate(logical):
+        for n, (number, line) in enumerate(logical):
             if info == "console":
                 if not line.startswith("$ "):
                     continue
@@ -101,11 +102,11 @@ def page_steps(page: str, text: str) -> list[Step]:
             else:
                 continue
             output = []
-            for _, later, _ in logical[n + 1 :]:
+            for _, later in logical[n + 1 :]:
                 if later.startswith("$ ") or (info != "console" and _is_command(later)):
                     break
                 output.append(later)
-            fails = bool(output) and output[0].startswith("mrscore: error:")
+            fails = info == "console" and bool(output) and output[0].startswith("mrscore: error:")
             for part in split_and(command):
                 steps.append(Step(page, number, "command", part, expect_error=fails))
     return steps

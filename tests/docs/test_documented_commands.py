@@ -97,13 +97,13 @@ CONTEXT: dict[str, str] = {
         "import mrscore\n"
         'setup = mrscore.load_setup("docs/examples/two-rooms/two-rooms.setup.yaml")\n'
     ),
-    "docs/adapters.md": "import numpy as np\n",
     "docs/reports.md": textwrap.dedent(
         """\
         from pathlib import Path
         from mrscore.runner import RunOptions, run
         run("docs/examples/two-rooms/two-rooms.setup.yaml",
-            RunOptions(out_dir=Path("mrscore-out/paper2015"), runs=1, progress=False))
+            RunOptions(out_dir=Path("mrscore-out/paper2015"), runs=1, workers=1, progress=False,
+                       max_wall_s=5))
         """
     ),
 }
