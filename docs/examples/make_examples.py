@@ -201,24 +201,26 @@ def write_ros2(path: Path, maps: Any, poses: Any) -> None:
             writer.write(conns[topic], ns, ts.serialize_cdr(msg, msgtype))
 
 
-def main() -> None:
+def main(out: Path = OUT) -> Path:
+    """Simulate the run and write the sample into ``out``; returns ``out``."""
     setup = mrscore.load_setup(SETUP)
     short = setup.protocol.model_copy(update={"timeout_s": DURATION_S})
     setup = setup.model_copy(update={"protocol": short})
     log = mrscore.simulate(setup, seed=SEED)
-    OUT.mkdir(exist_ok=True)
+    out.mkdir(exist_ok=True)
     maps = snapshots(log)
     poses = {r: resample(log.trajectories[r]["estimate"]) for r in log.meta.robots}
-    write_ros1(OUT / "run.bag", maps, poses)
-    write_ros2(OUT / "rosbag2_run", maps, poses)
-    write_map(maps[MERGED][-1][1], OUT / "final_map.yaml")
+    write_ros1(out / "run.bag", maps, poses)
+    write_ros2(out / "rosbag2_run", maps, poses)
+    write_map(maps[MERGED][-1][1], out / "final_map.yaml")
     for robot, traj in poses.items():
-        write_map(maps[robot][-1][1], OUT / f"{robot}_map.yaml")
+        write_map(maps[robot][-1][1], out / f"{robot}_map.yaml")
         # the TUM files use the bag's clock, as a recording's poses would
         stamped = Trajectory(traj.t_s + EPOCH_S, traj.xy_m, traj.yaw_rad, traj.source)
-        write_tum(stamped, OUT / f"{robot}.tum")
-    total = sum(p.stat().st_size for p in OUT.rglob("*") if p.is_file())
-    print(f"wrote {OUT} ({total // 1024} KB)")
+        write_tum(stamped, out / f"{robot}.tum")
+    total = sum(p.stat().st_size for p in out.rglob("*") if p.is_file())
+    print(f"wrote {out} ({total // 1024} KB)")
+    return out
 
 
 if __name__ == "__main__":
