@@ -24,6 +24,11 @@ untouched (see :func:`shrink`):
 - ``mrscore leaderboard check`` / ``build``: ``--min-runs 1``, for the one run per setup;
 - Python blocks: the simulator's ``simulate`` gets ``max_wall_s=5`` unless the block gives it.
 
+A run cut by ``--max-wall-s`` stops at a simulated time that depends on the machine's speed
+(and on the simulator's one-time compilation in a fresh environment), so quick mode checks
+what every run gives whatever its length: exit codes and documented error lines, never
+the numbers a shrunk run prints.
+
 **Skipped steps** say why (:data:`SKIP_ALWAYS` for whole kinds of command, :data:`SKIPS` for
 commands that name a reader's own files or a cluster): they are listed in the test report.
 ``test_every_skip_names_a_documented_step`` keeps the skip table from going stale, and
