@@ -15,14 +15,14 @@ from mrscore.runner.reference import ResolvedReference, resolve_reference
 from mrscore.runner.store import RunStore
 from mrscore.runner.summary import SummaryRow
 from mrscore.runner.sweep import RunSummary, run
-from mrscore.runner.task import Outcome, RunJob, Task, TaskError, execute, simulate_and_score
+from mrscore.runner.task import JobResult, RunJob, Task, TaskError, execute, simulate_and_score
 
 __all__ = [
     "DaskExecutor",
     "Executor",
     "InProcessExecutor",
+    "JobResult",
     "LocalExecutor",
-    "Outcome",
     "ResolvedReference",
     "RunJob",
     "RunOptions",

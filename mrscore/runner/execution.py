@@ -20,7 +20,7 @@ from mrscore.runner.reference import ResolvedReference
 from mrscore.runner.results import crashed_scorecard, write_tables
 from mrscore.runner.store import FULL_ERRNOS, RunStore
 from mrscore.runner.summary import SummaryRow
-from mrscore.runner.task import Outcome, RunJob, Task
+from mrscore.runner.task import JobResult, RunJob, Task
 from mrscore.spec.scorecard import ScoreCard
 
 if TYPE_CHECKING:
@@ -112,7 +112,7 @@ class SweepExecution:
                     self.rebuild()
                     last_write = time.perf_counter()
 
-    def _take(self, outcome: Outcome, pool: Executor) -> None:
+    def _take(self, outcome: JobResult, pool: Executor) -> None:
         spec = outcome.job.spec
         self._retrying.discard(spec.run_id)
         if outcome.card is not None:
@@ -148,7 +148,7 @@ class SweepExecution:
         return self.rebuild()
 
 
-def _finish(store: RunStore, outcome: Outcome) -> None:
+def _finish(store: RunStore, outcome: JobResult) -> None:
     """Move the run into place and write its scorecard: the run is finished after this."""
     from mrscore.scoring.score import write_scorecard
 
@@ -158,7 +158,7 @@ def _finish(store: RunStore, outcome: Outcome) -> None:
     write_scorecard(outcome.card, final / "scorecard.json")
 
 
-def _record(store: RunStore, outcome: Outcome) -> None:
+def _record(store: RunStore, outcome: JobResult) -> None:
     """Keep the failed attempt's error; drop whatever it staged."""
     assert outcome.error is not None
     job = outcome.job

@@ -27,7 +27,7 @@ from types import TracebackType
 from typing import Any, Literal, Protocol
 
 from mrscore.errors import MrscoreError, problem
-from mrscore.runner.task import Outcome, ProgressFn, RunJob, Task, TaskError, execute
+from mrscore.runner.task import JobResult, ProgressFn, RunJob, Task, TaskError, execute
 
 #: Receives ``(run_id, simulated fraction done)`` while a job runs in this process.
 JobProgressFn = Callable[[str, float], None]
@@ -67,7 +67,7 @@ class Executor(Protocol):
         """Queue ``task(job)``."""
         ...
 
-    def as_completed(self) -> Iterator[Outcome]:
+    def as_completed(self) -> Iterator[JobResult]:
         """Outcomes of the submitted jobs in completion order, until none is pending.
 
         Jobs submitted during the iteration are part of it. A job whose worker died yields a
@@ -76,13 +76,13 @@ class Executor(Protocol):
         ...
 
 
-def _worker_died(job: RunJob, exc: BaseException) -> Outcome:
+def _worker_died(job: RunJob, exc: BaseException) -> JobResult:
     error = TaskError(
         type="WorkerDied",
         message=f"the worker process running it died ({type(exc).__name__}: {exc})",
         traceback="",
     )
-    return Outcome(job=job, card=None, error=error, wall_s=0.0)
+    return JobResult(job=job, card=None, error=error, wall_s=0.0)
 
 
 def _reporter(callback: JobProgressFn, job: RunJob) -> ProgressFn:
@@ -122,7 +122,7 @@ class InProcessExecutor:
     def submit(self, task: Task, job: RunJob) -> None:
         self._queue.append((task, job))
 
-    def as_completed(self) -> Iterator[Outcome]:
+    def as_completed(self) -> Iterator[JobResult]:
         while self._queue:
             task, job = self._queue.popleft()
             report = None if self._progress is None else _reporter(self._progress, job)
@@ -178,7 +178,7 @@ class LocalExecutor:
         self._workers = n
         self._context = multiprocessing.get_context(start_method)
         self._pool: ProcessPoolExecutor | None = None
-        self._pending: dict[Future[Outcome], RunJob] = {}
+        self._pending: dict[Future[JobResult], RunJob] = {}
         # Pools that broke in a row without a single job finishing: workers that die at
         # start-up (a main module they cannot import) would otherwise burn every retry.
         self._barren_pools = 0
@@ -224,11 +224,11 @@ class LocalExecutor:
             future = self._pool.submit(execute, task, job)
         self._pending[future] = job
 
-    def as_completed(self) -> Iterator[Outcome]:
+    def as_completed(self) -> Iterator[JobResult]:
         while self._pending:
             done, _ = wait(list(self._pending), return_when=FIRST_COMPLETED)
             broken = False
-            outcomes: list[Outcome] = []
+            outcomes: list[JobResult] = []
             for future in done:
                 job = self._pending.pop(future)
                 try:
@@ -391,7 +391,7 @@ class DaskExecutor:
         self._jobs[future.key] = job
         self._completed.add(future)
 
-    def as_completed(self) -> Iterator[Outcome]:
+    def as_completed(self) -> Iterator[JobResult]:
         if self._completed is None:
             return
         for future in self._completed:

@@ -71,7 +71,7 @@ class TaskError:
 
 
 @dataclass(frozen=True)
-class Outcome:
+class JobResult:
     """The result of one attempt: a ScoreCard, or the error it raised.
 
     Attributes:
@@ -92,7 +92,7 @@ class Outcome:
         return self.card is not None
 
 
-def execute(task: Task, job: RunJob, progress: ProgressFn | None = None) -> Outcome:
+def execute(task: Task, job: RunJob, progress: ProgressFn | None = None) -> JobResult:
     """Run ``task`` on ``job`` in the current process and capture any error it raises.
 
     Only ``KeyboardInterrupt`` and ``SystemExit`` propagate: everything else is a failed
@@ -109,15 +109,15 @@ def execute(task: Task, job: RunJob, progress: ProgressFn | None = None) -> Outc
             traceback="".join(traceback.format_exception(exc)),
             errno=exc.errno if isinstance(exc, OSError) else None,
         )
-        return Outcome(job=job, card=None, error=error, wall_s=time.perf_counter() - start)
+        return JobResult(job=job, card=None, error=error, wall_s=time.perf_counter() - start)
     if not isinstance(card, ScoreCard):
         error = TaskError(
             type="TypeError",
             message=f"the task returned {type(card).__name__}, not a ScoreCard",
             traceback="",
         )
-        return Outcome(job=job, card=None, error=error, wall_s=time.perf_counter() - start)
-    return Outcome(job=job, card=card, error=None, wall_s=time.perf_counter() - start)
+        return JobResult(job=job, card=None, error=error, wall_s=time.perf_counter() - start)
+    return JobResult(job=job, card=card, error=None, wall_s=time.perf_counter() - start)
 
 
 def simulate_and_score(job: RunJob, progress: ProgressFn | None = None) -> ScoreCard:

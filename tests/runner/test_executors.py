@@ -26,7 +26,7 @@ from mrscore.runner.executors import (
     make_executor,
 )
 from mrscore.runner.plan import build_plan
-from mrscore.runner.task import Outcome, RunJob, Task
+from mrscore.runner.task import JobResult, RunJob, Task
 
 
 def _jobs(tmp_path: Path, n: int = 4) -> list[RunJob]:
@@ -35,14 +35,14 @@ def _jobs(tmp_path: Path, n: int = 4) -> list[RunJob]:
     return [RunJob(spec=s, setup=setup, staging_dir=tmp_path / s.run_id) for s in plan]
 
 
-def _run_all(executor: Executor, task: Task, jobs: list[RunJob]) -> list[Outcome]:
+def _run_all(executor: Executor, task: Task, jobs: list[RunJob]) -> list[JobResult]:
     with executor:
         for job in jobs:
             executor.submit(task, job)
         return list(executor.as_completed())
 
 
-def _values(outcomes: list[Outcome]) -> dict[str, float | None]:
+def _values(outcomes: list[JobResult]) -> dict[str, float | None]:
     out: dict[str, float | None] = {}
     for o in outcomes:
         assert o.card is not None, o.error
