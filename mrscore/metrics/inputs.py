@@ -69,6 +69,11 @@ class EndMap:
         return self.outside_free + self.outside_occupied
 
 
+#: Two instants closer than this are the same instant of a log's clock (nanoseconds, the
+#: finest clock; a simulator that sums 0.1 s steps reaches 242.70000000000002 for 242.7).
+CLOCK_TOL_S = 1e-9
+
+
 @dataclass(frozen=True)
 class AfterEnd:
     """What a log holds after t_end, ignored by every metric.
@@ -313,11 +318,11 @@ def _map_at(
     None when the map knows nothing yet. ``last`` (the final snapshot, already on G) is
     reused when it is the one."""
     t = np.asarray(times, dtype=np.float64)
-    later = int(np.searchsorted(t, t_end_s, side="left"))
-    held = int(np.searchsorted(t, t_end_s, side="right")) - 1
+    later = int(np.searchsorted(t, t_end_s - CLOCK_TOL_S, side="left"))
+    held = int(np.searchsorted(t, t_end_s + CLOCK_TOL_S, side="right")) - 1
     final = len(times) - 1
     if later <= final and has_fk[later]:
-        k, masked = later, times[later] > t_end_s
+        k, masked = later, times[later] > t_end_s + CLOCK_TOL_S
     elif held >= 0:
         k, masked = held, False
     else:
@@ -341,8 +346,9 @@ def _after_end(
     snapshot_times: Iterable[list[float]],
     trajectories: Mapping[str, Trajectory],
 ) -> AfterEnd:
-    snaps = sum(int(np.count_nonzero(np.asarray(ts) > t_end_s)) for ts in snapshot_times)
-    poses = sum(int(np.count_nonzero(tr.t_s > t_end_s)) for tr in trajectories.values())
+    after = t_end_s + CLOCK_TOL_S  # a clock value a rounding step past t_end is at t_end
+    snaps = sum(int(np.count_nonzero(np.asarray(ts) > after)) for ts in snapshot_times)
+    poses = sum(int(np.count_nonzero(tr.t_s > after)) for tr in trajectories.values())
     return AfterEnd(seconds=max(0.0, log_end_s - t_end_s), snapshots=snaps, poses=poses)
 
 
