@@ -1,7 +1,8 @@
 """The static leaderboard site: verified bundles (and reference baselines) rendered into a
 fixed tree of self-contained pages, no server::
 
-    SITE/index.html                  rankings per terrain and fleet size, the paper's figures
+    SITE/index.html                  the summary (who is best), rankings per terrain and fleet
+                                     size, the paper's figures
     SITE/submissions/<slug>.html     one page per submission
     SITE/data/results.csv            every run × metric row shown on the site
     SITE/data/rankings.csv           the rankings
@@ -28,6 +29,7 @@ from mrscore import __version__
 from mrscore._atomic import atomic_write_text, replace_directory
 from mrscore.errors import BundleError, problem
 from mrscore.leaderboard.check import VerifiedBundle, verify_bundle
+from mrscore.leaderboard.summary import ALL, summary
 from mrscore.report.html import ExportTable, export_table, render_page
 from mrscore.report.sweep import (
     FIGURE_METRICS,
@@ -220,12 +222,48 @@ def build_site(
     confidence = 0.95
     figures = fleet_figures(rows, confidence, algorithms=labels)
     rankings = ranking_rows(rows, confidence)
+    board = summary(rows, labels, confidence)
     # A fresh tree replaces the old one whole: pages of bundles refused now must not stay.
     with _staged_site(out_dir) as staged:
         _write_pages(staged, submissions, refused, figures, rankings, rows, confidence,
-                     min_runs)
+                     min_runs, board)
         replace_directory(staged, out_dir)
     return out_dir / "index.html"
+
+
+def _summary_view(board: Mapping[str, Any], slugs: Mapping[str, str]) -> dict[str, Any]:
+    """The summary as the index page shows it: the filters' options and one table row per
+    entry and filter, only the rows of the unfiltered view shown before the script runs."""
+    metrics = [(info.name, info.label, info.better) for info in FIGURE_METRICS]
+    rows = []
+    for view in board["views"]:
+        shown = view["terrain"] == ALL and view["fleet_size"] == ALL
+        for place, r in enumerate(view["rows"], start=1):
+            entry = str(r["entry"])
+            rows.append({
+                "terrain": view["terrain"],
+                "fleet_size": view["fleet_size"],
+                "hidden": not shown,
+                "place": place,
+                "entry": entry,
+                "baseline": entry.startswith(BASELINE_PREFIX),
+                "link": f"submissions/{slugs[entry]}.html" if entry in slugs else None,
+                "ranks": [r[name] for name, _, _ in metrics],
+                "mean_rank": r["mean_rank"],
+                "wins": r["wins"],
+                "best_overall": r["best_overall"],
+                "covered": r["setups_covered"],
+                "setups": r["setups"],
+                "runs": r["runs"],
+            })
+    return {
+        "rule": board["rule"],
+        "metrics": metrics,
+        "terrains": board["terrains"],
+        "fleet_sizes": board["fleet_sizes"],
+        "setups": len(board["setups"]),
+        "rows": rows,
+    }
 
 
 def runs_rule(min_runs: int | None) -> str:
@@ -294,6 +332,7 @@ def _write_pages(
     rows: Sequence[Mapping[str, Any]],
     confidence: float,
     min_runs: int | None,
+    board: Mapping[str, Any],
 ) -> None:
     listing = export_table("submissions", "", [
         {
@@ -315,6 +354,7 @@ def _write_pages(
         "refused": refused,
         "figures": figures,
         "rankings": _ranking_tables(rankings),
+        "summary": _summary_view(board, {s.label: s.slug for s in submissions}),
     })
     atomic_write_text(out_dir / "index.html", index)
     for s in submissions:
@@ -343,6 +383,8 @@ def _write_pages(
             for s in submissions
         ],
         "refused": [{"bundle": r.bundle, "problems": list(r.problems)} for r in refused],
+        # Who is best: mean ranks, wins and coverage per filter (see docs/leaderboard.md).
+        "summary": board,
     }
     atomic_write_text(out_dir / "site.json", json.dumps(site, indent=2, sort_keys=True) + "\n")
 

@@ -4,6 +4,7 @@ bundle text escaped."""
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import stat
 from pathlib import Path
@@ -199,3 +200,124 @@ def test_a_site_never_replaces_another_folder(sweep: Sweep, tmp_path: Path) -> N
         build_site([a], tmp_path / "file", registry=sweep.registry)
     (tmp_path / "empty").mkdir()
     assert build_site([a], tmp_path / "empty", registry=sweep.registry).is_file()
+
+
+# --- The summary: mean ranks, wins and coverage, counted by hand on a small table. ---
+
+OTHER = ("exploration_cost", "exploration_efficiency", "map_completeness")
+
+
+def _row(setup: str, entry: str, metric: str, value: float | None, run: int = 0) -> dict[str, object]:
+    terrain, fleet = {"s1": ("room", 1), "s2": ("room", 2), "s3": ("maze", 1)}[setup]
+    return {"terrain": terrain, "setup_id": setup, "fleet_size": fleet, "algorithm": entry,
+            "metric": metric, "value": value, "status": "success", "censored": False,
+            "run_id": f"{setup}-{entry}-{run}", "unit": ""}
+
+
+def _small_table() -> list[dict[str, object]]:
+    """Three entries on three setups: Y did not run s3, Z did not run s2; Y ran s2 twice.
+
+    exploration time (lower is better)  s1: X 10, Y 20, Z 10   s2: X 30, Y 20   s3: X 5, Z 7
+    map quality (higher is better)      s1: X .9, Y .8, Z .9   s2: X .5, Y .7   s3: X .6, Z .8
+    the other three metrics: 1.0 for every entry that ran the setup, except Y's efficiency on
+    s1, which has no value.
+    """
+    time = {("s1", "X"): 10.0, ("s1", "Y"): 20.0, ("s1", "Z"): 10.0, ("s2", "X"): 30.0,
+            ("s2", "Y"): 20.0, ("s3", "X"): 5.0, ("s3", "Z"): 7.0}
+    quality = {("s1", "X"): 0.9, ("s1", "Y"): 0.8, ("s1", "Z"): 0.9, ("s2", "X"): 0.5,
+               ("s2", "Y"): 0.7, ("s3", "X"): 0.6, ("s3", "Z"): 0.8}
+    rows = []
+    for (setup, entry), t in time.items():
+        for run in range(2 if (setup, entry) == ("s2", "Y") else 1):
+            rows.append(_row(setup, entry, "exploration_time", t, run))
+            rows.append(_row(setup, entry, "map_quality", quality[(setup, entry)], run))
+            for metric in OTHER:
+                none = (setup, entry, metric) == ("s1", "Y", "exploration_efficiency")
+                rows.append(_row(setup, entry, metric, None if none else 1.0, run))
+    return rows
+
+
+def _view(board: dict[str, object], terrain: str, fleet: str) -> dict[str, dict[str, object]]:
+    views = [v for v in board["views"] if v["terrain"] == terrain and v["fleet_size"] == fleet]  # type: ignore[attr-defined]
+    assert len(views) == 1
+    return {r["entry"]: r for r in views[0]["rows"]}
+
+
+def test_summary_ranks_wins_and_coverage_by_hand() -> None:
+    from mrscore.leaderboard.summary import setup_ranks, summary
+
+    rows = _small_table()
+    ranks = setup_ranks(rows, ["X", "Y", "Z"])
+    # Equal medians share the best place; no value is no rank (placed last by the summary).
+    assert ranks[("s1", "exploration_time")] == {"X": 1, "Y": 3, "Z": 1}
+    assert ranks[("s2", "exploration_time")] == {"X": 2, "Y": 1, "Z": None}
+    assert ranks[("s3", "map_quality")] == {"X": 2, "Y": None, "Z": 1}
+    assert ranks[("s1", "exploration_efficiency")] == {"X": 1, "Y": None, "Z": 1}
+
+    board = summary(rows, ["X", "Y", "Z"])
+    everything = board["views"][0]
+    assert (everything["terrain"], everything["fleet_size"], everything["setups"]) == (
+        "all", "all", 3)
+    # Best first: mean ranks X 6/5, Z 26/15, Y 31/15 (missing setups at the last place, 3).
+    assert [r["entry"] for r in everything["rows"]] == ["X", "Z", "Y"]
+    x, y, z = (_view(board, "all", "all")[e] for e in "XYZ")
+    # time: X (1+2+1)/3, Y (3+1+3)/3, Z (1+3+2)/3; quality: X (1+2+2)/3, Y (3+1+3)/3,
+    # Z (1+3+1)/3; efficiency: X 1, Y (3+1+3)/3, Z (1+3+1)/3; cost and completeness: X 1,
+    # Y (1+1+3)/3, Z (1+3+1)/3.
+    assert x["exploration_time"] == 1.3333 and y["exploration_time"] == 2.3333
+    assert z["exploration_time"] == 2.0
+    assert x["map_quality"] == 1.6667 and y["map_quality"] == 2.3333 and z["map_quality"] == 1.6667
+    assert (x["exploration_efficiency"], y["exploration_efficiency"]) == (1.0, 2.3333)
+    assert (x["exploration_cost"], y["exploration_cost"], z["map_completeness"]) == (
+        1.0, 1.6667, 1.6667)
+    assert (x["mean_rank"], y["mean_rank"], z["mean_rank"]) == (1.2, 2.0667, 1.7333)
+    # Wins, the (setup, metric) pairs ranked 1: X 5+3+4, Y 2+5+0, Z 5+0+4.
+    assert (x["wins"], y["wins"], z["wins"]) == (12, 7, 9)
+    # Best overall (lowest sum of the five ranks among those that ran the setup):
+    # s1 X=Z=5 < Y=11; s2 Y=5 < X=7; s3 X=Z=6.
+    assert (x["best_overall"], y["best_overall"], z["best_overall"]) == (2, 1, 2)
+    assert (x["setups_covered"], y["setups_covered"], z["setups_covered"]) == (3, 2, 2)
+    assert {r["setups"] for r in everything["rows"]} == {3}
+    assert (x["runs"], y["runs"], z["runs"]) == (3, 3, 2)
+
+
+def test_summary_filters_select_setups() -> None:
+    from mrscore.leaderboard.summary import summary
+
+    board = summary(_small_table(), ["X", "Y", "Z"])
+    assert board["terrains"] == ["room", "maze"] and board["fleet_sizes"] == [1, 2]
+    # Every filter that selects a setup has a view; maze has no fleet of 2.
+    assert [(v["terrain"], v["fleet_size"], v["setups"]) for v in board["views"]] == [
+        ("all", "all", 3), ("all", "1", 2), ("all", "2", 1), ("room", "all", 2),
+        ("room", "1", 1), ("room", "2", 1), ("maze", "all", 1), ("maze", "1", 1)]
+    room = _view(board, "room", "all")  # s1 and s2
+    assert [room[e]["exploration_time"] for e in "XYZ"] == [1.5, 2.0, 2.0]
+    assert [room[e]["setups_covered"] for e in "XYZ"] == [2, 2, 1]
+    maze = _view(board, "maze", "all")  # s3 alone: Y did not run it
+    assert [maze[e]["map_quality"] for e in "XYZ"] == [2.0, 3.0, 1.0]
+    assert [maze[e]["runs"] for e in "XYZ"] == [1, 0, 1]
+    assert maze["Y"]["wins"] == 0 and maze["Y"]["best_overall"] == 0
+
+
+def test_the_summary_is_the_first_table_and_is_in_site_json(site: Path) -> None:
+    html = site.read_text()
+    assert html.index('id="table-summary"') < html.index("<table") + 200
+    assert html.index("<table") < html.index('id="table-submissions"')
+    board = read_site(site.parent)["summary"]
+    assert [s["setup_id"] for s in board["setups"]] == ["tiny/room-n1-v1", "tiny/room-n2-v1"]
+    everything = board["views"][0]
+    assert (everything["terrain"], everything["fleet_size"]) == ("all", "all")
+    entries = [r["entry"] for r in everything["rows"]]
+    assert sorted(entries) == sorted([f"{EVIL} 1.0", "Prob & Co 2", "baseline: frontier+greedy",
+                                      "baseline: frontier+probabilistic"])
+    by = {r["entry"]: r for r in everything["rows"]}
+    # make_sweep: the second algorithm is faster on one robot (rank 1, tied with its baseline)
+    # and fails every run on two (rank 3 behind the first algorithm and its baseline).
+    assert by["Prob & Co 2"]["exploration_time"] == 2.0
+    assert by[f"{EVIL} 1.0"]["exploration_time"] == 2.0  # (3 + 1) / 2
+    assert by["Prob & Co 2"]["best_overall"] == 1 and by[f"{EVIL} 1.0"]["best_overall"] == 1
+    assert {r["runs"] for r in everything["rows"]} == {4}
+    # Only the unfiltered view's rows are shown before the page's script runs.
+    shown = re.findall(r'<tr data-terrain="([^"]+)" data-fleet="([^"]+)">', html)
+    assert shown == [("all", "all")] * 4
+    assert html.count(' hidden><td class="num"') == 4 * (len(board["views"]) - 1)

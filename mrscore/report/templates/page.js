@@ -60,6 +60,43 @@
     rows.forEach(function (r) { body.appendChild(r); });
   }
 
+  // The leaderboard site only: the summary's terrain and fleet-size filters. The summary of
+  // every filter is in the page already; this shows the rows of the chosen one and hides
+  // the rankings of other terrains and fleet sizes. It computes nothing.
+  function siteFilters() {
+    var terrain = document.getElementById("filter-terrain");
+    var fleet = document.getElementById("filter-fleet");
+    if (!terrain || !fleet) { return; }
+    function apply() {
+      var t = terrain.value, f = fleet.value, shown = 0;
+      var rows = document.querySelectorAll("#table-summary tbody tr");
+      Array.prototype.forEach.call(rows, function (r) {
+        r.hidden = !(r.getAttribute("data-terrain") === t && r.getAttribute("data-fleet") === f);
+        if (!r.hidden) { shown++; }
+      });
+      document.getElementById("summary-empty").hidden = shown > 0;
+      var parts = document.querySelectorAll("#rankings details[data-terrain]");
+      Array.prototype.forEach.call(parts, function (d) {
+        d.hidden = t !== "all" && d.getAttribute("data-terrain") !== t;
+        Array.prototype.forEach.call(d.querySelectorAll("table"), function (table) {
+          var heads = table.tHead ? table.tHead.rows[0].cells : [];
+          var col = -1;
+          for (var i = 0; i < heads.length; i++) {
+            if (heads[i].textContent === "fleet_size") { col = i; }
+          }
+          if (col < 0) { return; }
+          Array.prototype.forEach.call(table.tBodies[0].rows, function (r) {
+            r.hidden = f !== "all" && r.cells[col].textContent.trim() !== f;
+          });
+        });
+      });
+      root.setAttribute("data-mrscore-filter", t + "/" + f);
+    }
+    terrain.addEventListener("change", apply);
+    fleet.addEventListener("change", apply);
+    apply();
+  }
+
   function ready() {
     Array.prototype.forEach.call(document.querySelectorAll("button.copy"), function (b) {
       b.addEventListener("click", function () {
@@ -75,6 +112,7 @@
         th.addEventListener("keydown", function (e) { if (e.key === "Enter") { sortBy(t, i, th); } });
       });
     });
+    siteFilters();
     root.setAttribute("data-mrscore-tables", String(document.querySelectorAll("table").length));
   }
 
