@@ -8,6 +8,7 @@ import re
 import shutil
 import stat
 from pathlib import Path
+from typing import Any
 
 import pytest
 from report_world import Sweep
@@ -207,7 +208,9 @@ def test_a_site_never_replaces_another_folder(sweep: Sweep, tmp_path: Path) -> N
 OTHER = ("exploration_cost", "exploration_efficiency", "map_completeness")
 
 
-def _row(setup: str, entry: str, metric: str, value: float | None, run: int = 0) -> dict[str, object]:
+def _row(
+    setup: str, entry: str, metric: str, value: float | None, run: int = 0
+) -> dict[str, object]:
     terrain, fleet = {"s1": ("room", 1), "s2": ("room", 2), "s3": ("maze", 1)}[setup]
     return {"terrain": terrain, "setup_id": setup, "fleet_size": fleet, "algorithm": entry,
             "metric": metric, "value": value, "status": "success", "censored": False,
@@ -237,8 +240,8 @@ def _small_table() -> list[dict[str, object]]:
     return rows
 
 
-def _view(board: dict[str, object], terrain: str, fleet: str) -> dict[str, dict[str, object]]:
-    views = [v for v in board["views"] if v["terrain"] == terrain and v["fleet_size"] == fleet]  # type: ignore[attr-defined]
+def _view(board: dict[str, Any], terrain: str, fleet: str) -> dict[str, dict[str, Any]]:
+    views = [v for v in board["views"] if v["terrain"] == terrain and v["fleet_size"] == fleet]
     assert len(views) == 1
     return {r["entry"]: r for r in views[0]["rows"]}
 
