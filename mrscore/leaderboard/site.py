@@ -238,15 +238,14 @@ def _summary_view(board: Mapping[str, Any], slugs: Mapping[str, str]) -> dict[st
     rows = []
     for view in board["views"]:
         shown = view["terrain"] == ALL and view["fleet_size"] == ALL
-        for place, r in enumerate(view["rows"], start=1):
+        for r in view["rows"]:
             entry = str(r["entry"])
             rows.append({
                 "terrain": view["terrain"],
                 "fleet_size": view["fleet_size"],
                 "hidden": not shown,
-                "place": place,
+                "place": r["place"],
                 "entry": entry,
-                "baseline": entry.startswith(BASELINE_PREFIX),
                 "link": f"submissions/{slugs[entry]}.html" if entry in slugs else None,
                 "ranks": [r[name] for name, _, _ in metrics],
                 "mean_rank": r["mean_rank"],

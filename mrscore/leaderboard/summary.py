@@ -14,6 +14,8 @@ The rule, stated on the site and in ``site.json``:
 - Wins count the (setup, metric) pairs where the entry is ranked 1; best overall counts the
   setups where the entry's mean of its five ranks there is the lowest of all entries (ties
   share it); an entry that did not run a setup is never best overall on it.
+- Entries are listed by the mean of their five mean ranks, then by wins; equal in both, they
+  share a place.
 - Coverage: the selected setups it ran, out of the selected setups, and its runs on them.
 
 The summary is computed for every filter of the page (all, each terrain, each fleet size and
@@ -39,7 +41,8 @@ RULE = (
     "every entry with one. Mean rank: the mean over the selected setups of the protocol (every "
     "setup any entry ran), missing setups included at that place. Wins: setup and metric pairs "
     "ranked 1. Best overall: setups where the entry's mean of its five ranks is the lowest "
-    "(ties share it; only among entries that ran the setup)."
+    "(ties share it; only among entries that ran the setup). Place: by the mean of the five mean "
+    "ranks, then by wins; equal in both share a place."
 )
 
 
@@ -102,7 +105,7 @@ def summary_view(
     runs: Mapping[tuple[str, str], int],
 ) -> list[dict[str, Any]]:
     """One row per entry over ``setups``, best first (lowest mean of the mean ranks, then
-    most wins, then label)."""
+    most wins, then label), with its place."""
     placed: dict[tuple[str, str], dict[str, int]] = {}
     for s in setups:
         for info in FIGURE_METRICS:
@@ -140,6 +143,10 @@ def summary_view(
         for key in ("mean_rank", *(i.name for i in FIGURE_METRICS)):
             row[key] = round(row[key], 4)
     out.sort(key=lambda r: (r["mean_rank"], -r["wins"], r["entry"]))
+    # Places: an equal mean rank and equal wins share the place (1, 1, 3).
+    for row in out:
+        row["place"] = 1 + sum(1 for o in out
+                               if (o["mean_rank"], -o["wins"]) < (row["mean_rank"], -row["wins"]))
     return out
 
 

@@ -75,7 +75,7 @@ def test_filters_hide_rows(browser: Browser, pages: Pages) -> None:
     assert seen["rankings"] == [["room", ["2"]]]  # rows of one robot are hidden
     # On two robots the second algorithm fails every run: its entries are last.
     assert [s[2] for s in seen["summary"]][2:] == sorted(
-        ["Other 2", "baseline: frontier+probabilistic baseline"])
+        ["Other 2", "baseline: frontier+probabilistic"])
     seen = _choose(browser, "all", "all")
     assert [s[:2] for s in seen["summary"]] == [["all", "all"]] * 4
     assert seen["rankings"] == [["maze", ["1", "2"]], ["room", ["1", "2"]]]

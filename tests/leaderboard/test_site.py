@@ -263,6 +263,7 @@ def test_summary_ranks_wins_and_coverage_by_hand() -> None:
         "all", "all", 3)
     # Best first: mean ranks X 6/5, Z 26/15, Y 31/15 (missing setups at the last place, 3).
     assert [r["entry"] for r in everything["rows"]] == ["X", "Z", "Y"]
+    assert [r["place"] for r in everything["rows"]] == [1, 2, 3]
     x, y, z = (_view(board, "all", "all")[e] for e in "XYZ")
     # time: X (1+2+1)/3, Y (3+1+3)/3, Z (1+3+2)/3; quality: X (1+2+2)/3, Y (3+1+3)/3,
     # Z (1+3+1)/3; efficiency: X 1, Y (3+1+3)/3, Z (1+3+1)/3; cost and completeness: X 1,
@@ -320,6 +321,8 @@ def test_the_summary_is_the_first_table_and_is_in_site_json(site: Path) -> None:
     assert by[f"{EVIL} 1.0"]["exploration_time"] == 2.0  # (3 + 1) / 2
     assert by["Prob & Co 2"]["best_overall"] == 1 and by[f"{EVIL} 1.0"]["best_overall"] == 1
     assert {r["runs"] for r in everything["rows"]} == {4}
+    # Each submission ties its baseline (the same runs): they share a place.
+    assert [r["place"] for r in everything["rows"]] == [1, 1, 3, 3]
     # Only the unfiltered view's rows are shown before the page's script runs.
     shown = re.findall(r'<tr data-terrain="([^"]+)" data-fleet="([^"]+)">', html)
     assert shown == [("all", "all")] * 4
