@@ -255,8 +255,12 @@ def _summary_view(board: Mapping[str, Any], slugs: Mapping[str, str]) -> dict[st
                 "setups": r["setups"],
                 "runs": r["runs"],
             })
+    overall = next(v for v in board["views"] if v["terrain"] == ALL and v["fleet_size"] == ALL)
     return {
         "rule": board["rule"],
+        # The unfiltered summary as CSV, Markdown and LaTeX, like every table of the site.
+        "export": export_table("summary", "Summary over every setup",
+                               [{"place": r["place"], **r} for r in overall["rows"]]),
         "metrics": metrics,
         "terrains": board["terrains"],
         "fleet_sizes": board["fleet_sizes"],

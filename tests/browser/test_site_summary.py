@@ -62,6 +62,8 @@ def test_the_summary_is_the_first_table(browser: Browser, pages: Pages) -> None:
     assert [s[:2] for s in seen["summary"]] == [["all", "all"]] * 4
     assert seen["rankings"] == [["maze", ["1", "2"]], ["room", ["1", "2"]]]
     assert not seen["empty"]
+    md = browser.evaluate("document.getElementById('md-summary').textContent")
+    assert md.startswith("| place | entry | exploration_time |")
     assert browser.problems() == []
 
 
