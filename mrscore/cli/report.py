@@ -13,16 +13,18 @@ from mrscore.cli.app import app
 @app.command("report")
 def report_command(
     results: Annotated[
-        Path,
+        list[Path],
         typer.Argument(
             metavar="RESULTS",
             help="A run folder (runs/<id>), a sweep folder of 'mrscore run' or a results "
-            ".parquet file.",
+            ".parquet file; or several sweep folders and results files, reported as one "
+            "(then --out is required).",
         ),
     ],
     out: Annotated[
         Path | None,
-        typer.Option("--out", help="Folder to write report.html into; default next to RESULTS."),
+        typer.Option("--out", help="Folder to write report.html into; default next to RESULTS "
+                     "(required with several)."),
     ] = None,
     run_pages: Annotated[
         bool,

@@ -17,13 +17,16 @@ from mrscore._atomic import atomic_write_text
 from mrscore.errors import MrscoreError, ReportError, problem
 from mrscore.maps.grid import OccupancyGrid
 from mrscore.metrics.catalog import outdated_note
+from mrscore.report.figures import MapPanel, clip_curve, figure_to_svg, maps_figure, svg_data_uri
 from mrscore.report.html import ExportTable, FigureView, export_table, render_page
-from mrscore.report.run import RunView, run_view
+from mrscore.report.run import RunView, final_map_layers, run_view
 from mrscore.report.sweep import (
     FIGURE_METRICS,
     algorithms_of,
     coverage_figures,
+    distance_figure_view,
     distinct_series,
+    distribution_figures,
     fleet_figures,
     significance_rows,
     summary_rows,
@@ -56,6 +59,12 @@ class SweepView:
     runs: ExportTable
     method: str
     test_note: str
+    #: The results hold one setup: ``figures`` are distributions over runs, not fleet sizes.
+    single_setup: bool = False
+    #: Per-robot distance bars (one setup only).
+    distances: FigureView | None = None
+    #: The final maps of the algorithms side by side (one setup, run folders at hand).
+    maps: FigureView | None = None
 
 
 def detect_input(results: Path) -> InputKind:
@@ -192,10 +201,70 @@ def _progress(enabled: bool, total: int, what: str) -> Iterator[Any]:
         yield step
 
 
+def _representative_runs(
+    rows: Sequence[Mapping[str, Any]], algorithms: Sequence[str]
+) -> dict[str, str]:
+    """Algorithm → the run id of its median run by map quality (the lower middle one of an
+    even count; the first run when no run has a map quality)."""
+    out: dict[str, str] = {}
+    for algo in algorithms:
+        mine = [r for r in rows if str(r["algorithm"]) == algo]
+        quality = sorted(
+            ((float(r["value"]), str(r["run_id"])) for r in mine
+             if r["metric"] == "map_quality" and r["value"] is not None),
+        )
+        if quality:
+            out[algo] = quality[(len(quality) - 1) // 2][1]
+        elif mine:
+            out[algo] = min(str(r["run_id"]) for r in mine)
+    return out
+
+
+def maps_section(
+    rows: Sequence[Mapping[str, Any]],
+    run_dirs: Mapping[str, Path],
+    algorithms: Sequence[str],
+    registry: SetupDatabase | None = None,
+) -> FigureView | None:
+    """The final maps of one setup's algorithms side by side, one run each (its median run
+    by map quality), error cells in red; ``None`` without the ground truth or the RunLogs."""
+    from mrscore.runlog.io import read_runlog
+
+    setup = reference_setup(str(rows[0]["setup_id"]), registry)
+    grid = ground_truth_grid(setup) if setup is not None else None
+    if grid is None:
+        return None
+    panels: list[MapPanel] = []
+    chosen: list[str] = []
+    for algo, run_id in _representative_runs(rows, algorithms).items():
+        run_dir = run_dirs.get(run_id)
+        if run_dir is None or not (run_dir / RUNLOG_FILE).is_file():
+            continue
+        layers = final_map_layers(read_runlog(run_dir), grid)
+        if layers is None:
+            continue
+        panels.append(MapPanel(algo, layers.classes, layers.errors, layers.trajectories))
+        chosen.append(f"{algo}: {run_id}")
+    if not panels:
+        return None
+    return FigureView(
+        key="fig-maps",
+        uri=svg_data_uri(figure_to_svg(maps_figure(grid, panels))),
+        alt="final maps of the algorithms side by side, error cells in red",
+        caption=(
+            "Final maps of one run per algorithm, its median run by map quality ("
+            + "; ".join(chosen)
+            + "), over the ground truth: ground truth in grey, explored free in light blue, "
+            "explored occupied in dark blue, map-error cells in red (counted in each panel's "
+            "title); lines are the robots' trajectories, dots their start poses."
+        ),
+    )
+
+
 def sweep_section(
     rows: Sequence[Mapping[str, Any]],
     *,
-    runs_dir: Path | None = None,
+    runs_dir: Path | Sequence[Path] | None = None,
     progress: bool = False,
     alpha: float = 0.05,
     series_name: str = "algorithm",
@@ -203,29 +272,74 @@ def sweep_section(
     run_links: Mapping[str, str] | None = None,
 ) -> SweepView:
     """The sweep part of a report from results-table rows (and the run folders for the
-    coverage curves, when ``runs_dir`` is given). ``run_links`` maps run ids to the relative
-    URLs of their run pages, linked from the runs table."""
+    coverage curves and final maps, when ``runs_dir`` names one or several ``runs/`` folders).
+    ``run_links`` maps run ids to the relative URLs of their run pages, linked from the runs
+    table.
+
+    Rows of one setup make a single-setup view: each metric's distribution over the runs per
+    algorithm instead of the fleet-size figures, per-robot distance bars and the final maps
+    side by side."""
     confidence, target, timeout = _protocol(rows, registry)
     algos = algorithms_of(rows)
+    single = len({str(r["setup_id"]) for r in rows}) == 1
+    if runs_dir is None:
+        folders: list[Path] = []
+    elif isinstance(runs_dir, Path):
+        folders = [runs_dir]
+    else:
+        folders = list(runs_dir)
+    run_dirs = sorted((p for f in folders for p in f.iterdir() if p.is_dir()),
+                      key=lambda p: (p.name, str(p)))
+    info = {str(r["run_id"]): (str(r["terrain"]), str(r["algorithm"]), int(r["fleet_size"]))
+            for r in rows}
+    sizes: dict[str, set[int]] = {}
+    for terrain, _algo, n in info.values():
+        sizes.setdefault(terrain, set()).add(n)
     curves: list[tuple[str, str, Sequence[tuple[float, float]]]] = []
-    run_dirs = sorted(p for p in runs_dir.iterdir() if p.is_dir()) if runs_dir is not None else []
-    terrain_of = {str(r["run_id"]): (str(r["terrain"]), str(r["algorithm"])) for r in rows}
-    with _progress(progress, len(FIGURE_METRICS) + len(run_dirs), "rendering report") as step:
-        figures = fleet_figures(rows, confidence, algorithms=algos, step=step)
+    found: dict[str, Path] = {}
+    total = len(FIGURE_METRICS) + len(run_dirs)
+    with _progress(progress, total, "rendering report") as step:
+        if single:
+            figures = distribution_figures(rows, algorithms=algos, step=step)
+        else:
+            figures = fleet_figures(rows, confidence, algorithms=algos, step=step)
         for run_dir in run_dirs:
             step(run_dir.name)
             card = _read_card(run_dir)
-            if card is not None and card.coverage_curve and card.run_id in terrain_of:
-                terrain, algorithm = terrain_of[card.run_id]
-                curves.append((terrain, algorithm, card.coverage_curve))
+            if card is None or card.run_id not in info:
+                continue
+            found[card.run_id] = run_dir
+            if card.coverage_curve:
+                terrain, algorithm, n = info[card.run_id]
+                label = algorithm if len(sizes[terrain]) == 1 else f"{algorithm}, {n} robots"
+                end = card.run_end.t_end_s - card.run_end.t0_s if card.run_end else None
+                curves.append((terrain, label, clip_curve(card.coverage_curve, end)))
     coverage = coverage_figures(
         curves,
         target_fraction=target,
         timeout_s=timeout,
         terrain_order=list(dict.fromkeys(str(r["terrain"]) for r in rows)),
     )
+    distances = distance_figure_view(rows, algorithms=algos) if single else None
+    maps = maps_section(rows, found, algos, registry) if single and found else None
     sig = significance_rows(rows, alpha=alpha) if len(algos) > 1 else []
     runs_rows = _runs_rows(rows)
+    if single:
+        method = (
+            f"One box per {series_name} over the runs of the setup: the box spans the "
+            "quartiles, the line inside it is the median, each dot is one run. Failed runs "
+            "stay in the sample at their value censored at the timeout (hollow dots); they "
+            "are never dropped. The summary table gives each median with its "
+            f"distribution-free {confidence:g} confidence interval."
+        )
+    else:
+        method = (
+            f"One series per {series_name}, one panel per terrain. Each point is the median over "
+            f"the runs of one setup; error bars are the distribution-free {confidence:g} "
+            "confidence interval of the median (order statistics), whose achieved level is in "
+            "the summary table. Failed runs stay in the sample at their value censored at the "
+            "timeout; they are never dropped."
+        )
     return SweepView(
         figures=tuple(figures),
         coverage=tuple(coverage),
@@ -234,18 +348,15 @@ def sweep_section(
         runs=export_table("runs", "", runs_rows, links=[
             (run_links or {}).get(str(r["run_id"])) for r in runs_rows
         ]),
-        method=(
-            f"One series per {series_name}, one panel per terrain. Each point is the median over "
-            f"the runs of one setup; error bars are the distribution-free {confidence:g} "
-            "confidence interval of the median (order statistics), whose achieved level is in "
-            "the summary table. Failed runs stay in the sample at their value censored at the "
-            "timeout; they are never dropped."
-        ),
+        method=method,
         test_note=(
             f"Each pair of {series_name}s on each setup and metric is compared with a two-sided "
             f"Mann–Whitney U test at the {alpha:g} level; 'significant' means p < {alpha:g}. "
             "Small samples (5 runs) cannot reach very small p-values."
         ),
+        single_setup=single,
+        distances=distances,
+        maps=maps,
     )
 
 
@@ -327,7 +438,7 @@ def check_writable(out_dir: Path) -> None:
 
 
 def build_report(
-    results: Path,
+    results: Path | Sequence[Path],
     out_dir: Path | None = None,
     *,
     progress: bool = False,
@@ -338,9 +449,10 @@ def build_report(
 
     Args:
         results: a run directory (``runs/<id>`` of ``mrscore run``: RunLog and scorecard), a
-            sweep directory (``runs/`` and ``results.parquet``) or a results table file.
+            sweep directory (``runs/`` and ``results.parquet``) or a results table file; or
+            several sweep directories and results tables, whose results are reported as one.
         out_dir: where to write ``report.html`` (default: the run or sweep directory, or the
-            folder of the results file).
+            folder of the results file; required with several results).
         progress: show a progress bar on stderr while rendering.
         registry: where the runs' setups are looked up (default: the reference database).
         run_pages: for a sweep, also write one page per run (final map, trajectories,
@@ -348,19 +460,58 @@ def build_report(
             runs table.
 
     Raises:
-        ReportError: if ``results`` is not one of the three inputs or holds no results, or
-            the output folder cannot be written (checked before rendering; a write that fails
-            later leaves the previous report as it was).
+        ReportError: if ``results`` is not one of the three inputs or holds no results,
+            several results include a run folder or share a run, several results have no
+            ``out_dir``, or the output folder cannot be written (checked before rendering; a
+            write that fails later leaves the previous report as it was).
     """
-    results = Path(results)
-    kind = detect_input(results)
+    sources = [Path(results)] if isinstance(results, (str, Path)) else [Path(r) for r in results]
+    if not sources:
+        raise ReportError("no results given; name a run folder, a sweep folder or a results file")
+    kinds = [detect_input(r) for r in sources]
+    if len(sources) > 1:
+        for src, kind in zip(sources, kinds, strict=True):
+            if kind == "run":
+                raise ReportError(problem(
+                    src, None, None, "is a run folder, which is reported alone",
+                    "combine sweep folders or results tables, or report this run by itself",
+                ))
+        if out_dir is None:
+            raise ReportError(problem(
+                sources[0], None, None, f"is one of {len(sources)} results reported together",
+                "give --out the folder to write the combined report into",
+            ))
     if out_dir is None:
-        out_dir = results if results.is_dir() else results.parent
+        out_dir = sources[0] if sources[0].is_dir() else sources[0].parent
     check_writable(Path(out_dir))
     try:
-        return _build(results, kind, Path(out_dir), progress, registry, run_pages)
+        return _build(sources, kinds, Path(out_dir), progress, registry, run_pages)
     except OSError as exc:
         raise _write_error(exc, Path(out_dir)) from None
+
+
+def _table_path(results: Path, kind: InputKind) -> Path:
+    return results if kind == "table" else results / RESULTS_FILE
+
+
+def _combined_rows(sources: Sequence[Path], kinds: Sequence[InputKind]) -> list[dict[str, Any]]:
+    """The rows of every results table, refusing a run that two of them hold."""
+    from mrscore.scoring.results import read_results
+
+    rows: list[dict[str, Any]] = []
+    owner: dict[str, Path] = {}
+    for src, kind in zip(sources, kinds, strict=True):
+        path = _table_path(src, kind)
+        mine = read_results(path).to_pylist()
+        for run_id in dict.fromkeys(str(r["run_id"]) for r in mine):
+            if run_id in owner:
+                raise ReportError(problem(
+                    path, None, None, f"holds run {run_id!r}, which {owner[run_id]} holds too",
+                    "report each run once: leave out one of the two results",
+                ))
+            owner[run_id] = path
+        rows.extend(mine)
+    return rows
 
 
 def _outdated_rows_note(rows: Sequence[Mapping[str, Any]]) -> str | None:
@@ -383,8 +534,8 @@ def _outdated_rows_note(rows: Sequence[Mapping[str, Any]]) -> str | None:
 
 
 def _build(
-    results: Path,
-    kind: InputKind,
+    sources: Sequence[Path],
+    kinds: Sequence[InputKind],
     out_dir: Path,
     progress: bool,
     registry: SetupDatabase | None,
@@ -393,7 +544,8 @@ def _build(
     runs: list[RunView] = []
     sweep: SweepView | None = None
     facts: list[tuple[str, str]] = []
-    if kind == "run":
+    results = sources[0]
+    if kinds[0] == "run":
         run = run_section(results, registry=registry)
         runs.append(run)
         title = f"mrscore report: run {run.run_id}"
@@ -403,41 +555,45 @@ def _build(
         if note is not None:
             facts.append(("older definitions", note))
     else:
-        from mrscore.scoring.results import read_results
-
-        table_path = results if kind == "table" else results / RESULTS_FILE
-        rows = distinct_series(read_results(table_path).to_pylist())
+        rows = distinct_series(_combined_rows(sources, kinds))
         if not rows:
-            raise ReportError(problem(table_path, None, None, "holds no results",
+            raise ReportError(problem(_table_path(results, kinds[0]), None, None,
+                                      "holds no results",
                                       "run at least one run before reporting"))
-        runs_dir = results / RUNS_DIR if kind == "sweep" and (results / RUNS_DIR).is_dir() else None
-        links = (
-            write_run_pages(runs_dir, out_dir, progress=progress, registry=registry)
-            if run_pages and runs_dir is not None else {}
-        )
-        sweep = sweep_section(rows, runs_dir=runs_dir, progress=progress, registry=registry,
-                              run_links=links)
+        runs_dirs = [src / RUNS_DIR for src, kind in zip(sources, kinds, strict=True)
+                     if kind == "sweep" and (src / RUNS_DIR).is_dir()]
+        links: dict[str, str] = {}
+        if run_pages:
+            for runs_dir in runs_dirs:
+                links.update(write_run_pages(runs_dir, out_dir, progress=progress,
+                                             registry=registry))
+        sweep = sweep_section(rows, runs_dir=runs_dirs or None, progress=progress,
+                              registry=registry, run_links=links)
         n_runs = len({r["run_id"] for r in rows})
         sweep_ids = sorted({str(r["sweep_id"]) for r in rows if r["sweep_id"]})
+        setup_ids = sorted({str(r["setup_id"]) for r in rows})
         facts = [
             ("sweep", ", ".join(sweep_ids) or "(none)"),
-            ("setups", str(len({r["setup_id"] for r in rows}))),
+            ("setups", setup_ids[0] if len(setup_ids) == 1 else str(len(setup_ids))),
             ("runs", str(n_runs)),
             ("failed runs", str(len({r["run_id"] for r in rows if r["status"] != "success"}))),
             ("algorithms", ", ".join(algorithms_of(rows))),
             ("terrains", ", ".join(sorted({str(r["terrain"]) for r in rows}))),
         ]
+        if len(sources) > 1:
+            facts.insert(0, ("results combined", str(len(sources))))
         note = _outdated_rows_note(rows)
         if note is not None:
             facts.append(("older definitions", note))
-        name = results.name if kind == "sweep" else table_path.name
-        title = "mrscore report: " + (", ".join(sweep_ids) or name)
-        subtitle = f"{n_runs} runs"
+        names = [src.name if kind == "sweep" else _table_path(src, kind).name
+                 for src, kind in zip(sources, kinds, strict=True)]
+        title = "mrscore report: " + (", ".join(sweep_ids) or ", ".join(names))
+        subtitle = f"{n_runs} runs" + (f" of setup {setup_ids[0]}" if len(setup_ids) == 1 else "")
     html = render_page("report.html", {
         "title": title,
         "subtitle": subtitle,
         "version": __version__,
-        "source": str(results.name),
+        "source": ", ".join(src.name for src in sources),
         "facts": facts,
         "sweep": sweep,
         "runs": runs,

@@ -12,12 +12,14 @@ from __future__ import annotations
 import base64
 import io
 import math
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import matplotlib
 import numpy as np
 import numpy.typing as npt
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
@@ -119,6 +121,48 @@ def map_layers(
     return img
 
 
+def _draw_map(
+    ax: Axes,
+    ground_truth: OccupancyGrid,
+    explored_classes: npt.NDArray[np.int8],
+    error_mask: npt.NDArray[np.bool_],
+    trajectories: Mapping[str, Trajectory],
+) -> None:
+    """Draw the final map over the ground truth, error cells in red, and every robot's path
+    into ``ax``: the one drawing of a map that every map figure uses."""
+    gt_classes = ground_truth.trinary()
+    img = map_layers(gt_classes, explored_classes, error_mask)
+    x0, y0, x1, y1 = ground_truth.extent_world()
+    ax.imshow(img, origin="lower", extent=(x0, x1, y0, y1), interpolation="nearest")
+    for i, (robot, traj) in enumerate(sorted(trajectories.items())):
+        if len(traj) == 0:
+            continue
+        color = SERIES_STYLES[i % len(SERIES_STYLES)][0]
+        ax.plot(traj.xy_m[:, 0], traj.xy_m[:, 1], color=color, linewidth=1.0, label=robot)
+        ax.plot(traj.xy_m[0, 0], traj.xy_m[0, 1], marker="o", color=color, markersize=4)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
+def _map_legend(error_cells: int | None) -> list[Patch | Line2D]:
+    label = "map error" if error_cells is None else f"map error ({error_cells} cells)"
+    return [
+        Patch(color=_GT_FREE, label="ground truth free"),
+        Patch(color=_GT_OCCUPIED, label="ground truth occupied"),
+        Patch(color=_EXPLORED_FREE, label="explored free"),
+        Patch(color=_EXPLORED_OCCUPIED, label="explored occupied"),
+        Patch(color=_ERROR, label=label),
+    ]
+
+
+def _aspect(ground_truth: OccupancyGrid) -> float:
+    x0, y0, x1, y1 = ground_truth.extent_world()
+    return max(0.4, min(2.5, (y1 - y0) / max(x1 - x0, 1e-9)))
+
+
 def map_figure(
     ground_truth: OccupancyGrid,
     explored_classes: npt.NDArray[np.int8],
@@ -136,37 +180,94 @@ def map_figure(
         trajectories: one trajectory per robot, world frame in metres.
         title: optional axes title.
     """
-    gt_classes = ground_truth.trinary()
-    img = map_layers(gt_classes, explored_classes, error_mask)
-    x0, y0, x1, y1 = ground_truth.extent_world()
-    fig = Figure(figsize=(6.4, 6.4 * max(0.4, min(2.5, (y1 - y0) / max(x1 - x0, 1e-9)))))
+    fig = Figure(figsize=(6.4, 6.4 * _aspect(ground_truth)))
     ax = fig.add_subplot()
-    ax.imshow(img, origin="lower", extent=(x0, x1, y0, y1), interpolation="nearest")
-    for i, (robot, traj) in enumerate(sorted(trajectories.items())):
-        if len(traj) == 0:
-            continue
-        color = SERIES_STYLES[i % len(SERIES_STYLES)][0]
-        ax.plot(traj.xy_m[:, 0], traj.xy_m[:, 1], color=color, linewidth=1.0, label=robot)
-        ax.plot(traj.xy_m[0, 0], traj.xy_m[0, 1], marker="o", color=color, markersize=4)
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
+    _draw_map(ax, ground_truth, explored_classes, error_mask, trajectories)
     if title:
         ax.set_title(title)
-    handles: list[Patch | Line2D] = [
-        Patch(color=_GT_FREE, label="ground truth free"),
-        Patch(color=_GT_OCCUPIED, label="ground truth occupied"),
-        Patch(color=_EXPLORED_FREE, label="explored free"),
-        Patch(color=_EXPLORED_OCCUPIED, label="explored occupied"),
-        Patch(color=_ERROR, label=f"map error ({int(error_mask.sum())} cells)"),
-    ]
+    handles = _map_legend(int(error_mask.sum()))
     robots_shown = [h for h in ax.get_lines() if not str(h.get_label()).startswith("_")]
     if len(robots_shown) <= 10:
         handles.extend(robots_shown)
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
     return fig
+
+
+@dataclass(frozen=True)
+class MapPanel:
+    """One panel of :func:`maps_figure`: a run's final map on the ground-truth grid.
+
+    Attributes:
+        title: the panel's title (the algorithm, say).
+        explored_classes: the explored map's classes on the ground-truth grid (rows, cols).
+        error_mask: the map-error cells on the ground-truth grid (rows, cols).
+        trajectories: one trajectory per robot, world frame in metres.
+    """
+
+    title: str
+    explored_classes: npt.NDArray[np.int8]
+    error_mask: npt.NDArray[np.bool_]
+    trajectories: Mapping[str, Trajectory]
+
+
+def maps_figure(ground_truth: OccupancyGrid, panels: Sequence[MapPanel]) -> Figure:
+    """Final maps side by side over one ground truth (one panel each, at most three in a row),
+    drawn as :func:`map_figure` draws one; each panel's title counts its error cells."""
+    n = max(len(panels), 1)
+    ncols = min(3, n)
+    nrows = math.ceil(n / ncols)
+    side = 4.2
+    fig = Figure(figsize=(side * ncols, side * _aspect(ground_truth) * nrows + 0.8))
+    axes = fig.subplots(nrows, ncols, squeeze=False)
+    for k, panel in enumerate(panels):
+        ax = axes[k // ncols][k % ncols]
+        _draw_map(ax, ground_truth, panel.explored_classes, panel.error_mask, panel.trajectories)
+        ax.set_title(f"{panel.title}\n{int(panel.error_mask.sum())} error cells", fontsize=9)
+    for k in range(len(panels), nrows * ncols):
+        axes[k // ncols][k % ncols].set_visible(False)
+    fig.legend(handles=_map_legend(None), loc="lower center", ncol=5, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0.0, 0.06, 1.0, 1.0))
+    return fig
+
+
+def clip_curve(
+    curve: Sequence[tuple[float, float]], end_s: float | None
+) -> list[tuple[float, float]]:
+    """``curve`` (pairs of time since t0 and coverage) ending at ``end_s``: points after it
+    dropped and, when the last kept point is earlier, its coverage held up to ``end_s``. Without
+    ``end_s`` the curve is returned as it is."""
+    points = [(float(t), float(c)) for t, c in curve]
+    if end_s is None or not points:
+        return points
+    kept = [p for p in points if p[0] <= end_s]
+    if not kept:
+        return [(end_s, points[0][1])]
+    if kept[-1][0] < end_s:
+        kept.append((end_s, kept[-1][1]))
+    return kept
+
+
+def curve_band(
+    curves: Sequence[Sequence[tuple[float, float]]], grid: npt.NDArray[np.float64]
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Median and quartiles over runs of step curves c(t) at the times ``grid``.
+
+    A run counts at every time: before its first point at 0, after its end at its final
+    coverage (an ended run keeps what it explored).
+
+    Returns:
+        (25th percentile, median, 75th percentile), each shaped like ``grid``.
+    """
+    values = np.zeros((len(curves), len(grid)), dtype=np.float64)
+    for i, curve in enumerate(curves):
+        if not curve:
+            continue
+        t = np.array([p[0] for p in curve], dtype=np.float64)
+        c = np.array([p[1] for p in curve], dtype=np.float64)
+        idx = np.searchsorted(t, grid, side="right") - 1
+        values[i] = np.where(idx >= 0, c[np.clip(idx, 0, None)], 0.0)
+    q25, q50, q75 = np.percentile(values, [25.0, 50.0, 75.0], axis=0)
+    return q25, q50, q75
 
 
 def coverage_figure(
@@ -178,6 +279,11 @@ def coverage_figure(
 ) -> Figure:
     """Coverage c(t) in percent against time since t0, one colour per series, with the target.
 
+    Each run's curve is drawn as given (thin when a series has several runs: give them already
+    ended at the run's t_end, see :func:`clip_curve`). A series of two or more runs also gets
+    its median over the runs (thick) and the band between the quartiles, up to the end of its
+    longest run; an ended run counts at its final coverage.
+
     Args:
         curves: series label → curves, each a sequence of (t_s since t0, coverage 0..1) pairs.
         target_fraction: the protocol's target explored fraction, drawn as a dashed line.
@@ -188,16 +294,23 @@ def coverage_figure(
     ax = fig.add_subplot()
     for i, (label, series) in enumerate(curves.items()):
         color = SERIES_STYLES[i % len(SERIES_STYLES)][0]
-        alpha = 1.0 if len(series) <= 1 else max(0.35, 1.0 / math.sqrt(len(series)))
-        first = True
-        for curve in series:
-            if not curve:
-                continue
+        drawn = [c for c in series if c]
+        several = len(drawn) > 1
+        for k, curve in enumerate(drawn):
             t = [p[0] for p in curve]
             c = [100.0 * p[1] for p in curve]
-            ax.plot(t, c, color=color, linewidth=1.2, alpha=alpha,
-                    label=label if first else "_nolegend_", drawstyle="steps-post")
-            first = False
+            ax.plot(t, c, color=color, linewidth=0.6 if several else 1.2,
+                    alpha=0.45 if several else 1.0, drawstyle="steps-post",
+                    label=label if not several and k == 0 else "_nolegend_")
+        if several:
+            end = max(curve[-1][0] for curve in drawn)
+            times = sorted({p[0] for curve in drawn for p in curve if p[0] <= end} | {end})
+            grid = np.array(times, dtype=np.float64)
+            q25, q50, q75 = curve_band(drawn, grid)
+            ax.fill_between(grid, 100.0 * q25, 100.0 * q75, step="post", color=color,
+                            alpha=0.18, linewidth=0.0)
+            ax.plot(grid, 100.0 * q50, color=color, linewidth=2.0, drawstyle="steps-post",
+                    label=f"{label}: median of {len(drawn)} runs, quartile band")
     if target_fraction is not None:
         ax.axhline(100.0 * target_fraction, color="#444444", linestyle="--", linewidth=1.0,
                    label=f"target {100.0 * target_fraction:g} %")
@@ -205,6 +318,7 @@ def coverage_figure(
         ax.axvline(timeout_s, color="#444444", linestyle=":", linewidth=1.0,
                    label=f"timeout {timeout_s:g} s")
     ax.set_ylim(0.0, 102.0)
+    ax.set_xlim(left=0.0)
     ax.set_xlabel("time since t0 (s)")
     ax.set_ylabel("coverage c(t) (%)")
     ax.grid(True, linewidth=0.3)
@@ -213,6 +327,117 @@ def coverage_figure(
     if len(curves) <= 12:
         ax.legend(fontsize=7, loc="lower right")
     return fig
+
+
+def distribution_figure(
+    values: Mapping[str, Sequence[tuple[float, bool]]],
+    *,
+    metric_label: str,
+    unit: str,
+    better: str | None = None,
+) -> Figure:
+    """One metric's distribution over runs, one box per algorithm with every run as a dot.
+
+    Boxes are the quartiles with the median line, whiskers 1.5 interquartile ranges; every
+    run is drawn over its box (jittered sideways by a fixed pattern), filled when it succeeded
+    and hollow when it failed (its value censored as the statistics define).
+
+    Args:
+        values: algorithm → (value, succeeded) per run; algorithms without a value are left
+            out of the boxes but keep their place on the axis.
+        metric_label: the metric's name for the axis.
+        unit: the metric's unit.
+        better: ``"lower"`` or ``"higher"``, stated in the title when given.
+    """
+    algos = list(values)
+    fig = Figure(figsize=(max(3.6, 1.3 * len(algos) + 1.8), 3.4))
+    ax = fig.add_subplot()
+    positions = [i + 1 for i, a in enumerate(algos) if values[a]]
+    data = [[v for v, _ in values[a]] for a in algos if values[a]]
+    if data:
+        boxes = ax.boxplot(data, positions=positions, widths=0.55, patch_artist=True,
+                           showfliers=False)
+        for k, patch in enumerate(boxes["boxes"]):
+            j = positions[k] - 1
+            patch.set_gid(f"box-{j}")
+            patch.set_facecolor((*matplotlib.colors.to_rgb(SERIES_STYLES[j % 10][0]), 0.2))
+            patch.set_edgecolor(SERIES_STYLES[j % len(SERIES_STYLES)][0])
+        for median in boxes["medians"]:
+            median.set_color("#222222")
+    for j, algo in enumerate(algos):
+        color, marker = SERIES_STYLES[j % len(SERIES_STYLES)]
+        runs = values[algo]
+        if not runs:
+            continue
+        offsets = np.linspace(-0.18, 0.18, len(runs)) if len(runs) > 1 else np.zeros(1)
+        x = j + 1 + offsets
+        y = np.array([v for v, _ in runs], dtype=np.float64)
+        ok = np.array([s for _, s in runs], dtype=bool)
+        if ok.any():
+            ax.scatter(x[ok], y[ok], s=18, marker=marker, color=color, zorder=3)
+        if (~ok).any():
+            ax.scatter(x[~ok], y[~ok], s=18, marker=marker, facecolors="none",
+                       edgecolors=color, linewidths=1.0, zorder=3)
+    ax.set_xticks(range(1, len(algos) + 1), algos, rotation=15 if len(algos) > 3 else 0,
+                  fontsize=8)
+    ax.set_xlim(0.4, len(algos) + 0.6)
+    ax.set_ylabel(f"{metric_label} ({unit})" if unit else metric_label)
+    ax.ticklabel_format(axis="y", useOffset=False, style="plain")
+    ax.grid(True, axis="y", linewidth=0.3)
+    title = metric_label
+    if better:
+        title += f" ({better} is better)"
+    ax.set_title(title, fontsize=10)
+    return fig
+
+
+def distance_figure(
+    distances: Mapping[str, Mapping[str, Sequence[float]]], *, unit: str = "m"
+) -> Figure:
+    """Distance travelled per robot: one group of bars per robot, one bar per algorithm (its
+    median over the runs, with the runs' range as an error bar when there are several).
+
+    Args:
+        distances: algorithm → robot → the robot's distance in each run.
+        unit: the distances' unit.
+    """
+    algos = list(distances)
+    robots = sorted({r for per_robot in distances.values() for r in per_robot},
+                    key=_natural_key)
+    fig = Figure(figsize=(max(4.0, 0.55 * len(robots) * max(len(algos), 1) + 1.8), 3.4))
+    ax = fig.add_subplot()
+    width = 0.8 / max(len(algos), 1)
+    for j, algo in enumerate(algos):
+        color = SERIES_STYLES[j % len(SERIES_STYLES)][0]
+        xs, heights, lo, hi = [], [], [], []
+        for i, robot in enumerate(robots):
+            runs = [v for v in distances[algo].get(robot, ()) if math.isfinite(v)]
+            if not runs:
+                continue
+            med = float(np.median(runs))
+            xs.append(i - 0.4 + width * (j + 0.5))
+            heights.append(med)
+            lo.append(med - min(runs))
+            hi.append(max(runs) - med)
+        if not xs:
+            continue
+        bars = ax.bar(xs, heights, width=width * 0.92, color=color, label=algo)
+        for bar in bars:
+            bar.set_gid(f"bar-{j}")
+        if any(lo) or any(hi):
+            ax.errorbar(xs, heights, yerr=np.vstack([lo, hi]), fmt="none", ecolor="#333333",
+                        elinewidth=0.8, capsize=2)
+    ax.set_xticks(range(len(robots)), robots, fontsize=8)
+    ax.set_xlabel("robot")
+    ax.set_ylabel(f"distance travelled ({unit})")
+    ax.grid(True, axis="y", linewidth=0.3)
+    if len(algos) > 1 or any(len(v) > 1 for d in distances.values() for v in d.values()):
+        ax.legend(fontsize=7)
+    return fig
+
+
+def _natural_key(text: str) -> list[object]:
+    return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", text)]
 
 
 def _marker_area(successes: int, max_runs: int) -> float:

@@ -10,7 +10,9 @@ import numpy.typing as npt
 
 from mrscore.maps.grid import OccupancyGrid
 from mrscore.report.figures import (
+    clip_curve,
     coverage_figure,
+    distance_figure,
     figure_to_svg,
     map_figure,
     svg_data_uri,
@@ -78,6 +80,45 @@ def error_cells(
     return error_mask(explored_classes, ground_truth.trinary())
 
 
+@dataclass(frozen=True)
+class FinalMap:
+    """A run's final map on the ground-truth grid, ready to draw."""
+
+    snapshot: MapSnapshot
+    classes: npt.NDArray[np.int8]
+    errors: npt.NDArray[np.bool_]
+    trajectories: dict[str, Trajectory]
+
+    @property
+    def which(self) -> str:
+        """``the merged map`` or ``the map of <robot>``."""
+        return "the merged map" if self.snapshot.robot == MERGED else (
+            f"the map of {self.snapshot.robot}"
+        )
+
+
+def final_map_layers(runlog: RunLog, ground_truth: OccupancyGrid) -> FinalMap | None:
+    """The run's final map (:func:`final_map`) resampled onto ``ground_truth`` with its
+    error cells and the robots' paths, or ``None`` if the run has no map snapshot."""
+    from mrscore.maps.resample import resample_to_grid
+
+    snap = final_map(runlog)
+    if snap is None:
+        return None
+    classes = resample_to_grid(snap.grid, ground_truth)
+    return FinalMap(snap, classes, error_cells(ground_truth, classes), robot_paths(runlog))
+
+
+def robot_distances(card: ScoreCard) -> dict[str, float]:
+    """Robot → distance travelled, from the card's ``robot_distance/<robot>`` values."""
+    out: dict[str, float] = {}
+    for name, mv in card.metrics.items():
+        base, _, robot = name.partition("/")
+        if base == "robot_distance" and robot and mv.value is not None:
+            out[robot] = float(mv.value)
+    return out
+
+
 def metrics_rows(card: ScoreCard) -> list[dict[str, object]]:
     """One row per metric of ``card``: the paper's five first, then the extras by name."""
     names = [m for m in PAPER_METRICS if m in card.metrics]
@@ -109,25 +150,22 @@ def run_view(
     resolution); without them the section says so and shows the rest. ``setup`` supplies the
     coverage target and timeout lines.
     """
-    from mrscore.maps.resample import resample_to_grid
-
     figures: list[FigureView] = []
     notes: list[str] = []
     if runlog is not None and ground_truth is not None:
-        snap = final_map(runlog)
-        if snap is None:
+        layers = final_map_layers(runlog, ground_truth)
+        if layers is None:
             notes.append("The run has no map snapshot: no map figure.")
         else:
-            classes = resample_to_grid(snap.grid, ground_truth)
-            errors = error_cells(ground_truth, classes)
-            which = "the merged map" if snap.robot == MERGED else f"the map of {snap.robot}"
-            fig = map_figure(ground_truth, classes, errors, robot_paths(runlog))
+            errors = layers.errors
+            fig = map_figure(ground_truth, layers.classes, errors, layers.trajectories)
             figures.append(FigureView(
                 key=f"{key}-map",
                 uri=svg_data_uri(figure_to_svg(fig)),
                 alt=f"final map of run {card.run_id} over the ground truth",
                 caption=(
-                    f"Final map ({which} at t = {snap.t_s:g} s) over the ground truth: "
+                    f"Final map ({layers.which} at t = {layers.snapshot.t_s:g} s) over the "
+                    "ground truth: "
                     "ground truth in grey (free light, occupied dark), explored free in light "
                     "blue, explored occupied in dark blue, map-error cells in red "
                     f"({int(errors.sum())} cells inside the terrain); lines are the robots' "
@@ -139,14 +177,27 @@ def run_view(
     if card.coverage_curve:
         target = setup.protocol.target_explored_fraction if setup is not None else None
         timeout = setup.protocol.timeout_s if setup is not None else None
-        fig = coverage_figure({"fleet": [card.coverage_curve]}, target_fraction=target,
-                              timeout_s=timeout)
+        end = card.run_end.t_end_s - card.run_end.t0_s if card.run_end is not None else None
+        fig = coverage_figure({"fleet": [clip_curve(card.coverage_curve, end)]},
+                              target_fraction=target, timeout_s=timeout)
         figures.append(FigureView(
             key=f"{key}-coverage",
             uri=svg_data_uri(figure_to_svg(fig)),
             alt=f"coverage curve of run {card.run_id}",
-            caption="Coverage c(t) = M(t)/P against time since t0; the dashed line is the "
-                    "target explored fraction, the dotted line the timeout.",
+            caption="Coverage c(t) = M(t)/P against time since t0, up to the run's end "
+                    "t_end; the dashed line is the target explored fraction, the dotted line "
+                    "the timeout.",
+        ))
+    distances = robot_distances(card)
+    if distances:
+        unit = next((mv.unit for n, mv in card.metrics.items()
+                     if n.startswith("robot_distance/")), "m")
+        fig = distance_figure({"run": {r: [d] for r, d in distances.items()}}, unit=unit)
+        figures.append(FigureView(
+            key=f"{key}-distance",
+            uri=svg_data_uri(figure_to_svg(fig)),
+            alt=f"distance travelled per robot in run {card.run_id}",
+            caption="Distance travelled by each robot up to t_end (robot_distance).",
         ))
     from mrscore.scoring.results import algorithm_name
 

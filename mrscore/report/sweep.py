@@ -18,6 +18,8 @@ from typing import Any, Literal
 from mrscore.report.figures import (
     FleetPoint,
     coverage_figure,
+    distance_figure,
+    distribution_figure,
     figure_to_svg,
     fleet_size_figure,
     svg_data_uri,
@@ -249,10 +251,12 @@ def coverage_figures(
     timeout_s: float | None,
     terrain_order: Sequence[str] = (),
 ) -> list[FigureView]:
-    """One coverage figure per terrain, every run's c(t), coloured by algorithm.
+    """One coverage figure per terrain, every run's c(t), coloured by series, with each
+    series' median and quartile band over its runs (:func:`coverage_figure`).
 
     Args:
-        curves: (terrain, algorithm, c(t) pairs) per run.
+        curves: (terrain, series label, c(t) pairs) per run, each curve ending at its run's
+            t_end (:func:`mrscore.report.figures.clip_curve`).
         target_fraction: the protocol's target, drawn as a line.
         timeout_s: the protocol's timeout, drawn as a line.
         terrain_order: terrains in the order to draw them (the sweep's); others follow
@@ -273,7 +277,88 @@ def coverage_figures(
             key=f"fig-coverage-{len(out)}",
             uri=svg_data_uri(figure_to_svg(fig)),
             alt=f"coverage curves on {terrain}",
-            caption=f"Coverage c(t) of {n} runs on {terrain}, one colour per algorithm; the "
-                    "dashed line is the target explored fraction.",
+            caption=f"Coverage c(t) of {n} runs on {terrain}, one colour per series; each thin "
+                    "line is one run and ends at the run's t_end; the thick line is the "
+                    "median over the series' runs and the shaded band spans their quartiles "
+                    "(an ended run counts at its final coverage); the dashed line is the "
+                    "target explored fraction.",
         ))
     return out
+
+
+def distribution_figures(
+    rows: Sequence[Mapping[str, Any]],
+    *,
+    algorithms: Sequence[str] | None = None,
+    step: Callable[[str], None] | None = None,
+) -> list[FigureView]:
+    """For the runs of one setup: each figure metric's distribution over the runs, one box
+    per algorithm with every run as a dot (failed runs hollow, at their censored value).
+
+    Metrics absent from the table are skipped. ``step`` is called once per figure (progress).
+    """
+    algos = list(algorithms) if algorithms is not None else algorithms_of(rows)
+    out: list[FigureView] = []
+    for info in FIGURE_METRICS:
+        if step is not None:
+            step(info.label)
+        per_algo: dict[str, list[tuple[float, bool]]] = {a: [] for a in algos}
+        for row in rows:
+            value = _finite(row["value"]) if row["metric"] == info.name else None
+            if value is not None and str(row["algorithm"]) in per_algo:
+                per_algo[str(row["algorithm"])].append((value, row["status"] == "success"))
+        if not any(per_algo.values()):
+            continue
+        fig = distribution_figure(per_algo, metric_label=info.label,
+                                  unit=unit_of(rows, info.name), better=info.better)
+        paper = f" (the paper's figure {info.paper_figure})" if info.paper_figure else ""
+        counts = ", ".join(f"{a}: {len(v)}" for a, v in per_algo.items())
+        out.append(FigureView(
+            key=f"fig-{info.name}",
+            uri=svg_data_uri(figure_to_svg(fig)),
+            alt=f"{info.label} over the runs, one box per algorithm",
+            caption=(
+                f"{info.label.capitalize()}{paper} over the runs of the setup, one box per "
+                f"algorithm (runs: {counts}): the box spans the quartiles around the median, "
+                "whiskers reach 1.5 interquartile ranges; each dot is one run, hollow when the "
+                "run failed (drawn at its censored value); "
+                f"{'lower' if info.better == 'lower' else 'higher'} is better."
+            ),
+        ))
+    return out
+
+
+def robot_distances_of(
+    rows: Sequence[Mapping[str, Any]], algorithms: Sequence[str] | None = None
+) -> dict[str, dict[str, list[float]]]:
+    """Algorithm → robot → distance per run, from the ``robot_distance/<robot>`` rows."""
+    algos = list(algorithms) if algorithms is not None else algorithms_of(rows)
+    out: dict[str, dict[str, list[float]]] = {a: {} for a in algos}
+    for row in rows:
+        base, _, robot = str(row["metric"]).partition("/")
+        value = _finite(row["value"])
+        if base == "robot_distance" and robot and value is not None:
+            out.setdefault(str(row["algorithm"]), {}).setdefault(robot, []).append(value)
+    return {a: d for a, d in out.items() if d}
+
+
+def distance_figure_view(
+    rows: Sequence[Mapping[str, Any]], *, algorithms: Sequence[str] | None = None
+) -> FigureView | None:
+    """The per-robot distance bars of one setup's runs, or ``None`` without distances."""
+    distances = robot_distances_of(rows, algorithms)
+    if not distances:
+        return None
+    unit = next((str(r["unit"]) for r in rows
+                 if str(r["metric"]).startswith("robot_distance/") and r["unit"]), "m")
+    fig = distance_figure(distances, unit=unit)
+    return FigureView(
+        key="fig-robot-distance",
+        uri=svg_data_uri(figure_to_svg(fig)),
+        alt="distance travelled per robot, one bar per algorithm",
+        caption=(
+            "Distance travelled by each robot up to t_end (robot_distance): one bar per "
+            "algorithm at the median over its runs, the error bar spanning the runs' least "
+            "and greatest distance."
+        ),
+    )

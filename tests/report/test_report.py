@@ -93,8 +93,9 @@ def test_failed_runs_are_counted(sweep_html: str) -> None:
 def test_run_report_shows_map_coverage_and_metrics(sweep: Sweep, tmp_path: Path) -> None:
     run_dir = sorted((sweep.out / "runs").iterdir())[0]
     html = build_report(run_dir, tmp_path, registry=sweep.registry).read_text()
-    assert html.count("<img ") == 2
+    assert html.count("<img ") == 3
     assert 'id="run-map"' in html and 'id="run-coverage"' in html
+    assert 'id="run-distance"' in html
     assert "map-error cells in red (2 cells inside the terrain)" in html
     for metric in (
         "exploration_time",
@@ -113,7 +114,7 @@ def test_run_report_without_the_setup_says_so(sweep: Sweep, tmp_path: Path) -> N
     run_dir = sorted((sweep.out / "runs").iterdir())[0]
     html = build_report(run_dir, tmp_path, registry=SetupDatabase(tmp_path / "empty")).read_text()
     assert "ground truth is not available here" in html
-    assert html.count("<img ") == 1  # the coverage curve only
+    assert html.count("<img ") == 2  # the coverage curve and the distances, no map
 
 
 def test_results_table_input_and_default_out_dir(sweep: Sweep, tmp_path: Path) -> None:
