@@ -6,6 +6,7 @@ from __future__ import annotations
 import base64
 import json
 import re
+from html import unescape
 from pathlib import Path
 
 import pytest
@@ -101,7 +102,8 @@ def test_a_sweep_keeps_the_fleet_size_figures(sweep: Sweep, tmp_path: Path) -> N
     html = build_report(sweep.out, tmp_path, registry=sweep.registry).read_text()
     assert "<h2>Metrics against fleet size</h2>" in html
     assert 'id="fig-maps"' not in html and 'id="fig-robot-distance"' not in html
-    assert "ends at the run's t_end" in html and "median over the series' runs" in html
+    text = unescape(html)
+    assert "ends at the run's t_end" in text and "median over the series' runs" in text
 
 
 def test_several_result_folders_make_one_report(tmp_path: Path) -> None:
