@@ -314,9 +314,16 @@ def coverage_figure(
     if target_fraction is not None:
         ax.axhline(100.0 * target_fraction, color="#444444", linestyle="--", linewidth=1.0,
                    label=f"target {100.0 * target_fraction:g} %")
+    ends = [curve[-1][0] for series in curves.values() for curve in series if curve]
+    longest = max(ends, default=0.0)
     if timeout_s is not None:
+        # Runs far shorter than the timeout would be squeezed against the left edge: the
+        # axis then ends after the longest run and the legend says where the timeout is.
+        beyond = longest > 0.0 and timeout_s > 1.5 * longest
         ax.axvline(timeout_s, color="#444444", linestyle=":", linewidth=1.0,
-                   label=f"timeout {timeout_s:g} s")
+                   label=f"timeout {timeout_s:g} s" + (" (off the right edge)" if beyond else ""))
+        if beyond:
+            ax.set_xlim(0.0, 1.05 * longest)
     ax.set_ylim(0.0, 102.0)
     ax.set_xlim(left=0.0)
     ax.set_xlabel("time since t0 (s)")
@@ -432,7 +439,8 @@ def distance_figure(
     ax.set_ylabel(f"distance travelled ({unit})")
     ax.grid(True, axis="y", linewidth=0.3)
     if len(algos) > 1 or any(len(v) > 1 for d in distances.values() for v in d.values()):
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2),
+                  ncol=min(3, len(algos)), frameon=False)
     return fig
 
 

@@ -318,11 +318,9 @@ def distribution_figures(
             uri=svg_data_uri(figure_to_svg(fig)),
             alt=f"{info.label} over the runs, one box per algorithm",
             caption=(
-                f"{info.label.capitalize()}{paper} over the runs of the setup, one box per "
-                f"algorithm (runs: {counts}): the box spans the quartiles around the median, "
-                "whiskers reach 1.5 interquartile ranges; each dot is one run, hollow when the "
-                "run failed (drawn at its censored value); "
-                f"{'lower' if info.better == 'lower' else 'higher'} is better."
+                f"{info.label.capitalize()}{paper} over the runs ({counts}): quartile box, "
+                "median line, whiskers to 1.5 interquartile ranges, one dot per run (hollow: "
+                f"failed, at its censored value); {info.better} is better."
             ),
         ))
     return out

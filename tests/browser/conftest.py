@@ -38,6 +38,9 @@ BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stab
 #: Only stops a hung test: every wait ends as soon as its condition holds.
 HUNG_S = 300.0
 
+#: A folder to save full-page screenshots of the reports into (PNG), when set.
+SCREENSHOTS = "MRSCORE_SCREENSHOTS"
+
 
 @dataclass
 class Browser:
@@ -63,6 +66,16 @@ class Browser:
     def wait_until(self, condition: str) -> Any:
         """Wait until the JavaScript expression ``condition`` is truthy; return its value."""
         return self.pump_until(lambda: self.evaluate(condition))
+
+    def screenshot(self, path: Path, width: int = 1280) -> Path:
+        """Save a PNG of the whole current page (the window grown to the page's height)."""
+        before = self.driver.get_window_size()
+        height = int(self.evaluate("document.documentElement.scrollHeight"))
+        self.driver.set_window_size(width, max(height, 600))
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self.driver.save_screenshot(str(path))
+        self.driver.set_window_size(before["width"], before["height"])
+        return path
 
     def _take_log(self) -> None:
         # The browser log holds console errors and warnings, uncaught exceptions and
@@ -91,6 +104,7 @@ class Pages:
     run_report: Path
     site_index: Path
     evil_submission: Path
+    setup_report: Path
 
 
 @pytest.fixture(scope="session")
@@ -130,7 +144,9 @@ def pages(tmp_path_factory: pytest.TempPathFactory) -> Pages:
         registry=sweep.registry,
     )
     evil_page = next((index.parent / "submissions").glob("01-*.html"))
-    return Pages(sweep_report, run_report, index, evil_page)
+    one = make_sweep(tmp / "one", fleets=(2,), runs=3, fail_last=False)
+    setup_report = build_report(one.out, tmp / "setup-report", registry=one.registry)
+    return Pages(sweep_report, run_report, index, evil_page, setup_report)
 
 
 @pytest.fixture(scope="session")

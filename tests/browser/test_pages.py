@@ -4,11 +4,12 @@ renders, scripts run without a console error, nothing is fetched, bundle text st
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from urllib.parse import unquote, urlparse
 
 import pytest
-from conftest import EVIL, Browser, Pages
+from conftest import EVIL, SCREENSHOTS, Browser, Pages
 
 pytestmark = pytest.mark.browser
 
@@ -61,6 +62,36 @@ def test_sweep_report_renders(browser: Browser, pages: Pages) -> None:
     assert state["scripts"] == 1
 
 
+def _keep_screenshot(browser: Browser, name: str) -> None:
+    folder = os.environ.get(SCREENSHOTS)
+    if folder:
+        browser.screenshot(Path(folder) / name)
+
+
+def test_sweep_report_screenshot(browser: Browser, pages: Pages) -> None:
+    _open(browser, pages.sweep_report)
+    _keep_screenshot(browser, "sweep-report.png")
+    heading = browser.evaluate("document.querySelector('#figures h2').textContent")
+    assert heading == "Metrics against fleet size"
+
+
+def test_single_setup_report_renders_its_figures(browser: Browser, pages: Pages) -> None:
+    _open(browser, pages.setup_report)
+    state = _rendered(browser)
+    _assert_clean(browser, state)
+    # Five distributions, the distance bars, the maps side by side, one coverage figure.
+    assert state["images"] == 8
+    ids = browser.evaluate("Array.from(document.querySelectorAll('figure')).map(f => f.id)")
+    assert ids == ["fig-exploration_time", "fig-exploration_cost", "fig-exploration_efficiency",
+                   "fig-map_quality", "fig-map_completeness", "fig-robot-distance", "fig-maps",
+                   "fig-coverage-0"]
+    widths = browser.evaluate(
+        "Array.from(document.images).map(i => i.naturalWidth > 100 && i.naturalHeight > 100)"
+    )
+    assert all(widths)
+    _keep_screenshot(browser, "single-setup-report.png")
+
+
 def test_run_pages_of_a_sweep_render_and_link_back(browser: Browser, pages: Pages) -> None:
     _open(browser, pages.sweep_report)
     href = browser.evaluate("document.querySelector('#table-runs tbody a').href")
@@ -68,7 +99,7 @@ def test_run_pages_of_a_sweep_render_and_link_back(browser: Browser, pages: Page
     _open(browser, Path(unquote(urlparse(href).path)))
     state = _rendered(browser)
     _assert_clean(browser, state)
-    assert state["images"] == 2
+    assert state["images"] == 3  # final map, coverage, distance per robot
     back = browser.evaluate("document.querySelector('nav a').href")
     assert back == pages.sweep_report.as_uri()
 
@@ -77,7 +108,7 @@ def test_run_report_renders(browser: Browser, pages: Pages) -> None:
     _open(browser, pages.run_report)
     state = _rendered(browser)
     _assert_clean(browser, state)
-    assert state["images"] == 2 and state["tables"] == 1
+    assert state["images"] == 3 and state["tables"] == 1
     alts = browser.evaluate("Array.from(document.images).map(i => i.alt)")
     assert any("final map" in a for a in alts)
 

@@ -47,7 +47,7 @@ def test_one_setup_shows_distributions_not_fleet_sizes(one_setup_html: str) -> N
         svg = _svg(html, f"fig-{name}")
         # One box per algorithm (two in this sweep), each carrying its series' id.
         assert sorted(re.findall(r'id="(box-\d+)"', svg)) == ["box-0", "box-1"]
-    assert "runs: frontier+greedy: 3, frontier+probabilistic: 3" in html
+    assert "over the runs (frontier+greedy: 3, frontier+probabilistic: 3)" in html
 
 
 def test_one_setup_has_distance_bars_from_the_robot_distances(
