@@ -35,7 +35,9 @@ def test_simulated_runs_report_pack_check_and_site(tmp_path: Path) -> None:
     assert all(c["metrics"]["exploration_cost"]["value"] > 0 for c in cards)  # robots moved
 
     html = build_report(out, tmp_path / "report", registry=registry).read_text()
-    assert html.count("<img ") == 5 + 1
+    # One setup: five metrics over the runs, distances per robot, the maps side by side and
+    # one coverage figure.
+    assert html.count("<img ") == 5 + 1 + 1 + 1
     # The simulator names every run alike; the series are told apart by merger.
     assert "nearest_frontier+greedy" in html and "nearest_frontier+probabilistic" in html
 
