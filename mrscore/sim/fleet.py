@@ -176,8 +176,10 @@ def simulate_options(setup: Setup, options: SimOptions) -> RunLog:
     from mrscore.adapters.ground_truth import load_ground_truth
     from mrscore.maps.ground_truth import scoring_doors, start_cells
     from mrscore.maps.regions import explorable_region
+    from mrscore.sim.kernels import announce_compilation
     from mrscore.spec.hashing import setup_hash
 
+    announce_compilation()
     exp = create_explorer(options.explorer)
     mer = create_merger(options.merger)
     gt = load_ground_truth(setup)

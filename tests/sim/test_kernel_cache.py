@@ -1,0 +1,80 @@
+"""The cold-cache detection behind the "compiling, first run only" line."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+from mrscore.sim.kernels import COMPILING_MESSAGE
+
+KERNEL = """
+import numba
+
+@numba.njit(cache=True)
+def twice(x):
+    return 2 * x
+"""
+
+CHECK = """
+import sys
+sys.path.insert(0, sys.argv[1])
+import tiny_kernel
+from mrscore.sim.kernels import cached_kernels, cold_kernels
+kernels = cached_kernels(tiny_kernel)
+print("before", cold_kernels(kernels))
+if sys.argv[2] == "call":
+    tiny_kernel.twice(3)
+    print("after", cold_kernels(kernels))
+"""
+
+
+def _python(code: str, *args: str, cache_dir: Path) -> str:
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache_dir)}
+    done = subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code), *args],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return done.stdout + done.stderr
+
+
+def test_a_kernel_is_cold_until_compiled_and_stays_warm_on_disk(tmp_path: Path) -> None:
+    (tmp_path / "src").mkdir()
+    (tmp_path / "src" / "tiny_kernel.py").write_text(KERNEL)
+    cache = tmp_path / "cache"
+    first = _python(CHECK, str(tmp_path / "src"), "call", cache_dir=cache)
+    assert first.splitlines() == ["before ['twice']", "after []"]
+    # A new process finds the compilation in the cache directory.
+    second = _python(CHECK, str(tmp_path / "src"), "look", cache_dir=cache)
+    assert second.splitlines() == ["before []"]
+    assert any(p.suffix == ".nbi" for p in cache.rglob("*"))
+
+
+def test_a_stale_index_counts_as_cold(tmp_path: Path) -> None:
+    (tmp_path / "src").mkdir()
+    source = tmp_path / "src" / "tiny_kernel.py"
+    source.write_text(KERNEL)
+    cache = tmp_path / "cache"
+    _python(CHECK, str(tmp_path / "src"), "call", cache_dir=cache)
+    # An edited source (another size and time stamp) makes numba recompile.
+    source.write_text(KERNEL + "\n# edited\n")
+    os.utime(source, (1e9, 1e9))
+    again = _python(CHECK, str(tmp_path / "src"), "look", cache_dir=cache)
+    assert again.splitlines() == ["before ['twice']"]
+
+
+def test_the_simulator_announces_a_cold_cache_once(tmp_path: Path) -> None:
+    code = """
+    import io
+    from mrscore.sim.kernels import announce_compilation
+    out = io.StringIO()
+    print(announce_compilation(out), announce_compilation(out))
+    print(out.getvalue(), end="")
+    """
+    printed = _python(code, cache_dir=tmp_path / "empty")
+    assert printed.splitlines() == ["True False", COMPILING_MESSAGE]
