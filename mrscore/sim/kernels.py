@@ -32,12 +32,13 @@ def cached_kernels(module: ModuleType) -> list[Any]:
     """The numba dispatchers of ``module`` that cache their compilation on disk."""
     from numba.core.registry import CPUDispatcher
 
-    found = []
-    for value in vars(module).values():
-        if isinstance(value, CPUDispatcher) and getattr(value, "_cache", None) is not None:
-            if value.__module__ == module.__name__:
-                found.append(value)
-    return found
+    return [
+        value
+        for value in vars(module).values()
+        if isinstance(value, CPUDispatcher)
+        and getattr(value, "_cache", None) is not None
+        and value.__module__ == module.__name__
+    ]
 
 
 def is_cold(dispatcher: Any) -> bool:
