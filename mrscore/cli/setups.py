@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -56,13 +57,23 @@ def _one_setup(ref: str) -> Setup:
 
 
 def _console() -> Console:
-    """Rich on a terminal; wide plain text when piped, so that tables do not wrap."""
+    """Rich on a terminal; wide plain text when piped, so that tables do not wrap, unless
+    ``COLUMNS`` gives the width to fit."""
+    import os
+
     from rich.console import Console
 
     console = Console()
-    if not console.is_terminal:
+    if not console.is_terminal and not os.environ.get("COLUMNS", "").isdigit():
         console = Console(width=250)
     return console
+
+
+def natural_key(text: str) -> tuple[tuple[int, int | str], ...]:
+    """Sort key that orders the numbers inside ``text`` by value: ``n2`` before ``n10``."""
+    return tuple(
+        (0, int(part)) if part.isdigit() else (1, part) for part in re.split(r"(\d+)", text) if part
+    )
 
 
 def _plain(console: Console, text: str) -> None:
@@ -80,7 +91,10 @@ def list_command(
     from rich import box
     from rich.table import Table
 
-    entries = [e for e in default_registry().entries() if family is None or e.family == family]
+    entries = sorted(
+        (e for e in default_registry().entries() if family is None or e.family == family),
+        key=lambda e: natural_key(e.id),
+    )
     if as_json:
         rows = [
             {
@@ -97,23 +111,36 @@ def list_command(
         ]
         typer.echo(json.dumps(rows, indent=2, ensure_ascii=False))
         return
+    columns = {
+        "id": [e.id for e in entries],
+        "kind": [e.kind for e in entries],
+        "title": [e.title for e in entries],
+        "family": [e.family for e in entries],
+        "robots": ["" if e.fleet_size is None else str(e.fleet_size) for e in entries],
+        "terrain": [e.terrain for e in entries],
+        "status": [
+            f"deprecated: use {e.superseded_by}" if e.superseded_by else "" for e in entries
+        ],
+    }
+    if all(e.id.split("/")[0] == e.family for e in entries):
+        del columns["family"]  # it is the id's namespace, already on every row
+    shown = {name: cells for name, cells in columns.items() if any(cells)}
     console = _console()
     table = Table(
         title=f"{len(entries)} reference entries",
         box=box.SIMPLE_HEAD if console.is_terminal else None,
     )
-    for column in ("id", "kind", "title", "family", "robots", "terrain", "status"):
-        table.add_column(column, overflow="fold")
-    for e in entries:
-        table.add_row(
-            e.id,
-            e.kind,
-            e.title,
-            e.family,
-            "" if e.fleet_size is None else str(e.fleet_size),
-            e.terrain,
-            f"deprecated: use {e.superseded_by}" if e.superseded_by else "",
+    for name in shown:
+        # Ids stay whole (they are typed back); the title takes the width left and folds.
+        table.add_column(
+            name,
+            no_wrap=name in ("id", "kind", "robots"),
+            overflow="fold",
+            ratio=1 if name == "title" else None,
+            min_width=12 if name == "title" else None,
         )
+    for row in zip(*shown.values(), strict=True):
+        table.add_row(*row)
     console.print(table)
 
 

@@ -419,3 +419,67 @@ def test_shown_setups_of_every_family_keep_the_references_hash() -> None:
         ref = shown.environment.ground_truth.model_dump()
         assert str(ref.get("file") or ref.get("yaml")).startswith("mrscore:"), setup_id
         assert setup_hash(shown) == setup_hash(setup), setup_id
+
+
+def _with_v10(registry: SetupDatabase) -> SetupDatabase:
+    office = yaml.safe_load((CORPUS / "room.setup.yaml").read_text())
+    office["id"] = "test/office-v10"
+    (registry.root / "test" / "office-v10.yaml").write_text(yaml.safe_dump(office))
+    return SetupDatabase(registry.root)
+
+
+def test_list_sorts_numbers_in_ids_by_value(
+    registry: SetupDatabase, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(setups_cli, "default_registry", lambda: _with_v10(registry))
+    result = runner.invoke(app, ["setups", "list", "--json"])
+    assert result.exit_code == 0, result.output
+    assert [r["id"] for r in json.loads(result.output)] == [
+        "test/hall-n1-v1",
+        "test/hall-n2-v1",
+        "test/hall-n3-v1",
+        "test/office-v1",
+        "test/office-v2",
+        "test/office-v10",
+        "test/room-n1-v1",
+        "test/room-n2-v1",
+        "test/room-n3-v1",
+        "test/room-sweep-v1",
+    ]
+    table = runner.invoke(app, ["setups", "list"], env={"COLUMNS": "80"})
+    # Rows start with the id; folded cells of other columns start further right.
+    firsts = [line.split()[0] for line in table.output.splitlines() if line[:2].strip()]
+    rows = [first for first in firsts if first.startswith("test/office-v")]
+    assert rows == ["test/office-v1", "test/office-v2", "test/office-v10"]
+
+
+def test_natural_key_orders_digits_by_value() -> None:
+    ids = ["a/n10-v1", "a/n2-v10", "a/n2-v2", "b/n1-v1", "a/n1-v1"]
+    assert sorted(ids, key=setups_cli.natural_key) == [
+        "a/n1-v1",
+        "a/n2-v2",
+        "a/n2-v10",
+        "a/n10-v1",
+        "b/n1-v1",
+    ]
+
+
+def _header(output: str) -> list[str]:
+    (header,) = [line for line in output.splitlines() if line.split()[:1] == ["id"]]
+    return header.split()
+
+
+def test_list_drops_empty_columns_and_fits_80_columns(
+    registry: SetupDatabase, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    result = runner.invoke(app, ["setups", "list"], env={"COLUMNS": "80"})
+    assert result.exit_code == 0, result.output
+    assert max(len(line) for line in result.output.splitlines()) <= 80
+    # The family is the id's namespace; the status column holds office-v1's replacement.
+    assert _header(result.output) == ["id", "kind", "title", "robots", "terrain", "status"]
+    assert "test/hall-n3-v1" in result.output  # ids are never folded
+    for name in ("office-v1.yaml", "office-v2.yaml"):
+        (registry.root / "test" / name).unlink()
+    monkeypatch.setattr(setups_cli, "default_registry", lambda: SetupDatabase(registry.root))
+    current = runner.invoke(app, ["setups", "list"], env={"COLUMNS": "80"})
+    assert _header(current.output) == ["id", "kind", "title", "robots", "terrain"]
