@@ -22,7 +22,7 @@ spec_app = typer.Typer(
 )
 app.add_typer(spec_app, name="spec")
 
-_STYLE = {"error": "bold red", "warning": "yellow"}
+_STYLE = {"error": "bold red", "warning": "yellow", "info": "dim"}
 
 
 def print_problem(console: Console, p: Problem) -> None:

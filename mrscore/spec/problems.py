@@ -20,7 +20,8 @@ from pydantic import BaseModel, ValidationError
 
 from mrscore.errors import MrscoreError, SpecError, SpecVersionError, problem
 
-Severity = Literal["error", "warning"]
+#: ``info`` says what could not be checked; it is no problem, and ``--strict`` leaves it so.
+Severity = Literal["error", "warning", "info"]
 
 
 @dataclass(frozen=True)
@@ -48,8 +49,9 @@ class Problem:
         return one_line(problem(self.file, self.field, self.value, self.message, self.fix))
 
     def as_error(self) -> Problem:
-        """The same problem with severity ``error`` (``--strict`` turns warnings into errors)."""
-        return replace(self, severity="error")
+        """The same problem with severity ``error`` (``--strict`` turns warnings into errors);
+        an ``info`` stays one."""
+        return self if self.severity == "info" else replace(self, severity="error")
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-safe mapping with keys file, field, value, severity, message, fix."""

@@ -4,7 +4,8 @@ A laser range silently different from the named sensor's, a map YAML whose image
 unknown cells stored as grey 205 that a threshold turns into free space, start poses inside
 walls or outside the terrain, fleets larger than their start poses, and values whose unit is
 off by orders of magnitude. Most findings are warnings (``--strict`` makes them errors);
-those that make a setup unusable are errors.
+those that make a setup unusable (a robot starting inside a wall) are errors, and what could
+not be checked (a laser model missing from the table of nominal ranges) is an ``info``.
 """
 
 from __future__ import annotations
@@ -156,6 +157,18 @@ def unit_lints(setup: Setup, file: str, prefix: str = "") -> list[Problem]:
         if fov is not None:
             out.append(fov)
         nominal = nominal_laser(laser.model_name) if laser.model_name else None
+        if laser.model_name and nominal is None:
+            out.append(
+                Problem(
+                    file,
+                    f"{r}.laser.max_range_m",
+                    laser.max_range_m,
+                    f"not checked: the laser {laser.model_name!r} is not in the table of "
+                    "nominal ranges",
+                    "compare max_range_m with the laser's data sheet yourself",
+                    "info",
+                )
+            )
         if nominal is not None and laser.max_range_m > nominal[1] + 1e-9:
             out.append(
                 Problem(
@@ -207,12 +220,16 @@ def map_yaml_lints(yaml_path: Path, file: str, field: str | None) -> list[Proble
     return [p for p in lint_map_problems(yaml_path) if isinstance(p, Problem)]
 
 
-def _inside_obstacles(setup: Setup, poses: list[Pose2D]) -> Iterable[tuple[int, str]]:
-    """``(pose index, what)`` for poses in or touching obstacles of the ground truth."""
+def _inside_obstacles(
+    setup: Setup, poses: list[Pose2D]
+) -> Iterable[tuple[int, str, Severity]]:
+    """``(pose index, what, severity)`` for poses in or touching obstacles of the ground truth:
+    a robot that starts inside a wall cannot run (an error); one whose body overlaps a wall
+    or that starts on an unknown cell may (a warning)."""
     from mrscore.adapters.ground_truth import load_ground_truth
 
     truth = load_ground_truth(setup)
-    found: list[tuple[int, str]] = []
+    found: list[tuple[int, str, Severity]] = []
     robots = setup.robots()
     if not truth.is_raster:
         obstacles = truth.obstacles
@@ -224,9 +241,10 @@ def _inside_obstacles(setup: Setup, poses: list[Pose2D]) -> Iterable[tuple[int, 
             point = Point(pose.x_m, pose.y_m)
             footprint = robots[i][1].locomotion.footprint_radius_m if i < len(robots) else 0.0
             if obstacles.covers(point):
-                found.append((i, "inside an obstacle"))
+                found.append((i, "inside an obstacle", "error"))
             elif footprint > 0 and obstacles.distance(point) < footprint:
-                found.append((i, f"closer to an obstacle than the robot's radius {footprint:g} m"))
+                near = f"closer to an obstacle than the robot's radius {footprint:g} m"
+                found.append((i, near, "warning"))
         return found
     grid = truth.grid(setup.protocol.scoring_resolution_m)
     rows, cols = grid.world_to_cell([p.x_m for p in poses], [p.y_m for p in poses])
@@ -235,9 +253,9 @@ def _inside_obstacles(setup: Setup, poses: list[Pose2D]) -> Iterable[tuple[int, 
             # Only the start cells are classified; the grid may be large.
             value = int(grid.data[row, col])
             if value < 0:
-                found.append((i, "on an unknown cell of the ground-truth map"))
+                found.append((i, "on an unknown cell of the ground-truth map", "warning"))
             elif value >= OCCUPIED_THRESHOLD * 100:
-                found.append((i, "on an occupied cell of the ground-truth map"))
+                found.append((i, "on an occupied cell of the ground-truth map", "error"))
     return found
 
 
@@ -277,14 +295,14 @@ def setup_lints(setup: Setup, file: str, prefix: str = "") -> list[Problem]:
             )
     truth_problems = ground_truth_lints(setup, file, prefix)
     out.extend(truth_problems)
-    hits: list[tuple[int, str]] = []
+    hits: list[tuple[int, str, Severity]] = []
     if not any(p.severity == "error" for p in truth_problems):
         # Loading the ground truth also checks it against the setup: the extent, door names.
         try:
             hits = list(_inside_obstacles(setup, poses))
         except MrscoreError as exc:
             out.append(Problem(file, None, None, str(exc)))
-        for i, what in hits:
+        for i, what, severity in hits:
             out.append(
                 Problem(
                     file,
@@ -292,7 +310,7 @@ def setup_lints(setup: Setup, file: str, prefix: str = "") -> list[Problem]:
                     (poses[i].x_m, poses[i].y_m),
                     f"start pose is {what}",
                     "move the start pose into free space",
-                    "warning",
+                    severity,
                 )
             )
     out.extend(unit_lints(setup, file, prefix))

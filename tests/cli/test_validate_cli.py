@@ -569,3 +569,15 @@ def test_deeply_nested_yaml_is_one_line_not_a_crashed_process(world: Path) -> No
         "more than 200 deep); flatten it",
         "2 files, 2 errors, 0 warnings",
     ]
+
+
+def test_an_unchecked_laser_is_an_info_line_that_strict_passes(world: Path) -> None:
+    doc = yaml.safe_load((world / "room.setup.yaml").read_text())
+    doc["robot_types"][0]["laser"]["model_name"] = "Velodyne VLP-16"
+    path = world / "velodyne.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    result = runner.invoke(app, ["validate", "--strict", str(path)])
+    assert result.exit_code == 0, result.output
+    first, last = result.output.splitlines()
+    assert first.startswith(f"info: {path}: robot_types.0.laser.max_range_m = 30.0: not checked")
+    assert last == "1 file, 0 errors, 0 warnings"

@@ -81,7 +81,7 @@ def test_more_robots_than_start_poses_is_an_error(world: Path) -> None:
     assert "the start line holds at most 1" in check(world, doc).errors[0].message
 
 
-def test_start_poses_in_obstacles_and_outside_the_extent_are_warnings(world: Path) -> None:
+def test_a_start_inside_a_wall_is_an_error_near_or_outside_are_warnings(world: Path) -> None:
     doc = room()
     doc["fleet"]["groups"][0]["count"] = 3
     doc["fleet"]["start"] = {
@@ -89,17 +89,18 @@ def test_start_poses_in_obstacles_and_outside_the_extent_are_warnings(world: Pat
         "poses": [{"x_m": 0, "y_m": 0}, {"x_m": 9, "y_m": 0}, {"x_m": 1.1, "y_m": 0}],
     }
     report = check(world, doc)
-    assert report.ok
+    assert not report.ok
+    assert [(p.field, p.message) for p in report.errors] == [
+        ("fleet.start[robot_0]", "start pose is inside an obstacle")
+    ]
     found = {(p.field, p.message) for p in report.warnings}
-    assert ("fleet.start[robot_0]", "start pose is inside an obstacle") in found
-    assert (
-        "fleet.start[robot_1]",
-        "start pose is outside the terrain extent [-5, 5] x [-5, 5]",
-    ) in found
-    assert (
-        "fleet.start[robot_2]",
-        "start pose is closer to an obstacle than the robot's radius 0.25 m",
-    ) in found
+    assert found == {
+        ("fleet.start[robot_1]", "start pose is outside the terrain extent [-5, 5] x [-5, 5]"),
+        (
+            "fleet.start[robot_2]",
+            "start pose is closer to an obstacle than the robot's radius 0.25 m",
+        ),
+    }
     strict = check(world, doc, strict=True)
     assert not strict.ok and len(strict.errors) == 3 and strict.warnings == []
 
@@ -178,6 +179,24 @@ def test_laser_range_above_the_models_nominal_range(world: Path) -> None:
     assert nominal_laser("Hokuyo UTM-30LX-EW") == ("Hokuyo UTM-30LX", 30.0)
     assert nominal_laser("hokuyo_urg_04lx") == ("Hokuyo URG-04LX", 5.6)
     assert nominal_laser("Velodyne") is None
+
+
+def test_a_laser_missing_from_the_range_table_is_reported_unchecked(world: Path) -> None:
+    doc = room(robot_types__0__laser__model_name="Velodyne VLP-16")
+    report = check(world, doc)
+    assert report.ok and report.warnings == []
+    assert [p.line() for p in report.problems] == [
+        f"{world / 's.yaml'}: robot_types.0.laser.max_range_m = 30.0: not checked: the laser "
+        "'Velodyne VLP-16' is not in the table of nominal ranges; compare max_range_m with the "
+        "laser's data sheet yourself"
+    ]
+    assert [p.severity for p in report.problems] == ["info"]
+    # --strict has nothing to turn into an error: nothing was found wrong.
+    strict = check(world, doc, strict=True)
+    assert strict.ok and [p.severity for p in strict.problems] == ["info"]
+    # A laser of the table is checked, and an unnamed one is not claimed to be.
+    assert check(world, room()).problems == []
+    assert check(world, room(robot_types__0__laser__model_name="")).problems == []
 
 
 def test_missing_ground_truth_files_are_errors(world: Path) -> None:
@@ -271,7 +290,7 @@ def test_sweep_concrete_setups_are_linted_once_per_problem(world: Path) -> None:
     doc = copy.deepcopy(SWEEP_DOC)
     doc["base"]["fleet"]["start"]["first"] = {"x_m": 0, "y_m": 0}
     report = check(world, doc, "sw.yaml")
-    inside = [p for p in report.warnings if "inside an obstacle" in p.message]
+    inside = [p for p in report.errors if "inside an obstacle" in p.message]
     assert [p.message for p in inside] == [
         "start pose is inside an obstacle (in test/room-n1-v1 and 2 more)"
     ]
