@@ -46,6 +46,11 @@ _MAX_PASSES = 20
 #: skimage's thinning to a one-cell-wide 8-connected skeleton (bool image -> bool image).
 skeletonize: Callable[[npt.NDArray[np.bool_]], npt.NDArray[np.bool_]] = _morphology.skeletonize
 
+#: Decimals kept: areas and ratios, like the metrics' areas, lose only the noise of the
+#: floating-point products of cell counts (``6400.000000000001``); widths keep millimetres.
+AREA_DECIMALS = 9
+WIDTH_DECIMALS = 3
+
 _EIGHT = np.ones((3, 3), dtype=bool)
 _OFFSETS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
 
@@ -207,7 +212,10 @@ def describe_grid(
     reachable = reachable_free(classes, starts)
     explorable = explorable_region(classes, starts, "explorable")
     occupied = int(np.count_nonzero(classes == OCCUPIED))
-    terrain = classes.size * a
+
+    def area(cells: int) -> float:
+        return round(cells * a, AREA_DECIMALS)
+
     width: CorridorWidth | None = None
     forks = dead_ends = 0
     if reachable.any():
@@ -217,20 +225,25 @@ def describe_grid(
             samples = np.array([2.0 * clearance.max() * resolution_m])
         p10, median, p90 = np.percentile(samples, [10, 50, 90])
         width = CorridorWidth(
-            min=float(samples.min()),
-            p10=float(p10),
-            median=float(median),
-            mean=float(samples.mean()),
-            p90=float(p90),
-            max=float(samples.max()),
+            **{
+                name: round(float(value), WIDTH_DECIMALS)
+                for name, value in (
+                    ("min", samples.min()),
+                    ("p10", p10),
+                    ("median", median),
+                    ("mean", samples.mean()),
+                    ("p90", p90),
+                    ("max", samples.max()),
+                )
+            }
         )
     return TerrainDescriptors(
         resolution_m=resolution_m,
-        terrain_area_m2=terrain,
-        explorable_area_m2=float(np.count_nonzero(explorable)) * a,
-        free_area_m2=float(np.count_nonzero(reachable)) * a,
-        occupied_area_m2=occupied * a,
-        obstacle_density=occupied * a / terrain,
+        terrain_area_m2=area(classes.size),
+        explorable_area_m2=area(int(np.count_nonzero(explorable))),
+        free_area_m2=area(int(np.count_nonzero(reachable))),
+        occupied_area_m2=area(occupied),
+        obstacle_density=round(occupied / classes.size, AREA_DECIMALS),
         road_forks=forks,
         dead_ends=dead_ends,
         corridor_width_m=width,
@@ -259,7 +272,9 @@ def describe(
 
 
 __all__ = [
+    "AREA_DECIMALS",
     "SPUR_FACTOR",
+    "WIDTH_DECIMALS",
     "CorridorWidth",
     "TerrainDescriptors",
     "describe",

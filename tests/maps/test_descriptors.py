@@ -121,3 +121,19 @@ def test_default_resolution_is_the_scoring_resolution() -> None:
     assert (d.road_forks, d.dead_ends) == (0, 0)
     # 8 m ring corridor inside a 79 m square: (79^2 - 63^2) m^2 free.
     assert d.free_area_m2 == pytest.approx(79.0**2 - 63.0**2, rel=0.01)
+
+
+def test_areas_and_widths_carry_no_floating_point_noise() -> None:
+    # 10 x 10 cells of 0.1 m: 0.1 * 0.1 * 100 is 1.0000000000000002 in floating point.
+    classes = np.zeros((10, 10), dtype=np.int8)
+    classes[0, :] = classes[-1, :] = classes[:, 0] = classes[:, -1] = OCCUPIED
+    d = describe_grid(classes, [(5, 5)], 0.1)
+    # Hand counts: 100 cells, 36 walls (4 * 10 - 4), 64 free; every wall, the corners too
+    # (diagonal to a free cell), is 8-adjacent to a free cell, so P is all 100 cells.
+    assert (d.terrain_area_m2, d.occupied_area_m2, d.free_area_m2) == (1.0, 0.36, 0.64)
+    assert d.explorable_area_m2 == 1.0
+    assert d.obstacle_density == 0.36
+    assert d.corridor_width_m is not None
+    for width in d.corridor_width_m.model_dump().values():
+        assert width == round(width, 3)
+    assert "00000" not in d.model_dump_json()
