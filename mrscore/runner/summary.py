@@ -29,6 +29,17 @@ SUMMARY_METRICS = (
     ("map_quality", "map_quality", ""),
 )
 
+#: Decimals that summary.csv keeps of each metric: milliseconds, millimetres, fractions to a
+#: millionth. A median of two runs is their mean, and float32 times widen to doubles: without
+#: this the file shows ``242.6999969482422`` for 242.7 s.
+CSV_DECIMALS = {
+    "exploration_time": 3,
+    "exploration_cost": 3,
+    "exploration_efficiency": 4,
+    "map_completeness": 6,
+    "map_quality": 6,
+}
+
 
 @dataclass(frozen=True)
 class MetricSummary:
@@ -76,9 +87,10 @@ class SummaryRow:
         }
         for name, _, _ in SUMMARY_METRICS:
             m = self.metrics.get(name, MetricSummary(None, None, None))
-            row[f"{name}_median"] = _csv_number(m.median)
-            row[f"{name}_ci_low"] = _csv_number(m.ci_low)
-            row[f"{name}_ci_high"] = _csv_number(m.ci_high)
+            digits = CSV_DECIMALS[name]
+            row[f"{name}_median"] = _csv_number(m.median, digits)
+            row[f"{name}_ci_low"] = _csv_number(m.ci_low, digits)
+            row[f"{name}_ci_high"] = _csv_number(m.ci_high, digits)
         return row
 
 
@@ -115,8 +127,11 @@ class RunSummary:
     wall_s: float = 0.0
 
 
-def _csv_number(value: float | None) -> str:
-    return "" if value is None or not math.isfinite(value) else repr(float(value))
+def _csv_number(value: float | None, decimals: int) -> str:
+    if value is None or not math.isfinite(value):
+        return ""
+    # The shortest decimal of the rounded value: 242.7, 0.3, 1800.0.
+    return repr(round(float(value), decimals))
 
 
 def _shown(value: float | None, digits: int = 3) -> str:
