@@ -152,6 +152,11 @@ def run(
                 task=simulate_and_score if task is None else task,
             )
             skipped = len(cards)
+            if task is None and skipped < len(plan):
+                # Said here, once, rather than by each pool worker that compiles.
+                from mrscore.sim.kernels import announce_compilation
+
+                announce_compilation()
             try:
                 sweep.execute(SweepDisplay(options.progress))
             except BaseException:

@@ -8,6 +8,7 @@ says so once on stderr before that happens, so that the wait is not taken for a 
 from __future__ import annotations
 
 import importlib
+import multiprocessing
 import sys
 from collections.abc import Iterable
 from types import ModuleType
@@ -70,9 +71,11 @@ def simulator_is_cold() -> bool:
 
 def announce_compilation(stream: TextIO | None = None) -> bool:
     """Print :data:`COMPILING_MESSAGE` on stderr (or ``stream``) if the simulator's kernels
-    are not cached yet; at most once per process. Returns whether it printed."""
+    are not cached yet; at most once per process, and never in a child process (the sweep
+    that starts pool workers says it before). Returns whether it printed."""
     global _announced
-    if _announced:
+    if _announced or multiprocessing.parent_process() is not None:
+        # Once per process; a pool worker's parent (the sweep) has said it already.
         return False
     _announced = True
     if not simulator_is_cold():

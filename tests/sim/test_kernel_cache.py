@@ -78,3 +78,30 @@ def test_the_simulator_announces_a_cold_cache_once(tmp_path: Path) -> None:
     """
     printed = _python(code, cache_dir=tmp_path / "empty")
     assert printed.splitlines() == ["True False", COMPILING_MESSAGE]
+
+
+def test_a_pool_worker_leaves_the_announcement_to_its_parent(tmp_path: Path) -> None:
+    code = """
+    import io
+    import multiprocessing
+    from mrscore.sim.kernels import announce_compilation
+
+    def child(queue):
+        out = io.StringIO()
+        queue.put((announce_compilation(out), out.getvalue()))
+
+    if __name__ == "__main__":
+        context = multiprocessing.get_context("spawn")
+        queue = context.Queue()
+        worker = context.Process(target=child, args=(queue,))
+        worker.start()
+        print(queue.get())
+        worker.join()
+    """
+    script = tmp_path / "pool.py"
+    script.write_text(textwrap.dedent(code))
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "empty")}
+    done = subprocess.run(
+        [sys.executable, str(script)], env=env, capture_output=True, text=True, check=True
+    )
+    assert done.stdout.splitlines() == ["(False, '')"]
