@@ -2,7 +2,8 @@
 
 The kernels are compiled on their first call and cached on disk (``cache=True``); the first
 run of an installation spends tens of seconds compiling them. :func:`announce_compilation`
-says so once on stderr before that happens, so that the wait is not taken for a hang.
+says so once on a terminal's stderr before that happens, so that the wait is not taken for a
+hang.
 """
 
 from __future__ import annotations
@@ -70,17 +71,22 @@ def simulator_is_cold() -> bool:
 
 
 def announce_compilation(stream: TextIO | None = None) -> bool:
-    """Print :data:`COMPILING_MESSAGE` on stderr (or ``stream``) if the simulator's kernels
-    are not cached yet; at most once per process, and never in a child process (the sweep
-    that starts pool workers says it before). Returns whether it printed."""
+    """Print :data:`COMPILING_MESSAGE` on stderr when it is a terminal (or on ``stream``) if
+    the simulator's kernels are not cached yet; at most once per process, and never in a child
+    process (the sweep that starts pool workers says it before). Returns whether it printed."""
     global _announced
     if _announced or multiprocessing.parent_process() is not None:
         # Once per process; a pool worker's parent (the sweep) has said it already.
         return False
+    target = stream if stream is not None else sys.stderr
+    if stream is None and not target.isatty():
+        # Only someone watching a terminal wonders about the wait; logs and pipes (whose
+        # readers compare lines) stay as they were.
+        return False
     _announced = True
     if not simulator_is_cold():
         return False
-    print(COMPILING_MESSAGE, file=stream if stream is not None else sys.stderr, flush=True)
+    print(COMPILING_MESSAGE, file=target, flush=True)
     return True
 
 

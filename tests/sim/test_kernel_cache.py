@@ -105,3 +105,33 @@ def test_a_pool_worker_leaves_the_announcement_to_its_parent(tmp_path: Path) -> 
         [sys.executable, str(script)], env=env, capture_output=True, text=True, check=True
     )
     assert done.stdout.splitlines() == ["(False, '')"]
+
+
+def test_the_line_goes_to_a_terminal_not_to_a_pipe(tmp_path: Path) -> None:
+    import pty
+
+    code = "from mrscore.sim.kernels import announce_compilation; print(announce_compilation())"
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "empty")}
+    piped = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    )
+    assert (piped.stdout, piped.stderr) == ("False\n", "")
+    terminal, child_end = pty.openpty()
+    try:
+        done = subprocess.run(
+            [sys.executable, "-c", code],
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=child_end,
+            text=True,
+            check=True,
+        )
+        os.close(child_end)
+        child_end = -1
+        shown = os.read(terminal, 4096).decode()
+    finally:
+        os.close(terminal)
+        if child_end >= 0:
+            os.close(child_end)
+    assert done.stdout == "True\n"
+    assert shown.strip() == COMPILING_MESSAGE
