@@ -1,6 +1,6 @@
 """mrscore: benchmark setups, a reference simulator and a scorer for multi-robot exploration.
 
-The metrics are those of Yan, Fabresse, Lozenguez and Bouraqadi, "Metrics for Performance
+The metrics are those of Yan, Fabresse, Laval and Bouraqadi, "Metrics for Performance
 Benchmarking of Multi-robot Exploration" (IROS 2015): exploration time, exploration cost,
 exploration efficiency, map completeness and map quality.
 

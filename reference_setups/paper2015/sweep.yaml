@@ -1,4 +1,4 @@
-# The benchmark of Yan, Fabresse, Lozenguez and Bouraqadi, "Metrics for Performance
+# The benchmark of Yan, Fabresse, Laval and Bouraqadi, "Metrics for Performance
 # Benchmarking of Multi-robot Exploration", IROS 2015: four terrains x fleets of 1..30 robots.
 kind: sweep
 spec_version: 1
