@@ -102,13 +102,16 @@ CONTEXT: dict[str, str] = {
         "import mrscore\n"
         'setup = mrscore.load_setup("docs/examples/two-rooms/two-rooms.setup.yaml")\n'
     ),
+    # the results folder the page's build_report names, made by a short run of a small setup
     "docs/reports.md": textwrap.dedent(
         """\
+        import re
         from pathlib import Path
         from mrscore.runner import RunOptions, run
+        _page = Path("docs/reports.md").read_text()
+        _out = re.search(r'build_report\\(Path\\("([^"]+)"\\)', _page).group(1)
         run("docs/examples/two-rooms/two-rooms.setup.yaml",
-            RunOptions(out_dir=Path("mrscore-out/paper2015"), runs=1, workers=1, progress=False,
-                       max_wall_s=5))
+            RunOptions(out_dir=Path(_out), runs=1, workers=1, progress=False, max_wall_s=5))
         """
     ),
 }

@@ -43,7 +43,7 @@ def test_the_script_makes_the_committed_files(tmp_path: Path) -> None:
 def test_the_examples_folder_validates() -> None:
     # the two-rooms setup and geometry, and the three maps; the bag's metadata.yaml is data
     report = validate_paths([EXAMPLES])
-    assert report.problems == []
+    assert report.errors == [] and report.warnings == []
     assert len(report.files) == 5
 
 
