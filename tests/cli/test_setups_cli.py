@@ -62,7 +62,8 @@ def test_list_json_has_every_entry(registry: SetupDatabase) -> None:
 
 
 def test_list_table(registry: SetupDatabase) -> None:
-    result = runner.invoke(app, ["setups", "list"])
+    # A wide terminal, so that no cell wraps (the table fits COLUMNS; 80 wraps this row).
+    result = runner.invoke(app, ["setups", "list"], env={"COLUMNS": "200"})
     assert result.exit_code == 0
     assert "9 reference entries" in result.output
     (old_row,) = [line for line in result.output.splitlines() if "test/office-v1" in line]
