@@ -1,10 +1,11 @@
 """The options of one simulated run, as one typed object: :class:`SimOptions`.
 
-The laser caster of every run is pybullet's batched ray test (:meth:`mrscore.sim.world.World.cast`).
-The compiled caster of :mod:`mrscore.sim.raycast` casts the same outlines and serves the
-simulator's motion model (clearance to walls) and the tests, as an oracle the pybullet ranges are
-checked against; it never produces a run: two casters would give two different runs of one setup
-and seed (the compiled one sees robots as exact circles, pybullet as 16-sided prisms).
+The laser caster of every run is pybullet's ray test (:meth:`mrscore.sim.world.World.cast`,
+reproduced bit for bit by :mod:`mrscore.sim.trirays`). The 2-D caster of
+:mod:`mrscore.sim.raycast` casts the same outlines and serves the simulator's motion model
+(clearance to walls) and the tests, as an oracle of the ranges; it never produces a run: two
+casters would give two different runs of one setup and seed (the 2-D one sees robots as exact
+circles, pybullet as 16-sided prisms).
 """
 
 from __future__ import annotations

@@ -27,6 +27,7 @@ from shapely.geometry.base import BaseGeometry
 
 from mrscore.errors import SimulationError, problem
 from mrscore.sim.raycast import polygon_edges
+from mrscore.sim.trirays import TRI_COLS, StaticGrid, cast_rays, quantization, triangle_table
 
 
 def _import_pybullet_quietly() -> ModuleType:
@@ -54,6 +55,8 @@ MAX_RAYS_PER_BATCH = int(getattr(pybullet, "MAX_RAY_INTERSECTION_BATCH_SIZE", 16
 
 
 _NO_ROTATION = (0.0, 0.0, 0.0, 1.0)
+#: Margin of a mirrored body's bounding circle, metres (see mrscore.sim.trirays.MARGIN_M).
+MIRROR_MARGIN_M = 0.01
 
 
 def _polygons(geometry: BaseGeometry | Sequence[Polygon] | None) -> list[Polygon]:
@@ -119,9 +122,31 @@ class World:
                 )
             )
         self._body_z: dict[int, float] = {}
+        # The compiled mirror of every body's triangles (see mrscore.sim.trirays).
+        self._mirror: list[tuple[int, npt.NDArray[np.float64], npt.NDArray[np.float64], float]] = []
+        self._mirror_pos: list[tuple[float, float, float]] = []
+        self._mirror_dirty = True
+        self._arrays: (
+            tuple[
+                npt.NDArray[np.float64],
+                npt.NDArray[np.int64],
+                npt.NDArray[np.float64],
+                npt.NDArray[np.float64],
+                npt.NDArray[np.float64],
+                npt.NDArray[np.bool_],
+                npt.NDArray[np.int64],
+            ]
+            | None
+        ) = None
         try:
             self.height_m = obstacle_height_m
             self.static_body = self._mesh_body(_polygons(static))
+            # The static mesh is cast through its grid, not as a mirrored body.
+            static_table = np.zeros((0, 13))
+            if self._mirror:
+                static_table = self._mirror.pop()[1]
+                self._mirror_pos.pop()
+            self._grid = StaticGrid(static_table)
             self._door_polygons = dict(doors)
             self.door_bodies: dict[str, int] = {}
             opened = set(open_doors)
@@ -142,6 +167,24 @@ class World:
             return -1
         return self._static_mesh(vertices, indices, 0.0)
 
+    def _add_mirror(
+        self,
+        body: int,
+        vertices: Sequence[Sequence[float]],
+        indices: list[int],
+        position: tuple[float, float, float],
+    ) -> None:
+        """Mirror ``body`` (triangles in its own frame, at ``position``) for :meth:`cast`."""
+        v = np.asarray(vertices, dtype=np.float64)[np.asarray(indices, dtype=np.int64)]
+        table = triangle_table(v.reshape(-1, 3, 3))
+        xy = v[:, :2]
+        lo, hi = xy.min(axis=0), xy.max(axis=0)
+        centre = (lo + hi) / 2.0
+        radius = float(np.hypot(*(xy - centre).T).max())
+        self._mirror.append((body, table, centre, radius))
+        self._mirror_pos.append(position)
+        self._mirror_dirty = True
+
     def _static_mesh(
         self, vertices: Sequence[Sequence[float]], indices: list[int], z_m: float
     ) -> int:
@@ -153,7 +196,7 @@ class World:
             flags=pybullet.GEOM_FORCE_CONCAVE_TRIMESH,
             physicsClientId=self.client,
         )
-        return int(
+        body = int(
             pybullet.createMultiBody(
                 baseMass=0,
                 baseCollisionShapeIndex=shape,
@@ -161,6 +204,8 @@ class World:
                 physicsClientId=self.client,
             )
         )
+        self._add_mirror(body, vertices, indices, (0.0, 0.0, z_m))
+        return body
 
     def _cylinder(self, radius_m: float, height_m: float) -> int:
         # A 16-sided prism as a triangle mesh: bullet's implicit cylinder makes ray tests about
@@ -187,6 +232,10 @@ class World:
         body = self.door_bodies.pop(name, None)
         if body is not None:
             pybullet.removeBody(body, physicsClientId=self.client)
+            k = [m[0] for m in self._mirror].index(body)
+            del self._mirror[k]
+            del self._mirror_pos[k]
+            self._mirror_dirty = True
         if not is_open:
             new = self._mesh_body([self._door_polygons[name]])
             if new >= 0:
@@ -195,22 +244,77 @@ class World:
     def place(self, bodies: Sequence[int], xy_m: npt.NDArray[np.float64]) -> None:
         """Move ``bodies`` so their axes stand at ``xy_m`` (shape (n, 2)); bodies keep their
         height. Cylinders are symmetric, so yaw is irrelevant to ray tests."""
+        slot = {m[0]: k for k, m in enumerate(self._mirror)}
         for body, (x, y) in zip(bodies, xy_m, strict=True):
+            pos = (float(x), float(y), self._body_z[body])
             pybullet.resetBasePositionAndOrientation(
-                body,
-                [float(x), float(y), self._body_z[body]],
-                _NO_ROTATION,
-                physicsClientId=self.client,
+                body, list(pos), _NO_ROTATION, physicsClientId=self.client
             )
+            k = slot[body]
+            self._mirror_pos[k] = pos
+            if self._arrays is not None:
+                self._arrays[3][k] = pos
+
+    def _mirror_arrays(
+        self,
+    ) -> tuple[
+        npt.NDArray[np.float64],
+        npt.NDArray[np.int64],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.int64],
+    ]:
+        """The mirrored bodies as the arrays of :func:`~mrscore.sim.trirays.cast_rays`."""
+        if self._arrays is None or self._mirror_dirty:
+            tables = [m[1] for m in self._mirror]
+            start = np.zeros(len(tables) + 1, dtype=np.int64)
+            np.cumsum([t.shape[0] for t in tables], out=start[1:])
+            tri = (
+                np.ascontiguousarray(np.concatenate(tables)) if tables else np.zeros((0, TRI_COLS))
+            )
+            quant = np.asarray([quantization(t[:, 0:9]) for t in tables], dtype=np.float64).reshape(
+                -1, 9
+            )
+            pos = np.asarray(self._mirror_pos, dtype=np.float64).reshape(-1, 3)
+            circle = np.asarray(
+                [(m[2][0], m[2][1], m[3] + MIRROR_MARGIN_M) for m in self._mirror],
+                dtype=np.float64,
+            ).reshape(-1, 3)
+            active = np.ones(len(tables), dtype=bool)
+            ids = np.asarray([m[0] for m in self._mirror], dtype=np.int64)
+            self._arrays = (tri, start, quant, pos, circle, active, ids)
+            self._mirror_dirty = False
+        return self._arrays
 
     def cast(
         self, ray_from: npt.NDArray[np.float64], ray_to: npt.NDArray[np.float64]
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
-        """Batched ray tests (one thread). ``ray_from``/``ray_to`` have shape (N, 3), metres.
+        """Ray tests of the scene (:mod:`mrscore.sim.trirays`: pybullet's ray test, compiled).
+        ``ray_from``/``ray_to`` have shape (N, 3), metres.
 
         Returns the hit fraction along every ray (1.0: no hit) and the id of the body hit
-        (-1: none).
+        (-1: none), as :meth:`cast_pybullet` does.
         """
+        n = ray_from.shape[0]
+        frac = np.ones(n)
+        body = np.full(n, -1, dtype=np.int64)
+        g = self._grid
+        tri, start, quant, pos, circle, active, ids = self._mirror_arrays()
+        cast_rays(
+            np.ascontiguousarray(ray_from, dtype=np.float64),
+            np.ascontiguousarray(ray_to, dtype=np.float64),
+            g.table, g.start, g.index, g.origin[0], g.origin[1], g.rows, g.cols, g.quant,
+            self.static_body, tri, start, quant, pos, circle, active, ids, frac, body,
+        )  # fmt: skip
+        return frac, body
+
+    def cast_pybullet(
+        self, ray_from: npt.NDArray[np.float64], ray_to: npt.NDArray[np.float64]
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
+        """Pybullet's batched ray tests (one thread) of the same scene: what :meth:`cast`
+        reproduces, kept to check it."""
         n = ray_from.shape[0]
         frac = np.ones(n)
         body = np.full(n, -1, dtype=np.int64)
