@@ -139,6 +139,12 @@ def triangle_margins(table: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     return np.asarray(MARGIN_M + MARGIN_SHARE * extent, dtype=np.float64)
 
 
+def body_margins(table: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """How far outside its bounds each triangle of ``table`` can report a hit, metres: the
+    share of its size that Bullet's edge tolerance allows, doubled."""
+    return triangle_margins(table) - MARGIN_M
+
+
 class StaticGrid:
     """The static mesh's triangles bucketed on a grid of :data:`CELL_M` cells.
 
@@ -287,8 +293,10 @@ def _test(
     ty: float,
     tz: float,
     best: float,
+    q: npt.NDArray[np.float64],
 ) -> float:
-    """Bullet's ray-triangle test of triangle ``k`` (body frame); the new closest fraction."""
+    """Bullet's ray-triangle test of triangle ``k`` (body frame) for the ray of ``q``
+    (:func:`_ray_query`); the new closest fraction."""
     nx = tri[k, 9]
     ny = tri[k, 10]
     nz = tri[k, 11]
@@ -302,6 +310,10 @@ def _test(
     proj = da - db
     distance = da / proj
     if not distance < best:
+        return best
+    # Only a triangle whose leaf Bullet's tree walk reaches is tested at all; which
+    # triangles pass both tests does not depend on their order, so the cheaper one is first.
+    if not _leaf(tri, k, fx, fy, fz, q):
         return best
     tol = (nx * nx + ny * ny) + nz * nz
     tol *= -0.0001
@@ -423,8 +435,7 @@ def _cast_static(
         cell = row * cols + col
         for j in range(start[cell], start[cell + 1]):
             k = index[j]
-            if _leaf(tri, k, fx, fy, fz, q):
-                best = _test(tri, k, fx, fy, fz, tx, ty, tz, best)
+            best = _test(tri, k, fx, fy, fz, tx, ty, tz, best, q)
         t_exit = min(t_next_c, t_next_r)
         if best <= t_exit or t_exit >= t1:
             return best
@@ -472,6 +483,8 @@ def cast_rays(
     """
     nb = body_pos.shape[0]
     q = np.empty(13)
+    cand_u = np.empty(nb)
+    cand_b = np.empty(nb, dtype=np.int64)
     for i in range(ray_from.shape[0]):
         fx = ray_from[i, 0]
         fy = ray_from[i, 1]
@@ -491,25 +504,39 @@ def cast_rays(
         dx = tx - fx
         dy = ty - fy
         len2 = dx * dx + dy * dy
+        inv_len = 1.0 / math.sqrt(len2) if len2 > 0.0 else 0.0
+        inv_len2 = inv_len * inv_len
+        # The bodies whose bounding circle the ray meets before its closest hit so far,
+        # sorted by where it enters them, so that a near body's hit culls the ones behind.
+        nc = 0
         for b in range(nb):
             if not body_active[b]:
                 continue
+            cx = body_circle[b, 0] + body_pos[b, 0] - fx
+            cy = body_circle[b, 1] + body_pos[b, 1] - fy
+            r = body_circle[b, 2]
+            u = (cx * dx + cy * dy) * inv_len2
+            w = min(max(u, 0.0), best)
+            ex = cx - w * dx
+            ey = cy - w * dy
+            if ex * ex + ey * ey > r * r:
+                continue
+            enter = u - r * inv_len
+            j = nc
+            while j > 0 and cand_u[j - 1] > enter:
+                cand_u[j] = cand_u[j - 1]
+                cand_b[j] = cand_b[j - 1]
+                j -= 1
+            cand_u[j] = enter
+            cand_b[j] = b
+            nc += 1
+        for c in range(nc):
+            if cand_u[c] > best + 1e-9:
+                break
+            b = cand_b[c]
             px = body_pos[b, 0]
             py = body_pos[b, 1]
             pz = body_pos[b, 2]
-            cx = body_circle[b, 0] + px - fx
-            cy = body_circle[b, 1] + py - fy
-            r = body_circle[b, 2]
-            # Closest point of the segment to the circle's centre; skip far bodies.
-            u = (cx * dx + cy * dy) / len2 if len2 > 0.0 else 0.0
-            if u > best:
-                u = best
-            if u < 0.0:
-                u = 0.0
-            ex = cx - u * dx
-            ey = cy - u * dy
-            if ex * ex + ey * ey > r * r:
-                continue
             lfx = fx - px
             lfy = fy - py
             lfz = fz - pz
@@ -522,8 +549,7 @@ def cast_rays(
             found = before
             _ray_query(lfx, lfy, lfz, ltx, lty, ltz, body_quant[b], q)
             for k in range(body_start[b], body_start[b + 1]):
-                if _leaf(body_tri, k, lfx, lfy, lfz, q):
-                    found = _test(body_tri, k, lfx, lfy, lfz, ltx, lty, ltz, found)
+                found = _test(body_tri, k, lfx, lfy, lfz, ltx, lty, ltz, found, q)
             if found < before:
                 best = found
                 who = body_id[b]
@@ -536,6 +562,7 @@ __all__ = [
     "QUANT_COLS",
     "TRI_COLS",
     "StaticGrid",
+    "body_margins",
     "cast_rays",
     "quantization",
     "triangle_table",

@@ -27,7 +27,14 @@ from shapely.geometry.base import BaseGeometry
 
 from mrscore.errors import SimulationError, problem
 from mrscore.sim.raycast import polygon_edges
-from mrscore.sim.trirays import TRI_COLS, StaticGrid, cast_rays, quantization, triangle_table
+from mrscore.sim.trirays import (
+    TRI_COLS,
+    StaticGrid,
+    body_margins,
+    cast_rays,
+    quantization,
+    triangle_table,
+)
 
 
 def _import_pybullet_quietly() -> ModuleType:
@@ -55,8 +62,11 @@ MAX_RAYS_PER_BATCH = int(getattr(pybullet, "MAX_RAY_INTERSECTION_BATCH_SIZE", 16
 
 
 _NO_ROTATION = (0.0, 0.0, 0.0, 1.0)
-#: Margin of a mirrored body's bounding circle, metres (see mrscore.sim.trirays.MARGIN_M).
-MIRROR_MARGIN_M = 0.01
+#: Margin of a mirrored body's bounding circle, metres, beyond the share of its triangles' size
+#: by which Bullet's edge tolerance lets a hit fall outside them (mrscore.sim.trirays). Narrower
+#: than the 0.01 m by which rays start outside their robot's body, so that a robot's own body is
+#: never looked at.
+MIRROR_MARGIN_M = 0.002
 
 
 def _polygons(geometry: BaseGeometry | Sequence[Polygon] | None) -> list[Polygon]:
@@ -279,7 +289,10 @@ class World:
             )
             pos = np.asarray(self._mirror_pos, dtype=np.float64).reshape(-1, 3)
             circle = np.asarray(
-                [(m[2][0], m[2][1], m[3] + MIRROR_MARGIN_M) for m in self._mirror],
+                [
+                    (m[2][0], m[2][1], m[3] + MIRROR_MARGIN_M + float(body_margins(m[1]).max()))
+                    for m in self._mirror
+                ],
                 dtype=np.float64,
             ).reshape(-1, 3)
             active = np.ones(len(tables), dtype=bool)
