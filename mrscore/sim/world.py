@@ -136,6 +136,8 @@ class World:
         self._mirror: list[tuple[int, npt.NDArray[np.float64], npt.NDArray[np.float64], float]] = []
         self._mirror_pos: list[tuple[float, float, float]] = []
         self._mirror_dirty = True
+        self._slot: dict[int, int] | None = None
+        self._unsynced: set[int] = set()
         self._arrays: (
             tuple[
                 npt.NDArray[np.float64],
@@ -152,10 +154,11 @@ class World:
             self.height_m = obstacle_height_m
             self.static_body = self._mesh_body(_polygons(static))
             # The static mesh is cast through its grid, not as a mirrored body.
-            static_table = np.zeros((0, 13))
+            static_table = np.zeros((0, TRI_COLS))
             if self._mirror:
                 static_table = self._mirror.pop()[1]
                 self._mirror_pos.pop()
+                self._slot = None
             self._grid = StaticGrid(static_table)
             self._door_polygons = dict(doors)
             self.door_bodies: dict[str, int] = {}
@@ -194,6 +197,7 @@ class World:
         self._mirror.append((body, table, centre, radius))
         self._mirror_pos.append(position)
         self._mirror_dirty = True
+        self._slot = None
 
     def _static_mesh(
         self, vertices: Sequence[Sequence[float]], indices: list[int], z_m: float
@@ -246,6 +250,7 @@ class World:
             del self._mirror[k]
             del self._mirror_pos[k]
             self._mirror_dirty = True
+            self._slot = None
         if not is_open:
             new = self._mesh_body([self._door_polygons[name]])
             if new >= 0:
@@ -253,17 +258,30 @@ class World:
 
     def place(self, bodies: Sequence[int], xy_m: npt.NDArray[np.float64]) -> None:
         """Move ``bodies`` so their axes stand at ``xy_m`` (shape (n, 2)); bodies keep their
-        height. Cylinders are symmetric, so yaw is irrelevant to ray tests."""
-        slot = {m[0]: k for k, m in enumerate(self._mirror)}
+        height. Cylinders are symmetric, so yaw is irrelevant to ray tests. The pybullet
+        bodies follow when pybullet is next asked (:meth:`cast_pybullet`)."""
+        slot = self._slots()
         for body, (x, y) in zip(bodies, xy_m, strict=True):
             pos = (float(x), float(y), self._body_z[body])
-            pybullet.resetBasePositionAndOrientation(
-                body, list(pos), _NO_ROTATION, physicsClientId=self.client
-            )
             k = slot[body]
             self._mirror_pos[k] = pos
+            self._unsynced.add(body)
             if self._arrays is not None:
                 self._arrays[3][k] = pos
+
+    def _slots(self) -> dict[int, int]:
+        if self._slot is None:
+            self._slot = {m[0]: k for k, m in enumerate(self._mirror)}
+        return self._slot
+
+    def sync_pybullet(self) -> None:
+        """Move the pybullet bodies to where :meth:`place` put them."""
+        slot = self._slots()
+        for body in sorted(self._unsynced):
+            pybullet.resetBasePositionAndOrientation(
+                body, list(self._mirror_pos[slot[body]]), _NO_ROTATION, physicsClientId=self.client
+            )
+        self._unsynced.clear()
 
     def _mirror_arrays(
         self,
@@ -328,6 +346,7 @@ class World:
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
         """Pybullet's batched ray tests (one thread) of the same scene: what :meth:`cast`
         reproduces, kept to check it."""
+        self.sync_pybullet()
         n = ray_from.shape[0]
         frac = np.ones(n)
         body = np.full(n, -1, dtype=np.int64)
