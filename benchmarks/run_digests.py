@@ -8,7 +8,8 @@ seed, as ``mrscore run`` does (:func:`mrscore.sim.simulate`, then
 
 ``runlog`` digests the RunLog's whole content: every trajectory's arrays, every map snapshot
 (its grid, resolution, origin and first-known raster), every event and the metadata without
-its wall-clock field. ``card`` digests the ScoreCard's JSON without its volatile fields
+its wall-clock field and its storage layout (``layout_version`` says how a RunLog is stored on
+disk, not what it holds). ``card`` digests the ScoreCard's JSON without its volatile fields
 (software versions). ``traj``, ``maps``, ``events`` and ``meta`` are the first 12 hex digits of
 the digests of those parts alone, so that a change in what is recorded (metadata only) can be
 told from a change in the run itself. Two trees give the same lines exactly when their runs
@@ -63,8 +64,8 @@ QUICK: tuple[tuple[str, str, str, float | None], ...] = (
     ("dynamic/office-doors-n4-v1", "nearest_frontier", "greedy", QUICK_SIM_S),
 )
 
-#: RunLog metadata fields that depend on the wall clock.
-META_VOLATILE = frozenset({"wall_time_s"})
+#: RunLog metadata fields that depend on the wall clock, or on how the RunLog is stored.
+META_VOLATILE = frozenset({"wall_time_s", "layout_version"})
 #: ScoreCard fields that depend on the installed software, not on the run.
 CARD_VOLATILE = frozenset({"software"})
 

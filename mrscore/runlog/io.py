@@ -1,13 +1,17 @@
-"""RunLog v1 on disk: a directory of four files, written atomically, read lazily.
+"""RunLog on disk: a directory of four files, written atomically, read lazily.
 
-Layout (see ``spec/v1/runlog.md``)::
+Layout 2, written (see ``spec/v1/runlog.md``)::
 
-    runlog.json            RunMeta (kind "runlog", spec_version 1)
-    trajectories.parquet   long form: robot, source, t_s, x_m, y_m, yaw_rad
+    runlog.json            RunMeta (kind "runlog", spec_version 1, layout_version 2)
+    trajectories.parquet   long form: robot, source, t_s, x_m, y_m, yaw_rad; a robot whose
+                           estimate is its ground truth stored once (ground_truth+estimate)
     maps.parquet           one row per snapshot: t_s, robot, resolution_m, origin_x_m,
                            origin_y_m, origin_yaw_rad, rows, cols, encoding, data,
-                           first_known (compressed int8 / float32 rasters)
-    events.jsonl           one JSON object per line: t_s, kind, robot, data
+                           first_known_times, first_known (raw rasters, the file compressed)
+    events.jsonl.zst       one JSON object per line (t_s, kind, robot, data), zstd-compressed
+
+Layout 1, read: the same files with ``events.jsonl`` plain and every raster compressed alone
+(``encoding`` ``zstd``), first-known times as a float32 raster.
 
 A RunLog is written into a hidden sibling directory, every file fsynced, then renamed into
 place, so a reader sees either no RunLog or a complete one. Maps are read on demand: reading
@@ -36,17 +40,35 @@ from mrscore._atomic import fsync_dir, fsync_file, replace_directory, temporary_
 from mrscore.errors import MrscoreError, SpecError, problem
 from mrscore.maps.grid import OccupancyGrid
 from mrscore.runlog.model import MapSnapshot, RunEvent, RunLog
-from mrscore.spec.runlog import RunMeta
+from mrscore.runlog.rasters import (
+    decode_first_known,
+    encode_first_known,
+    time_table,
+)
+from mrscore.spec.runlog import RUNLOG_LAYOUT, RunLogLayout, RunMeta
 from mrscore.trajectories.trajectory import PoseSource, Trajectory
 
 META_FILE = "runlog.json"
 TRAJECTORIES_FILE = "trajectories.parquet"
 MAPS_FILE = "maps.parquet"
 EVENTS_FILE = "events.jsonl"
-FILES = (META_FILE, TRAJECTORIES_FILE, MAPS_FILE, EVENTS_FILE)
+#: Layout 2's events: the JSON lines of layout 1, zstd-compressed.
+EVENTS_FILE_ZST = "events.jsonl.zst"
+#: The files of a RunLog, by layout.
+LAYOUT_FILES: dict[int, tuple[str, ...]] = {
+    1: (META_FILE, TRAJECTORIES_FILE, MAPS_FILE, EVENTS_FILE),
+    2: (META_FILE, TRAJECTORIES_FILE, MAPS_FILE, EVENTS_FILE_ZST),
+}
+FILES = LAYOUT_FILES[RUNLOG_LAYOUT]
 
-#: Raster codec of maps.parquet (data and first_known columns).
+#: Raster codec of layout 1's maps.parquet (data and first_known columns, each compressed).
 MAP_ENCODING = "zstd"
+#: Raster codec of layout 2: the raster's bytes as they are; the Parquet file is compressed.
+RAW_ENCODING = "raw"
+#: The pose source of layout 2 for a robot whose estimate is its ground truth, stored once.
+BOTH_SOURCES = "ground_truth+estimate"
+#: zstd level of layout 2's files: close to the best ratio at a few ms per 100 kB.
+ZSTD_LEVEL = 9
 
 TRAJECTORY_SCHEMA = pa.schema(
     [
@@ -74,7 +96,15 @@ MAP_SCHEMA = pa.schema(
         ("first_known", pa.large_binary()),
     ]
 )
-_MAP_INDEX_COLUMNS = [f.name for f in MAP_SCHEMA if f.name not in ("data", "first_known")]
+MAP_SCHEMA_V2 = pa.schema(
+    [
+        *(f for f in MAP_SCHEMA if f.name != "first_known"),
+        ("first_known_times", pa.list_(pa.float32())),
+        ("first_known", pa.large_binary()),
+    ]
+)
+_RASTER_COLUMNS = ("data", "first_known", "first_known_times")
+_MAP_INDEX_COLUMNS = [f.name for f in MAP_SCHEMA if f.name not in _RASTER_COLUMNS]
 _POSE_SOURCES: tuple[PoseSource, ...] = ("ground_truth", "estimate")
 
 # Buffers are flushed as Parquet row groups when they reach these sizes, which bounds the
@@ -82,6 +112,8 @@ _POSE_SOURCES: tuple[PoseSource, ...] = ("ground_truth", "estimate")
 _POSE_ROWS_PER_GROUP = 1 << 16
 _MAP_BYTES_PER_GROUP = 32 << 20
 _MAP_ROWS_PER_GROUP = 64
+# Layout 2 buffers raw rasters (the file compresses them together): at most this many bytes.
+_RAW_MAP_BYTES_PER_GROUP = 64 << 20
 
 
 def _compress(raw: bytes) -> bytes:
@@ -108,7 +140,9 @@ class RunLogWriter:
 
     Poses, snapshots and events are appended while the run goes on and flushed in bounded
     chunks; leaving the ``with`` block normally publishes the RunLog under ``directory``,
-    leaving it with an exception discards everything written.
+    leaving it with an exception discards everything written. ``layout`` is the folder layout
+    to write (default the current one, :data:`~mrscore.spec.runlog.RUNLOG_LAYOUT`; 1 writes
+    the first layout, which every reader of RunLogs reads).
 
     Example::
 
@@ -121,10 +155,18 @@ class RunLogWriter:
         MrscoreError: ``directory`` already holds something and ``overwrite`` is False.
     """
 
-    def __init__(self, directory: Path, meta: RunMeta, *, overwrite: bool = False) -> None:
+    def __init__(
+        self,
+        directory: Path,
+        meta: RunMeta,
+        *,
+        overwrite: bool = False,
+        layout: RunLogLayout = RUNLOG_LAYOUT,
+    ) -> None:
         self.directory = Path(directory)
         self.meta = meta
         self.overwrite = overwrite
+        self.layout: RunLogLayout = layout
         if self.directory.exists() and not overwrite:
             raise MrscoreError(
                 problem(
@@ -146,21 +188,50 @@ class RunLogWriter:
 
     def _open_files(self) -> None:
         self._poses: dict[str, list[Any]] = {f.name: [] for f in TRAJECTORY_SCHEMA}
-        self._traj_writer: pq.ParquetWriter | None = pq.ParquetWriter(
-            self._tmp / TRAJECTORIES_FILE, TRAJECTORY_SCHEMA, compression="zstd"
-        )
+        self._pose_tables: list[pa.Table] = []
+        self._pose_table_rows = 0
         self._maps: dict[str, list[Any]] = {f.name: [] for f in MAP_SCHEMA}
+        self._raw_snaps: list[MapSnapshot] = []
         self._map_bytes = 0
-        # The rasters are compressed already; dictionary encoding and statistics of
-        # megabyte-sized blobs would cost seconds for nothing.
-        self._map_writer: pq.ParquetWriter | None = pq.ParquetWriter(
-            self._tmp / MAPS_FILE,
-            MAP_SCHEMA,
-            compression="none",
-            use_dictionary=False,
-            write_statistics=False,
+        if self.layout == 1:
+            self._traj_writer: pq.ParquetWriter | None = pq.ParquetWriter(
+                self._tmp / TRAJECTORIES_FILE, TRAJECTORY_SCHEMA, compression="zstd"
+            )
+            # The rasters are compressed already; dictionary encoding and statistics of
+            # megabyte-sized blobs would cost seconds for nothing.
+            self._map_writer: pq.ParquetWriter | None = pq.ParquetWriter(
+                self._tmp / MAPS_FILE,
+                MAP_SCHEMA,
+                compression="none",
+                use_dictionary=False,
+                write_statistics=False,
+            )
+            self._events: Any = (self._tmp / EVENTS_FILE).open("w", encoding="utf-8")
+            return
+        # Layout 2: floats split into byte streams (their exponents compress), names as
+        # dictionaries, everything zstd-compressed.
+        self._traj_writer = pq.ParquetWriter(
+            self._tmp / TRAJECTORIES_FILE,
+            TRAJECTORY_SCHEMA,
+            compression="zstd",
+            compression_level=ZSTD_LEVEL,
+            use_dictionary=["robot", "source"],
+            use_byte_stream_split=["t_s", "x_m", "y_m", "yaw_rad"],
         )
-        self._events = (self._tmp / EVENTS_FILE).open("w", encoding="utf-8")
+        # Raw rasters in pages as large as a row group: the compressor sees the rasters of
+        # a group together and stores once what the robots' maps share.
+        self._map_writer = pq.ParquetWriter(
+            self._tmp / MAPS_FILE,
+            MAP_SCHEMA_V2,
+            compression="zstd",
+            compression_level=ZSTD_LEVEL,
+            use_dictionary=["robot", "encoding"],
+            write_statistics=False,
+            data_page_size=_RAW_MAP_BYTES_PER_GROUP,
+        )
+        self._events = pa.CompressedOutputStream(
+            pa.OSFile(str(self._tmp / EVENTS_FILE_ZST), "wb"), "zstd"
+        )
 
     # ------------------------------------------------------------------ appending
 
@@ -183,9 +254,11 @@ class RunLogWriter:
     ) -> None:
         """Append a whole trajectory of ``robot``; ``source`` defaults to
         ``trajectory.source``."""
+        self._add_trajectory(robot, trajectory, trajectory.source if source is None else source)
+
+    def _add_trajectory(self, robot: str, trajectory: Trajectory, source: str) -> None:
         self._flush_poses()
         n = len(trajectory)
-        source = trajectory.source if source is None else source
         table = pa.table(
             {
                 "robot": pa.repeat(pa.scalar(robot, pa.string()), n),
@@ -197,31 +270,42 @@ class RunLogWriter:
             },
             schema=TRAJECTORY_SCHEMA,
         )
-        self._writer("traj").write_table(table, row_group_size=_POSE_ROWS_PER_GROUP)
+        if self.layout == 1:
+            self._writer("traj").write_table(table, row_group_size=_POSE_ROWS_PER_GROUP)
+            return
+        # Trajectories are short next to a row group: gather them, so that the file is a few
+        # large column chunks rather than many small ones.
+        self._pose_tables.append(table)
+        self._pose_table_rows += n
+        if self._pose_table_rows >= _POSE_ROWS_PER_GROUP:
+            self._flush_pose_tables()
 
     def add_snapshot(self, snap: MapSnapshot) -> None:
-        """Append one map snapshot (rasters are compressed now)."""
+        """Append one map snapshot (layout 1 compresses its rasters now, layout 2 when the
+        snapshots of a row group are written together)."""
         g = snap.grid
         data = np.ascontiguousarray(g.data, dtype=np.int8)
+        if snap.first_known_s is not None and snap.first_known_s.shape != data.shape:
+            msg = (
+                f"first_known_s of {snap.robot!r} at t = {snap.t_s} has shape "
+                f"{snap.first_known_s.shape}, the grid {data.shape}"
+            )
+            raise ValueError(msg)
+        if self.layout == 2:
+            self._raw_snaps.append(snap)
+            self._map_bytes += data.nbytes * (5 if snap.first_known_s is not None else 1)
+            if (
+                len(self._raw_snaps) >= _MAP_ROWS_PER_GROUP
+                or self._map_bytes >= _RAW_MAP_BYTES_PER_GROUP
+            ):
+                self._flush_maps()
+            return
         fk: bytes | None = None
         if snap.first_known_s is not None:
-            if snap.first_known_s.shape != data.shape:
-                msg = (
-                    f"first_known_s of {snap.robot!r} at t = {snap.t_s} has shape "
-                    f"{snap.first_known_s.shape}, the grid {data.shape}"
-                )
-                raise ValueError(msg)
             fk = _compress(np.ascontiguousarray(snap.first_known_s, dtype="<f4").tobytes())
         blob = _compress(data.tobytes())
         m = self._maps
-        m["t_s"].append(float(snap.t_s))
-        m["robot"].append(snap.robot)
-        m["resolution_m"].append(float(g.resolution_m))
-        m["origin_x_m"].append(float(g.origin[0]))
-        m["origin_y_m"].append(float(g.origin[1]))
-        m["origin_yaw_rad"].append(float(g.origin[2]))
-        m["rows"].append(g.rows)
-        m["cols"].append(g.cols)
+        _append_index(m, snap)
         m["encoding"].append(MAP_ENCODING)
         m["data"].append(blob)
         m["first_known"].append(fk)
@@ -237,7 +321,11 @@ class RunLogWriter:
             "robot": event.robot,
             "data": event.data,
         }
-        self._events.write(json.dumps(line, allow_nan=False, sort_keys=True) + "\n")
+        text = json.dumps(line, allow_nan=False, sort_keys=True) + "\n"
+        if self.layout == 1:
+            self._events.write(text)
+        else:
+            self._events.write(text.encode("utf-8"))
 
     def set_meta(self, meta: RunMeta) -> None:
         """Replace the metadata written at the end (e.g. with the final status and end time)."""
@@ -255,15 +343,52 @@ class RunLogWriter:
     def _flush_poses(self) -> None:
         if self._poses["t_s"]:
             table = pa.table(self._poses, schema=TRAJECTORY_SCHEMA)
-            self._writer("traj").write_table(table)
             self._poses = {f.name: [] for f in TRAJECTORY_SCHEMA}
+            if self.layout == 1:
+                self._writer("traj").write_table(table)
+            else:
+                self._pose_tables.append(table)
+                self._pose_table_rows += table.num_rows
+                if self._pose_table_rows >= _POSE_ROWS_PER_GROUP:
+                    self._flush_pose_tables()
+
+    def _flush_pose_tables(self) -> None:
+        if self._pose_tables:
+            table = pa.concat_tables(self._pose_tables)
+            self._pose_tables, self._pose_table_rows = [], 0
+            self._writer("traj").write_table(table, row_group_size=table.num_rows)
 
     def _flush_maps(self) -> None:
+        if self.layout == 2:
+            self._flush_raw_maps()
+            return
         if self._maps["t_s"]:
             table = pa.table(self._maps, schema=MAP_SCHEMA)
             self._writer("maps").write_table(table)
             self._maps = {f.name: [] for f in MAP_SCHEMA}
             self._map_bytes = 0
+
+    def _flush_raw_maps(self) -> None:
+        snaps, self._raw_snaps, self._map_bytes = self._raw_snaps, [], 0
+        if not snaps:
+            return
+        # One time table for the group: a time has the same index in every raster.
+        table = time_table([s.first_known_s for s in snaps if s.first_known_s is not None])
+        times = table.view(np.float32)
+        m: dict[str, list[Any]] = {f.name: [] for f in MAP_SCHEMA_V2}
+        for snap in snaps:
+            _append_index(m, snap)
+            m["encoding"].append(RAW_ENCODING)
+            m["data"].append(np.ascontiguousarray(snap.grid.data, dtype=np.int8).tobytes())
+            if snap.first_known_s is None:
+                m["first_known_times"].append(None)
+                m["first_known"].append(None)
+            else:
+                m["first_known_times"].append(times)
+                m["first_known"].append(encode_first_known(snap.first_known_s, table))
+        self._writer("maps").write_table(
+            pa.table(m, schema=MAP_SCHEMA_V2), row_group_size=len(snaps)
+        )
 
     def _close_files(self) -> None:
         for w in (self._traj_writer, self._map_writer):
@@ -279,11 +404,15 @@ class RunLogWriter:
         if self._done:
             return self.directory
         self._flush_poses()
+        self._flush_pose_tables()
         self._flush_maps()
         self._close_files()
-        meta_json = self.meta.model_dump_json(indent=2)
+        meta = self.meta
+        if meta.layout_version != self.layout:
+            meta = meta.model_copy(update={"layout_version": self.layout})
+        meta_json = meta.model_dump_json(indent=2)
         (self._tmp / META_FILE).write_text(meta_json + "\n", encoding="utf-8")
-        for name in FILES:
+        for name in LAYOUT_FILES[self.layout]:
             fsync_file(self._tmp / name)
         fsync_dir(self._tmp)
         # At every instant the name points at a complete RunLog or at nothing.
@@ -312,14 +441,52 @@ class RunLogWriter:
             self.abort()
 
 
-def write_runlog(runlog: RunLog, directory: Path, *, overwrite: bool = False) -> Path:
-    """Write ``runlog`` to ``directory`` atomically; returns the directory.
+def _append_index(m: dict[str, list[Any]], snap: MapSnapshot) -> None:
+    """Append the index columns of ``snap`` (time, robot, geometry) to the columns ``m``."""
+    g = snap.grid
+    m["t_s"].append(float(snap.t_s))
+    m["robot"].append(snap.robot)
+    m["resolution_m"].append(float(g.resolution_m))
+    m["origin_x_m"].append(float(g.origin[0]))
+    m["origin_y_m"].append(float(g.origin[1]))
+    m["origin_yaw_rad"].append(float(g.origin[2]))
+    m["rows"].append(g.rows)
+    m["cols"].append(g.cols)
+
+
+def _same_trajectory(a: Trajectory, b: Trajectory) -> bool:
+    """Whether ``a`` and ``b`` hold the same poses, bit for bit."""
+    return all(
+        x.shape == y.shape and x.dtype == y.dtype and x.tobytes() == y.tobytes()
+        for x, y in ((a.t_s, b.t_s), (a.xy_m, b.xy_m), (a.yaw_rad, b.yaw_rad))
+    )
+
+
+def write_runlog(
+    runlog: RunLog,
+    directory: Path,
+    *,
+    overwrite: bool = False,
+    layout: RunLogLayout = RUNLOG_LAYOUT,
+) -> Path:
+    """Write ``runlog`` to ``directory`` atomically in ``layout`` (default the current one);
+    returns the directory.
 
     Raises:
         MrscoreError: ``directory`` exists and ``overwrite`` is False.
     """
-    with RunLogWriter(directory, runlog.meta, overwrite=overwrite) as w:
+    with RunLogWriter(directory, runlog.meta, overwrite=overwrite, layout=layout) as w:
         for robot, by_source in runlog.trajectories.items():
+            truth, estimate = by_source.get("ground_truth"), by_source.get("estimate")
+            if (
+                layout == 2
+                and truth is not None
+                and estimate is not None
+                and _same_trajectory(truth, estimate)
+            ):
+                # Perfect localisation: the estimate is the ground truth; store it once.
+                w._add_trajectory(robot, truth, BOTH_SOURCES)
+                continue
             for source, trajectory in by_source.items():
                 w.add_trajectory(robot, trajectory, source)
         for snap in runlog.maps:
@@ -344,7 +511,11 @@ class ParquetMaps:
             raise SpecError(
                 problem(path, None, None, "is not a readable Parquet file", "rewrite the RunLog")
             ) from None
-        _check_schema(path, self._file.schema_arrow, MAP_SCHEMA)
+        # Layout 2 is told by its own column: a maps file can be read without runlog.json.
+        self.layout = 2 if "first_known_times" in self._file.schema_arrow.names else 1
+        schema = MAP_SCHEMA_V2 if self.layout == 2 else MAP_SCHEMA
+        _check_schema(path, self._file.schema_arrow, schema)
+        self._raster_columns = [c for c in _RASTER_COLUMNS if c in schema.names]
         index = self._file.read(columns=_MAP_INDEX_COLUMNS)
         self._index = {c: index.column(c).to_pylist() for c in _MAP_INDEX_COLUMNS}
         group_of: list[tuple[int, int]] = []
@@ -377,7 +548,7 @@ class ParquetMaps:
 
     def _row_group(self, g: int) -> pa.Table:
         if self._cached is None or self._cached[0] != g:
-            self._cached = (g, self._file.read_row_group(g, columns=["data", "first_known"]))
+            self._cached = (g, self._file.read_row_group(g, columns=self._raster_columns))
         return self._cached[1]
 
     def _load(self, row: int) -> MapSnapshot:
@@ -394,14 +565,51 @@ class ParquetMaps:
         blob = table.column("data")[i].as_buffer()
         if blob is None:
             raise SpecError(problem(where, "data", None, "is missing", "rewrite the RunLog"))
-        raw = _decompress(blob, rows * cols, ix["encoding"][row], where)
-        data = np.frombuffer(raw, dtype=np.int8).reshape(rows, cols)
+        encoding = ix["encoding"][row]
         fk_blob = table.column("first_known")[i].as_buffer()
         first_known: npt.NDArray[np.float32] | None = None
-        if fk_blob is not None:
-            fk_raw = _decompress(fk_blob, rows * cols * 4, ix["encoding"][row], where)
-            fk_le = np.frombuffer(fk_raw, dtype="<f4").reshape(rows, cols)
-            first_known = fk_le.astype(np.float32, copy=False)
+        if self.layout == 2:
+            if encoding != RAW_ENCODING:
+                raise SpecError(
+                    problem(
+                        where,
+                        "encoding",
+                        encoding,
+                        "unknown raster encoding",
+                        f"layout 2 stores rasters as {RAW_ENCODING!r}",
+                    )
+                )
+            if blob.size != rows * cols:
+                raise SpecError(
+                    problem(
+                        where,
+                        "data",
+                        blob.size,
+                        f"holds a raster of another size than {rows} x {cols}",
+                        "rewrite the RunLog",
+                    )
+                )
+            data = np.frombuffer(blob, dtype=np.int8).reshape(rows, cols)
+            if fk_blob is not None:
+                times = table.column("first_known_times")[i].values
+                table_bits = (
+                    np.zeros(0, np.uint32)
+                    if times is None
+                    else times.to_numpy(zero_copy_only=False).astype("<f4").view(np.uint32)
+                )
+                try:
+                    first_known = decode_first_known(fk_blob, table_bits, (rows, cols))
+                except ValueError as exc:
+                    raise SpecError(
+                        problem(where, "first_known", None, str(exc), "rewrite the RunLog")
+                    ) from None
+        else:
+            raw = _decompress(blob, rows * cols, encoding, where)
+            data = np.frombuffer(raw, dtype=np.int8).reshape(rows, cols)
+            if fk_blob is not None:
+                fk_raw = _decompress(fk_blob, rows * cols * 4, encoding, where)
+                fk_le = np.frombuffer(fk_raw, dtype="<f4").reshape(rows, cols)
+                first_known = fk_le.astype(np.float32, copy=False)
         try:
             grid = OccupancyGrid(
                 data=data,
@@ -468,7 +676,9 @@ def _read_meta(directory: Path) -> RunMeta:
     return doc
 
 
-def _read_trajectories(directory: Path) -> dict[str, dict[PoseSource, Trajectory]]:
+def _read_trajectories(
+    directory: Path, layout: RunLogLayout = 1
+) -> dict[str, dict[PoseSource, Trajectory]]:
     path = directory / TRAJECTORIES_FILE
     try:
         table = pq.read_table(path)
@@ -484,7 +694,8 @@ def _read_trajectories(directory: Path) -> dict[str, dict[PoseSource, Trajectory
     source_codes = table.column("source").combine_chunks().dictionary_encode()
     robot_names = robot_codes.dictionary.to_pylist()
     source_names = source_codes.dictionary.to_pylist()
-    bad_source = set(source_names) - set(_POSE_SOURCES)
+    known_sources = {*_POSE_SOURCES, BOTH_SOURCES} if layout == 2 else set(_POSE_SOURCES)
+    bad_source = set(source_names) - known_sources
     if bad_source:
         raise SpecError(
             problem(
@@ -492,7 +703,8 @@ def _read_trajectories(directory: Path) -> dict[str, dict[PoseSource, Trajectory
                 "source",
                 sorted(str(b) for b in bad_source)[0],
                 "unknown pose source",
-                "use 'ground_truth' or 'estimate'",
+                "use 'ground_truth' or 'estimate'"
+                + (f" (or {BOTH_SOURCES!r})" if layout == 2 else ""),
             )
         )
     if None in robot_names:
@@ -521,42 +733,76 @@ def _read_trajectories(directory: Path) -> dict[str, dict[PoseSource, Trajectory
                 )
             )
         xy = np.stack([values[1], values[2]], axis=1)
-        src: PoseSource = "ground_truth" if source == "ground_truth" else "estimate"
-        out.setdefault(robot, {})[src] = Trajectory(t_s=t, xy_m=xy, yaw_rad=values[3], source=src)
+        sources: tuple[PoseSource, ...] = (
+            _POSE_SOURCES
+            if source == BOTH_SOURCES
+            else ("ground_truth",)
+            if source == "ground_truth"
+            else ("estimate",)
+        )
+        mine = out.setdefault(robot, {})
+        for src in sources:
+            if src in mine:
+                raise SpecError(
+                    problem(
+                        path,
+                        f"{robot}/{source}",
+                        None,
+                        f"repeats the robot's {src} poses",
+                        f"store them once, as {src} or as {BOTH_SOURCES}",
+                    )
+                )
+            mine[src] = Trajectory(
+                t_s=t.copy(), xy_m=xy.copy(), yaw_rad=values[3].copy(), source=src
+            )
     return out
 
 
-def _read_events(directory: Path) -> list[RunEvent]:
-    path = directory / EVENTS_FILE
+def _event_lines(directory: Path, layout: RunLogLayout) -> tuple[Path, list[str]]:
+    if layout == 1:
+        path = directory / EVENTS_FILE
+        with path.open(encoding="utf-8") as fh:
+            return path, fh.readlines()
+    path = directory / EVENTS_FILE_ZST
+    try:
+        with pa.input_stream(str(path), compression="zstd") as stream:
+            raw = stream.read()
+        text = raw.decode("utf-8")
+    except (OSError, pa.ArrowException, UnicodeDecodeError):
+        raise SpecError(
+            problem(path, None, None, "is not zstd-compressed UTF-8 text", "rewrite the RunLog")
+        ) from None
+    return path, text.splitlines(keepends=True)
+
+
+def _read_events(directory: Path, layout: RunLogLayout = 1) -> list[RunEvent]:
+    path, lines = _event_lines(directory, layout)
     events: list[RunEvent] = []
-    with path.open(encoding="utf-8") as fh:
-        for n, line in enumerate(fh, start=1):
-            if not line.strip():
-                continue
-            where = f"{path}:{n}"
-            try:
-                obj = json.loads(line)
-            except json.JSONDecodeError as exc:
-                raise SpecError(
-                    problem(
-                        where, None, None, f"is not JSON ({exc.msg})", "one JSON object per line"
-                    )
-                ) from None
-            if not isinstance(obj, Mapping):
-                raise SpecError(problem(where, None, None, "is not a JSON object", "write {...}"))
-            t = obj.get("t_s")
-            kind = obj.get("kind")
-            robot = obj.get("robot")
-            data = obj.get("data") or {}
-            if isinstance(t, bool) or not isinstance(t, int | float) or not math.isfinite(t):
-                raise SpecError(problem(where, "t_s", t, "must be a finite number of seconds"))
-            if not isinstance(kind, str) or not kind:
-                raise SpecError(problem(where, "kind", kind, "must be a non-empty string"))
-            if robot is not None and not isinstance(robot, str):
-                raise SpecError(problem(where, "robot", robot, "must be a string or null"))
-            if not isinstance(data, dict):
-                raise SpecError(problem(where, "data", data, "must be a JSON object"))
-            events.append(RunEvent(t_s=float(t), kind=kind, robot=robot, data=data))
+    for n, line in enumerate(lines, start=1):
+        if not line.strip():
+            continue
+        where = f"{path}:{n}"
+        try:
+            obj = json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise SpecError(
+                problem(where, None, None, f"is not JSON ({exc.msg})", "one JSON object per line")
+            ) from None
+        if not isinstance(obj, Mapping):
+            raise SpecError(problem(where, None, None, "is not a JSON object", "write {...}"))
+        t = obj.get("t_s")
+        kind = obj.get("kind")
+        robot = obj.get("robot")
+        data = obj.get("data") or {}
+        if isinstance(t, bool) or not isinstance(t, int | float) or not math.isfinite(t):
+            raise SpecError(problem(where, "t_s", t, "must be a finite number of seconds"))
+        if not isinstance(kind, str) or not kind:
+            raise SpecError(problem(where, "kind", kind, "must be a non-empty string"))
+        if robot is not None and not isinstance(robot, str):
+            raise SpecError(problem(where, "robot", robot, "must be a string or null"))
+        if not isinstance(data, dict):
+            raise SpecError(problem(where, "data", data, "must be a JSON object"))
+        events.append(RunEvent(t_s=float(t), kind=kind, robot=robot, data=data))
     return events
 
 
@@ -579,15 +825,41 @@ def read_runlog(directory: Path) -> RunLog:
                 "give the folder holding runlog.json",
             )
         )
-    for name in FILES:
+    if not (directory / META_FILE).is_file():
+        raise SpecError(
+            problem(
+                directory / META_FILE,
+                None,
+                None,
+                "is missing",
+                "a RunLog holds " + ", ".join(FILES),
+            )
+        )
+    meta = _read_meta(directory)
+    layout = meta.layout_version
+    files = LAYOUT_FILES[layout]
+    for name in files:
         if not (directory / name).is_file():
             raise SpecError(
                 problem(
-                    directory / name, None, None, "is missing", "a RunLog holds " + ", ".join(FILES)
+                    directory / name,
+                    None,
+                    None,
+                    "is missing",
+                    "a RunLog holds " + ", ".join(files) + f" (layout {layout})",
                 )
             )
-    meta = _read_meta(directory)
-    trajectories = _read_trajectories(directory)
     maps = ParquetMaps(directory / MAPS_FILE)
-    events = _read_events(directory)
+    if maps.layout != layout:
+        raise SpecError(
+            problem(
+                directory / MAPS_FILE,
+                None,
+                None,
+                f"is of layout {maps.layout}, runlog.json says layout_version {layout}",
+                "rewrite the RunLog",
+            )
+        )
+    trajectories = _read_trajectories(directory, layout)
+    events = _read_events(directory, layout)
     return RunLog(meta=meta, trajectories=trajectories, maps=maps, events=events)

@@ -16,6 +16,11 @@ from mrscore.spec.base import SpecModel
 PoseSource = Literal["ground_truth", "estimate"]
 
 RunStatus = Literal["completed", "timeout", "failed", "foreign"]
+#: The RunLog folder layouts (``spec/v1/runlog.md``): 1, the first (events as plain JSON lines,
+#: every raster compressed alone); 2, the compact one written since mrscore 0.3.
+RunLogLayout = Literal[1, 2]
+#: The layout that writers write.
+RUNLOG_LAYOUT: RunLogLayout = 2
 ClockSource = Literal["simulation", "header", "record", "wall", "file"]
 
 
@@ -49,6 +54,17 @@ class RunMeta(SpecModel):
     wall_time_s: float | None = None
     software: dict[str, str] = Field(default_factory=dict)
     notes: dict[str, Any] = Field(default_factory=dict)
+    #: How the folder beside ``runlog.json`` stores the arrays (1 when absent: RunLogs written
+    #: before layout 2). Says how the run is stored, not what it is; writers set it.
+    layout_version: RunLogLayout = 1
 
 
-__all__ = ["AlgorithmInfo", "ClockSource", "PoseSource", "RunMeta", "RunStatus"]
+__all__ = [
+    "RUNLOG_LAYOUT",
+    "AlgorithmInfo",
+    "ClockSource",
+    "PoseSource",
+    "RunLogLayout",
+    "RunMeta",
+    "RunStatus",
+]

@@ -1,10 +1,11 @@
-"""RunLog v1 on disk: round trips, laziness, atomic writes and one-line errors for broken
-files."""
+"""RunLogs on disk: round trips in both layouts, laziness, atomic writes and one-line errors
+for broken files (those of layout 1's files here; layout 2's own in test_runlog_layout2.py)."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import pyarrow as pa
@@ -71,7 +72,8 @@ def sample_runlog() -> RunLog:
 
 
 def assert_same(a: RunLog, b: RunLog) -> None:
-    assert a.meta == b.meta
+    # The layout says how the RunLog was stored, not what it holds.
+    assert a.meta.model_copy(update={"layout_version": b.meta.layout_version}) == b.meta
     assert a.trajectories.keys() == b.trajectories.keys()
     for robot, by_source in a.trajectories.items():
         assert by_source.keys() == b.trajectories[robot].keys()
@@ -98,11 +100,13 @@ def assert_same(a: RunLog, b: RunLog) -> None:
     assert a.events == b.events
 
 
-def test_round_trip_is_exact_and_lazy(tmp_path: Path) -> None:
+@pytest.mark.parametrize("layout", [1, 2])
+def test_round_trip_is_exact_and_lazy(tmp_path: Path, layout: Literal[1, 2]) -> None:
     original = sample_runlog()
-    out = write_runlog(original, tmp_path / "run")
-    assert sorted(p.name for p in out.iterdir()) == sorted(runlog_io.FILES)
+    out = write_runlog(original, tmp_path / "run", layout=layout)
+    assert sorted(p.name for p in out.iterdir()) == sorted(runlog_io.LAYOUT_FILES[layout])
     back = read_runlog(out)
+    assert back.meta.layout_version == layout
     assert isinstance(back.maps, ParquetMaps)
     assert back.maps._cached is None  # nothing decompressed yet
     assert list(back.maps.times("robot_0")) == [0.0, 1.0, 2.0]
@@ -113,13 +117,14 @@ def test_round_trip_is_exact_and_lazy(tmp_path: Path) -> None:
     assert [p.name for p in tmp_path.iterdir()] == ["run"]
 
 
+@pytest.mark.parametrize("layout", [1, 2])
 def test_incremental_writer_flushes_in_chunks(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, layout: Literal[1, 2]
 ) -> None:
     monkeypatch.setattr(runlog_io, "_POSE_ROWS_PER_GROUP", 3)
     monkeypatch.setattr(runlog_io, "_MAP_ROWS_PER_GROUP", 2)
     snaps = growing_maps()
-    with RunLogWriter(tmp_path / "run", meta(status="timeout")) as w:
+    with RunLogWriter(tmp_path / "run", meta(status="timeout"), layout=layout) as w:
         for i in range(10):
             # Two robots interleaved, as a simulator appends them.
             w.add_pose("robot_0", "ground_truth", i * 0.2, i, 0.0, 0.0)
@@ -165,7 +170,8 @@ def test_an_existing_runlog_is_never_half_overwritten(tmp_path: Path) -> None:
 
 @pytest.fixture
 def written(tmp_path: Path) -> Path:
-    return write_runlog(sample_runlog(), tmp_path / "run")
+    """A RunLog of layout 1, whose files the tests below break by hand."""
+    return write_runlog(sample_runlog(), tmp_path / "run", layout=1)
 
 
 def one_line(exc: pytest.ExceptionInfo[BaseException]) -> str:
