@@ -38,6 +38,7 @@ CONTINUE_FLAGS: tuple[tuple[str, str], ...] = (
     ("max_wall_s", "--max-wall-s"),
     ("out_dir", "--out"),
     ("report", "--no-report"),
+    ("figures", "--figures"),
     ("progress", "--no-progress"),
     ("extend", "--extend"),
 )
@@ -167,6 +168,14 @@ def run_command(
     no_report: Annotated[
         bool, typer.Option("--no-report", help="Do not build the HTML report at the end.")
     ] = False,
+    figures: Annotated[
+        bool,
+        typer.Option(
+            "--figures",
+            help="Draw the report's figures (a few seconds); without, the report holds the "
+            "tables and `mrscore report OUT` draws them.",
+        ),
+    ] = False,
     no_progress: Annotated[
         bool, typer.Option("--no-progress", help="Do not show the progress bar.")
     ] = False,
@@ -194,6 +203,7 @@ def run_command(
         laser_backend=laser,
         progress=not no_progress,
         report=not no_report,
+        figures=figures,
     )
     if list_plan:
         check_laser_backend(options.laser_backend)

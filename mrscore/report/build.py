@@ -19,7 +19,7 @@ from mrscore.maps.grid import OccupancyGrid
 from mrscore.metrics.catalog import outdated_note
 from mrscore.report.figures import MapPanel, clip_curve, figure_to_svg, maps_figure, svg_data_uri
 from mrscore.report.html import ExportTable, FigureView, export_table, render_page
-from mrscore.report.run import RunView, final_map_layers, run_view
+from mrscore.report.run import NO_FIGURES_NOTE, RunView, final_map_layers, run_view
 from mrscore.report.sweep import (
     FIGURE_METRICS,
     algorithms_of,
@@ -65,6 +65,8 @@ class SweepView:
     distances: FigureView | None = None
     #: The final maps of the algorithms side by side (one setup, run folders at hand).
     maps: FigureView | None = None
+    #: Said where the figures would be when there are none.
+    figures_note: str | None = None
 
 
 def detect_input(results: Path) -> InputKind:
@@ -123,8 +125,15 @@ def _read_card(run_dir: Path) -> ScoreCard | None:
     return read_scorecard(path) if path.is_file() else None
 
 
-def run_section(run_dir: Path, key: str = "run", registry: SetupDatabase | None = None) -> RunView:
-    """The run section of the run stored in ``run_dir`` (RunLog and/or ``scorecard.json``).
+def run_section(
+    run_dir: Path,
+    key: str = "run",
+    registry: SetupDatabase | None = None,
+    *,
+    figures: bool = True,
+) -> RunView:
+    """The run section of the run stored in ``run_dir`` (RunLog and/or ``scorecard.json``),
+    with its figures unless ``figures`` is false.
 
     Without a scorecard the run is scored against its reference setup.
 
@@ -133,8 +142,9 @@ def run_section(run_dir: Path, key: str = "run", registry: SetupDatabase | None 
     """
     from mrscore.runlog.io import read_runlog
 
-    runlog: RunLog | None = read_runlog(run_dir) if (run_dir / RUNLOG_FILE).is_file() else None
     card = _read_card(run_dir)
+    has_log = (run_dir / RUNLOG_FILE).is_file() and (figures or card is None)
+    runlog: RunLog | None = read_runlog(run_dir) if has_log else None
     setup_id = card.setup_id if card is not None else runlog.meta.setup_id  # type: ignore[union-attr]
     setup = reference_setup(setup_id, registry)
     if card is None:
@@ -147,6 +157,8 @@ def run_section(run_dir: Path, key: str = "run", registry: SetupDatabase | None 
         from mrscore.scoring.score import score_run
 
         card = score_run(runlog, setup)
+    if not figures:
+        return run_view(card, setup=setup, key=key, figures=False)
     grid = ground_truth_grid(setup) if setup is not None else None
     return run_view(card, runlog=runlog, setup=setup, ground_truth=grid, key=key)
 
@@ -270,6 +282,7 @@ def sweep_section(
     series_name: str = "algorithm",
     registry: SetupDatabase | None = None,
     run_links: Mapping[str, str] | None = None,
+    figures: bool = True,
 ) -> SweepView:
     """The sweep part of a report from results-table rows (and the run folders for the
     coverage curves and final maps, when ``runs_dir`` names one or several ``runs/`` folders).
@@ -278,7 +291,7 @@ def sweep_section(
 
     Rows of one setup make a single-setup view: each metric's distribution over the runs per
     algorithm instead of the fleet-size figures, per-robot distance bars and the final maps
-    side by side."""
+    side by side. Without ``figures`` none is drawn (and matplotlib is not imported)."""
     confidence, target, timeout = _protocol(rows, registry)
     algos = algorithms_of(rows)
     single = len({str(r["setup_id"]) for r in rows}) == 1
@@ -298,18 +311,21 @@ def sweep_section(
     curves: list[tuple[str, str, Sequence[tuple[float, float]]]] = []
     found: dict[str, Path] = {}
     total = len(FIGURE_METRICS) + len(run_dirs)
+    drawn: list[FigureView] = []
     with _progress(progress, total, "rendering report") as step:
-        if single:
-            figures = distribution_figures(rows, algorithms=algos, step=step)
+        if not figures:
+            pass
+        elif single:
+            drawn = distribution_figures(rows, algorithms=algos, step=step)
         else:
-            figures = fleet_figures(rows, confidence, algorithms=algos, step=step)
+            drawn = fleet_figures(rows, confidence, algorithms=algos, step=step)
         for run_dir in run_dirs:
             step(run_dir.name)
             card = _read_card(run_dir)
             if card is None or card.run_id not in info:
                 continue
             found[card.run_id] = run_dir
-            if card.coverage_curve:
+            if card.coverage_curve and figures:
                 terrain, algorithm, n = info[card.run_id]
                 label = algorithm if len(sizes[terrain]) == 1 else f"{algorithm}, {n} robots"
                 end = card.run_end.t_end_s - card.run_end.t0_s if card.run_end else None
@@ -320,8 +336,8 @@ def sweep_section(
         timeout_s=timeout,
         terrain_order=list(dict.fromkeys(str(r["terrain"]) for r in rows)),
     )
-    distances = distance_figure_view(rows, algorithms=algos) if single else None
-    maps = maps_section(rows, found, algos, registry) if single and found else None
+    distances = distance_figure_view(rows, algorithms=algos) if single and figures else None
+    maps = maps_section(rows, found, algos, registry) if single and found and figures else None
     sig = significance_rows(rows, alpha=alpha) if len(algos) > 1 else []
     runs_rows = _runs_rows(rows)
     if single:
@@ -341,7 +357,7 @@ def sweep_section(
             "timeout; they are never dropped."
         )
     return SweepView(
-        figures=tuple(figures),
+        figures=tuple(drawn),
         coverage=tuple(coverage),
         summary=export_table("summary", "", summary_rows(rows, confidence)),
         significance=export_table("significance", "", sig) if sig else None,
@@ -357,6 +373,7 @@ def sweep_section(
         single_setup=single,
         distances=distances,
         maps=maps,
+        figures_note=None if figures else NO_FIGURES_NOTE,
     )
 
 
@@ -371,8 +388,10 @@ def write_run_pages(
     *,
     progress: bool = False,
     registry: SetupDatabase | None = None,
+    figures: bool = True,
 ) -> dict[str, str]:
-    """Write ``out_dir/runs/<run id>.html`` for every scored run folder under ``runs_dir``.
+    """Write ``out_dir/runs/<run id>.html`` for every scored run folder under ``runs_dir``
+    (with its figures unless ``figures`` is false).
 
     Returns:
         Run id → the page's URL relative to ``out_dir``.
@@ -382,7 +401,7 @@ def write_run_pages(
     with _progress(progress, len(run_dirs), "rendering run pages") as step:
         for run_dir in run_dirs:
             step(run_dir.name)
-            view = run_section(run_dir, registry=registry)
+            view = run_section(run_dir, registry=registry, figures=figures)
             rel = f"{RUNS_DIR}/{_page_name(view.run_id)}.html"
             atomic_write_text(out_dir / rel, render_page("report.html", {
                 "title": f"mrscore report: run {view.run_id}",
@@ -444,6 +463,7 @@ def build_report(
     progress: bool = False,
     registry: SetupDatabase | None = None,
     run_pages: bool = False,
+    figures: bool = True,
 ) -> Path:
     """Write a self-contained ``report.html`` and return its path.
 
@@ -458,6 +478,8 @@ def build_report(
         run_pages: for a sweep, also write one page per run (final map, trajectories,
             coverage, metrics) as ``runs/<run id>.html`` beside the report, linked from its
             runs table.
+        figures: draw the figures (matplotlib); without, the pages hold the tables and say
+            how to draw them (what ``mrscore run`` writes unless given ``--figures``).
 
     Raises:
         ReportError: if ``results`` is not one of the three inputs or holds no results,
@@ -485,7 +507,7 @@ def build_report(
         out_dir = sources[0] if sources[0].is_dir() else sources[0].parent
     check_writable(Path(out_dir))
     try:
-        return _build(sources, kinds, Path(out_dir), progress, registry, run_pages)
+        return _build(sources, kinds, Path(out_dir), progress, registry, run_pages, figures)
     except OSError as exc:
         raise _write_error(exc, Path(out_dir)) from None
 
@@ -540,13 +562,14 @@ def _build(
     progress: bool,
     registry: SetupDatabase | None,
     run_pages: bool,
+    figures: bool = True,
 ) -> Path:
     runs: list[RunView] = []
     sweep: SweepView | None = None
     facts: list[tuple[str, str]] = []
     results = sources[0]
     if kinds[0] == "run":
-        run = run_section(results, registry=registry)
+        run = run_section(results, registry=registry, figures=figures)
         runs.append(run)
         title = f"mrscore report: run {run.run_id}"
         subtitle = f"{run.setup_id} · {run.algorithm}"
@@ -566,9 +589,9 @@ def _build(
         if run_pages:
             for runs_dir in runs_dirs:
                 links.update(write_run_pages(runs_dir, out_dir, progress=progress,
-                                             registry=registry))
+                                             registry=registry, figures=figures))
         sweep = sweep_section(rows, runs_dir=runs_dirs or None, progress=progress,
-                              registry=registry, run_links=links)
+                              registry=registry, run_links=links, figures=figures)
         n_runs = len({r["run_id"] for r in rows})
         sweep_ids = sorted({str(r["sweep_id"]) for r in rows if r["sweep_id"]})
         setup_ids = sorted({str(r["setup_id"]) for r in rows})

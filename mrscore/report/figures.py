@@ -15,18 +15,21 @@ import math
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import matplotlib
 import numpy as np
 import numpy.typing as npt
-from matplotlib.axes import Axes
-from matplotlib.figure import Figure
-from matplotlib.lines import Line2D
-from matplotlib.patches import Patch
-from matplotlib.ticker import MaxNLocator
 
 from mrscore.maps.grid import FREE, OCCUPIED, OccupancyGrid
 from mrscore.trajectories.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    # matplotlib is imported by the functions that draw (it takes longer to import than a
+    # short run takes to score): pages without figures never load it.
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
 #: Series styles in the paper's spirit: the first algorithm red squares, the second blue
 #: circles, then further distinct colour/marker pairs.
@@ -78,6 +81,8 @@ class FleetPoint:
 
 def figure_to_svg(fig: Figure) -> str:
     """Deterministic SVG text of ``fig`` (no date stamp, fixed element ids)."""
+    import matplotlib
+
     buf = io.StringIO()
     with matplotlib.rc_context({"svg.hashsalt": "mrscore", "svg.fonttype": "path"}):
         fig.savefig(buf, format="svg", metadata={"Date": None}, bbox_inches="tight")
@@ -148,6 +153,8 @@ def _draw_map(
 
 
 def _map_legend(error_cells: int | None) -> list[Patch | Line2D]:
+    from matplotlib.patches import Patch
+
     label = "map error" if error_cells is None else f"map error ({error_cells} cells)"
     return [
         Patch(color=_GT_FREE, label="ground truth free"),
@@ -180,6 +187,8 @@ def map_figure(
         trajectories: one trajectory per robot, world frame in metres.
         title: optional axes title.
     """
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(6.4, 6.4 * _aspect(ground_truth)))
     ax = fig.add_subplot()
     _draw_map(ax, ground_truth, explored_classes, error_mask, trajectories)
@@ -217,6 +226,8 @@ def maps_figure(ground_truth: OccupancyGrid, panels: Sequence[MapPanel]) -> Figu
     ncols = min(3, n)
     nrows = math.ceil(n / ncols)
     side = 4.2
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(side * ncols, side * _aspect(ground_truth) * nrows + 0.8))
     axes = fig.subplots(nrows, ncols, squeeze=False)
     for k, panel in enumerate(panels):
@@ -290,6 +301,8 @@ def coverage_figure(
         timeout_s: the protocol's timeout, drawn as a dotted vertical line.
         title: optional axes title.
     """
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(6.4, 3.6))
     ax = fig.add_subplot()
     for i, (label, series) in enumerate(curves.items()):
@@ -357,6 +370,9 @@ def distribution_figure(
         better: ``"lower"`` or ``"higher"``, stated in the title when given.
     """
     algos = list(values)
+    import matplotlib.colors
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(max(3.6, 1.3 * len(algos) + 1.8), 3.4))
     ax = fig.add_subplot()
     positions = [i + 1 for i, a in enumerate(algos) if values[a]]
@@ -411,6 +427,8 @@ def distance_figure(
     algos = list(distances)
     robots = sorted({r for per_robot in distances.values() for r in per_robot},
                     key=_natural_key)
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(max(4.0, 0.55 * len(robots) * max(len(algos), 1) + 1.8), 3.4))
     ax = fig.add_subplot()
     width = 0.8 / max(len(algos), 1)
@@ -485,6 +503,10 @@ def fleet_size_figure(
         panels = ["(no data)"]
     ncols = 1 if len(panels) == 1 else 2
     nrows = math.ceil(len(panels) / ncols)
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+    from matplotlib.ticker import MaxNLocator
+
     fig = Figure(figsize=(5.2 * ncols, 3.4 * nrows + 0.9))
     axes = fig.subplots(nrows, ncols, squeeze=False)
     max_runs = max((p.runs for p in points), default=1)

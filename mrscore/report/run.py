@@ -23,6 +23,12 @@ from mrscore.spec.scorecard import PAPER_METRICS, ScoreCard
 from mrscore.spec.setup import Setup
 from mrscore.trajectories.trajectory import Trajectory
 
+#: What a page drawn without figures says instead.
+NO_FIGURES_NOTE = (
+    "Figures are not drawn here, to keep a run quick: 'mrscore report' on this folder (or "
+    "'mrscore run ... --figures') draws them."
+)
+
 
 @dataclass(frozen=True)
 class RunView:
@@ -143,23 +149,29 @@ def run_view(
     setup: Setup | None = None,
     ground_truth: OccupancyGrid | None = None,
     key: str = "run",
+    figures: bool = True,
 ) -> RunView:
     """The run section of ``card``'s run.
 
     The map figure needs ``runlog`` and ``ground_truth`` (the ground-truth grid at the scoring
     resolution); without them the section says so and shows the rest. ``setup`` supplies the
-    coverage target and timeout lines.
+    coverage target and timeout lines. Without ``figures`` none is drawn and the section says
+    how to draw them.
     """
-    figures: list[FigureView] = []
+    drawn: list[FigureView] = []
     notes: list[str] = []
-    if runlog is not None and ground_truth is not None:
+    if not figures:
+        notes.append(NO_FIGURES_NOTE)
+    if not figures:
+        pass
+    elif runlog is not None and ground_truth is not None:
         layers = final_map_layers(runlog, ground_truth)
         if layers is None:
             notes.append("The run has no map snapshot: no map figure.")
         else:
             errors = layers.errors
             fig = map_figure(ground_truth, layers.classes, errors, layers.trajectories)
-            figures.append(FigureView(
+            drawn.append(FigureView(
                 key=f"{key}-map",
                 uri=svg_data_uri(figure_to_svg(fig)),
                 alt=f"final map of run {card.run_id} over the ground truth",
@@ -174,13 +186,13 @@ def run_view(
             ))
     elif ground_truth is None:
         notes.append("The setup's ground truth is not available here: no map figure.")
-    if card.coverage_curve:
+    if card.coverage_curve and figures:
         target = setup.protocol.target_explored_fraction if setup is not None else None
         timeout = setup.protocol.timeout_s if setup is not None else None
         end = card.run_end.t_end_s - card.run_end.t0_s if card.run_end is not None else None
         fig = coverage_figure({"fleet": [clip_curve(card.coverage_curve, end)]},
                               target_fraction=target, timeout_s=timeout)
-        figures.append(FigureView(
+        drawn.append(FigureView(
             key=f"{key}-coverage",
             uri=svg_data_uri(figure_to_svg(fig)),
             alt=f"coverage curve of run {card.run_id}",
@@ -189,11 +201,11 @@ def run_view(
                     "the timeout.",
         ))
     distances = robot_distances(card)
-    if distances:
+    if distances and figures:
         unit = next((mv.unit for n, mv in card.metrics.items()
                      if n.startswith("robot_distance/")), "m")
         fig = distance_figure({"run": {r: [d] for r, d in distances.items()}}, unit=unit)
-        figures.append(FigureView(
+        drawn.append(FigureView(
             key=f"{key}-distance",
             uri=svg_data_uri(figure_to_svg(fig)),
             alt=f"distance travelled per robot in run {card.run_id}",
@@ -208,7 +220,7 @@ def run_view(
         algorithm=algorithm,
         status=card.status,
         seed=card.seed,
-        figures=tuple(figures),
+        figures=tuple(drawn),
         metrics=export_table(f"{key}-metrics", "Metrics", metrics_rows(card), sortable=False),
         notes=tuple(notes),
     )

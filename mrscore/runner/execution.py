@@ -8,6 +8,7 @@ runs still executing.
 
 from __future__ import annotations
 
+import os
 import secrets
 import time
 from typing import TYPE_CHECKING, cast
@@ -87,9 +88,14 @@ class SweepExecution:
         if not todo:
             return
         bar = display.progress_bar(len(self.plan), len(self.plan) - len(todo))
+        workers = self.options.workers
+        if workers is None and self.options.executor == "local":
+            # One worker per CPU, but no more than there are runs: a single run executes in
+            # this process rather than paying for a pool whose worker imports everything again.
+            workers = max(1, min(os.cpu_count() or 1, len(todo)))
         pool = make_executor(
             self.options.executor,
-            workers=self.options.workers,
+            workers=workers,
             scheduler=self.options.scheduler,
             progress=bar.run_progress,
         )

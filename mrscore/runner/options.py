@@ -90,6 +90,8 @@ class RunOptions:
             every RunLog.
         progress: show a progress bar (and the resume and start notes) on stderr.
         report: build the HTML report at the end when the report module is available.
+        figures: draw the report's figures (matplotlib, a few seconds); without, the report
+            holds the tables and says how to draw them (``mrscore report``).
 
     Lists are kept as tuples (an empty one as ``None``), so that two equal option sets
     compare equal however they were given.
@@ -111,6 +113,7 @@ class RunOptions:
     laser_backend: str = LASER_BACKENDS[0]
     progress: bool = True
     report: bool = True
+    figures: bool = False
 
     def __post_init__(self) -> None:
         # Frozen: normalise through object.__setattr__, once, at construction.

@@ -172,7 +172,9 @@ def run(
         raise write_error(exc, store.root) from None
     print_summary(rows, out)
     report_path = (
-        _build_report(store.root, ref, run_pages=len(plan) <= RUN_PAGES_MAX_RUNS)
+        _build_report(
+            store.root, ref, run_pages=len(plan) <= RUN_PAGES_MAX_RUNS, figures=options.figures
+        )
         if options.report
         else None
     )
@@ -209,10 +211,12 @@ def _with_keywords(options: RunOptions, keywords: dict[str, Any]) -> RunOptions:
     return dataclasses.replace(options, **keywords)
 
 
-def _build_report(results_dir: Path, reference: str, *, run_pages: bool) -> Path | None:
+def _build_report(
+    results_dir: Path, reference: str, *, run_pages: bool, figures: bool = False
+) -> Path | None:
     """Build the HTML report when the report module is installed (with a page per run when
-    ``run_pages``); a failure is a note, not an error (the runs and tables are written
-    already)."""
+    ``run_pages``, with figures when ``figures``); a failure is a note, not an error (the
+    runs and tables are written already)."""
     try:
         from mrscore.report import build_report
     except ImportError:
@@ -223,7 +227,9 @@ def _build_report(results_dir: Path, reference: str, *, run_pages: bool) -> Path
     # A sweep given as a file is not in the reference database: its folder is its registry.
     registry = SetupDatabase(path.resolve().parent) if path.is_file() else None
     try:
-        return Path(build_report(results_dir, registry=registry, run_pages=run_pages))
+        return Path(
+            build_report(results_dir, registry=registry, run_pages=run_pages, figures=figures)
+        )
     except MrscoreError as exc:
         Console(stderr=True).print(f"report not built: {exc}", markup=False, highlight=False)
         return None

@@ -14,7 +14,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats as sps
 
 from mrscore.errors import MrscoreError, problem
 
@@ -126,6 +125,8 @@ def compare(
         # Every value is the same: no rank information, the samples are indistinguishable.
         statistic, p = len(a) * len(b) / 2.0, 1.0
     else:
+        from scipy import stats as sps
+
         res = sps.mannwhitneyu(a, b, alternative="two-sided", method="auto")
         statistic, p = float(res.statistic), float(res.pvalue)
     significant = p < alpha

@@ -21,7 +21,8 @@ from typing import Any
 
 import numpy as np
 import pyarrow as pa
-from scipy import stats as sps
+
+from mrscore.stats._binomial_table import COVERAGE, MAX_N
 
 
 @dataclass(frozen=True)
@@ -58,6 +59,10 @@ def median_interval_ranks(n: int, confidence: float = 0.95) -> MedianInterval:
 
 
 def _coverage(n: int, rank: int) -> float:
+    if n <= MAX_N and 1 <= rank <= (n + 1) // 2:
+        return COVERAGE[n][rank - 1]
+    from scipy import stats as sps
+
     return float(max(0.0, 1.0 - 2.0 * sps.binom.cdf(rank - 1, n, 0.5)))
 
 

@@ -121,3 +121,20 @@ def test_summarize_checks_its_arguments() -> None:
         summarize([1.0], [True], confidence=0.0)
     with pytest.raises(ValueError, match="and 1 censoring flags"):
         summarize([1.0, 2.0], [True, True], censored=[True])
+
+
+def test_the_tabulated_coverages_are_scipys_to_the_last_bit() -> None:
+    from scipy import stats as sps
+
+    from mrscore.stats._binomial_table import COVERAGE, MAX_N
+    from mrscore.stats.summary import _coverage
+
+    assert sorted(COVERAGE) == list(range(1, MAX_N + 1))
+    for n, values in COVERAGE.items():
+        assert len(values) == (n + 1) // 2
+        for rank, value in enumerate(values, start=1):
+            want = float(max(0.0, 1.0 - 2.0 * sps.binom.cdf(rank - 1, n, 0.5)))
+            assert value == want, (n, rank)
+    # Beyond the table scipy computes them, the same way.
+    n = MAX_N + 3
+    assert _coverage(n, 5) == float(max(0.0, 1.0 - 2.0 * sps.binom.cdf(4, n, 0.5)))
