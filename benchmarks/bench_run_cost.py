@@ -54,6 +54,7 @@ print(json.dumps({"imports": t_imports, "setup": t_setup, "simulation": t_sim,
                   "report with figures": t_full}))
 """
 
+
 def _env() -> dict[str, str]:
     root = str(Path(__file__).resolve().parents[1])
     return {**os.environ, "PYTHONPATH": root + os.pathsep + os.environ.get("PYTHONPATH", "")}
@@ -94,7 +95,9 @@ def main() -> int:
             )
             walls.append(time.perf_counter() - t)
         parts = [
-            _json([sys.executable, "-c", PARTS, args.setup, str(work / f"p{i}")])
+            _json(
+                [sys.executable, "-c", PARTS, args.setup, str(work / f"p{i}"), str(work / "run0")]
+            )
             for i in range(args.repeat)
         ]
         python = []
