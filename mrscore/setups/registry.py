@@ -79,6 +79,28 @@ def _terrain_of(setup: Setup) -> str:
     return name
 
 
+#: Bytes of a file read to find its kind (larger files are parsed).
+MAX_SNIFF_BYTES = 1 << 20
+_KIND_LINE = re.compile(rb"^kind:[ \t]*([A-Za-z_]+)[ \t]*(?:#.*)?\r?$", re.MULTILINE)
+
+
+def _sniff_kind(path: Path) -> str | None:
+    """The ``kind`` of a YAML file of the database, read from its one top-level ``kind:``
+    line without parsing the document, when it names something other than a setup or a sweep
+    (geometry files are large and are read when a setup needs them); None otherwise, and the
+    file is parsed."""
+    try:
+        with path.open("rb") as fh:
+            head = fh.read(MAX_SNIFF_BYTES)
+    except OSError:
+        return None
+    found = _KIND_LINE.findall(head)
+    if len(found) != 1 or len(head) == MAX_SNIFF_BYTES:
+        return None
+    kind = found[0].decode()
+    return None if kind in ("setup", "sweep") else kind
+
+
 class SetupDatabase:
     """The setups and sweeps found under ``root`` (default: the shipped reference setups).
 
@@ -108,7 +130,8 @@ class SetupDatabase:
         setups: dict[str, Setup] = {}
         for path in self._files_to_scan():
             try:
-                kind = read_mapping(path).get("kind")
+                sniffed = _sniff_kind(path)
+                kind = sniffed if sniffed is not None else read_mapping(path).get("kind")
                 if kind not in ("setup", "sweep"):
                     continue  # geometry, map_server YAML and other data the setups reference
                 model = load_setup_or_sweep(path)
@@ -486,4 +509,3 @@ __all__ = [
     "portable_setup",
     "split_version",
 ]
-

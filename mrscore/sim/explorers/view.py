@@ -8,7 +8,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from mrscore.sim.planning import dijkstra, extract_path
 
@@ -118,6 +117,8 @@ class FrontierView:
     def clusters(self) -> npt.NDArray[np.int64]:
         """(K,) label of the 8-connected frontier cluster of every target, from 0."""
         if self._clusters is None:
+            from scipy import ndimage  # only the coordinated explorers ask for clusters
+
             labels, _ = ndimage.label(self._goal_mask, structure=np.ones((3, 3)))
             self._clusters = labels.ravel()[self._blocks].astype(np.int64) - 1
         return self._clusters
