@@ -49,6 +49,9 @@ class FleetSimulation:
             them in the RunLog).
         options: seed, run index, laser caster, wall-clock budget and progress callback.
         setup_hash: recorded in the RunLog.
+        world: an open world stage of a previous run of the same setup, reused (put back in
+            its initial state) instead of starting a new pybullet world; the caller then owns
+            it and closes it (``run`` still closes it at the end).
 
     Use :meth:`run` to simulate to the end and get the :class:`RunLog`; :meth:`step` advances
     one step and returns True when the run is over.
@@ -68,6 +71,7 @@ class FleetSimulation:
         options: SimOptions | None = None,
         *,
         setup_hash: str = "",
+        world: WorldStage | None = None,
     ) -> None:
         self.options = options if options is not None else SimOptions()
         self.setup = setup
@@ -76,7 +80,7 @@ class FleetSimulation:
         self.setup_hash = setup_hash
         self.status: RunStatus | None = None
         self.error: str | None = None
-        self.world = WorldStage(setup, ground_truth)
+        self.world = world if world is not None else WorldStage(setup, ground_truth)
         self.fleet = FleetState(setup, self.world.grid, explorable, self.options.seed)
         self.sensing = SensingStage(self.fleet, self.world)
         self.mapping = MappingStage(self.fleet, self.sensing.consts)
@@ -85,7 +89,10 @@ class FleetSimulation:
         self.motion = MotionStage(self.fleet, self.world, self.mapping)
         self.recording = RecordingStage(self.fleet)
         explorer.reset(self.options.seed)
-        self.world.open(self.fleet.robots)
+        if world is None:
+            self.world.open(self.fleet.robots)
+        else:
+            self.world.reset()
 
     @property
     def robots(self) -> list[RobotState]:
@@ -105,6 +112,16 @@ class FleetSimulation:
         """Advance one step of :data:`DT_S`; True when the run has ended."""
         if self.status is not None:
             return True
+        if self.observe():
+            return True
+        self.planning.plan()
+        self.act()
+        return False
+
+    def observe(self) -> bool:
+        """The first part of a step, up to the planning stage: world events, sensing,
+        mapping, exchange, the stop rule and recording; True when the run has ended.
+        :meth:`step` is ``observe``, the planning stage's ``plan`` and :meth:`act`."""
         fleet = self.fleet
         proto = self.setup.protocol
         self.world.fire_events(fleet)
@@ -118,13 +135,13 @@ class FleetSimulation:
             self.status = "timeout"
         if self.status is not None or self.recording.due():
             self.recording.sample()
-        if self.status is not None:
-            return True
-        self.planning.plan()
+        return self.status is not None
+
+    def act(self) -> None:
+        """The last part of a step, after planning: the fleet moves and the clock advances."""
         self.motion.move()
-        fleet.steps += 1
-        fleet.t = fleet.steps * DT_S
-        return False
+        self.fleet.steps += 1
+        self.fleet.t = self.fleet.steps * DT_S
 
     def run(self) -> RunLog:
         """Simulate to the end (target coverage, timeout or ``options.max_wall_s`` of

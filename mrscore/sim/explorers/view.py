@@ -5,12 +5,16 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
 from mrscore.sim.planning import dijkstra, extract_path
+
+if TYPE_CHECKING:
+    from mrscore.sim.stages.state import FleetState
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -38,6 +42,10 @@ class FrontierView:
 
     ``anchors_xy_m`` (blocks, 2), when given, are the world points a path passes in every
     planning block (see :func:`~mrscore.sim.planning.planning_grid`); else block centres.
+
+    ``fleet`` and ``robot_index``, when the simulator builds the view, are its fleet state
+    and the deciding robot's index in it, for explorers that observe more than the frontiers
+    (the policies of :mod:`mrscore.env`); None outside the simulator.
     """
 
     def __init__(
@@ -52,8 +60,12 @@ class FrontierView:
         peers: Mapping[str, PeerInfo],
         laser_range_m: float,
         anchors_xy_m: FloatArray | None = None,
+        fleet: FleetState | None = None,
+        robot_index: int | None = None,
     ) -> None:
         self.robot = robot
+        self.fleet = fleet
+        self.robot_index = robot_index
         self.time_s = time_s
         self.xy_m = xy_m
         self.peers = dict(peers)
@@ -91,6 +103,10 @@ class FrontierView:
 
     def __len__(self) -> int:
         return int(self._blocks.size)
+
+    def block(self, index: int) -> int:
+        """Flat index of the planning block of target ``index``."""
+        return int(self._blocks[index])
 
     def nearest(self) -> int | None:
         """Index of the frontier target with the shortest path (None if none is reachable);

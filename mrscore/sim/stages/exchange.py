@@ -118,6 +118,7 @@ class ExchangeStage:
         self.next_exchange_s += EXCHANGE_PERIOD_S
         xy = np.asarray([[r.x, r.y] for r in robots])
         fleet.links = link_matrix(comm, xy, occupied, fleet.origin[:2], fleet.res)
+        fleet.note_links()
         links = fleet.links
         ncomp, labels = components(links)
         cells = fleet.shape[0] * fleet.shape[1]

@@ -45,46 +45,51 @@ class PlanningStage:
 
     def plan(self) -> None:
         """Check every robot's goal and replan those that need it."""
+        for i, r in enumerate(self.fleet.robots):
+            if self.check(r):
+                self._replan(i, r)
+
+    def check(self, r: RobotState) -> bool:
+        """Apply the replanning rules to robot ``r`` now (their events included); True when
+        it needs a goal. :meth:`plan` is ``check`` then :meth:`_replan` robot by robot."""
         fleet = self.fleet
         t = fleet.t
         k = fleet.k
-        for i, r in enumerate(fleet.robots):
-            if r.goal_xy is not None and not r.replan:
-                nc = -(-fleet.shape[1] // k)
-                if math.hypot(r.goal_xy[0] - r.ex, r.goal_xy[1] - r.ey) < GOAL_TOLERANCE_M:
-                    if r.scan_pose != (r.x, r.y, r.yaw):
-                        # Judge the goal on a scan taken here: process the next one.
-                        r.force_scan = True
-                        continue
-                    r.replan = True
-                    if r.goal_block is not None and block_is_frontier(
-                        r.logodds, k, r.goal_block // nc, r.goal_block % nc
-                    ):
-                        # Reached but still a frontier: its unknown cells cannot be seen from
-                        # here (e.g. the inside of a wall), so do not come back at once.
-                        r.blacklist.append((r.goal_xy[0], r.goal_xy[1], t + BLACKLIST_S))
-                elif (
-                    r.map_changed
-                    and r.goal_block is not None
-                    and (
-                        not self._frontier_near(r, r.goal_block // nc, r.goal_block % nc)
-                        or self._path_blocked(r)
-                    )
-                ):
-                    r.replan = True
-                if r.goal_xy is not None and t - r.progress_t > PROGRESS_TIMEOUT_S:
-                    r.progress_t = t
-                    r.blacklist.append((r.goal_xy[0], r.goal_xy[1], t + BLACKLIST_S))
-                    fleet.event("goal_abandoned", r.rid, x_m=r.goal_xy[0], y_m=r.goal_xy[1])
-                    r.replan = True
-                if r.blocked_since is not None and t - r.blocked_since > BLOCKED_REPLAN_S:
-                    r.replan = True
-                    r.blocked_since = t
-            r.map_changed = False
-            if r.goal_xy is None and t >= r.idle_until:
+        if r.goal_xy is not None and not r.replan:
+            nc = -(-fleet.shape[1] // k)
+            if math.hypot(r.goal_xy[0] - r.ex, r.goal_xy[1] - r.ey) < GOAL_TOLERANCE_M:
+                if r.scan_pose != (r.x, r.y, r.yaw):
+                    # Judge the goal on a scan taken here: process the next one.
+                    r.force_scan = True
+                    return False
                 r.replan = True
-            if r.replan:
-                self._replan(i, r)
+                if r.goal_block is not None and block_is_frontier(
+                    r.logodds, k, r.goal_block // nc, r.goal_block % nc
+                ):
+                    # Reached but still a frontier: its unknown cells cannot be seen from
+                    # here (e.g. the inside of a wall), so do not come back at once.
+                    r.blacklist.append((r.goal_xy[0], r.goal_xy[1], t + BLACKLIST_S))
+            elif (
+                r.map_changed
+                and r.goal_block is not None
+                and (
+                    not self._frontier_near(r, r.goal_block // nc, r.goal_block % nc)
+                    or self._path_blocked(r)
+                )
+            ):
+                r.replan = True
+            if r.goal_xy is not None and t - r.progress_t > PROGRESS_TIMEOUT_S:
+                r.progress_t = t
+                r.blacklist.append((r.goal_xy[0], r.goal_xy[1], t + BLACKLIST_S))
+                fleet.event("goal_abandoned", r.rid, x_m=r.goal_xy[0], y_m=r.goal_xy[1])
+                r.replan = True
+            if r.blocked_since is not None and t - r.blocked_since > BLOCKED_REPLAN_S:
+                r.replan = True
+                r.blocked_since = t
+        r.map_changed = False
+        if r.goal_xy is None and t >= r.idle_until:
+            r.replan = True
+        return r.replan
 
     def _frontier_near(self, r: RobotState, br: int, bc: int) -> bool:
         """True while the goal block or one of its 8 neighbours is still a frontier: a goal
@@ -116,6 +121,12 @@ class PlanningStage:
         )
 
     def _replan(self, i: int, r: RobotState) -> None:
+        view = self.view(i, r)
+        self.apply(r, view, self.explorer.choose(view) if len(view) else None)
+
+    def view(self, i: int, r: RobotState) -> FrontierView:
+        """The :class:`FrontierView` of robot ``i`` (``r``) asking for a goal now: its
+        planning grid brought up to date, its goal candidates and the peers it hears."""
         fleet = self.fleet
         origin = fleet.origin
         r.replan = False
@@ -163,8 +174,15 @@ class PlanningStage:
             peers,
             r.laser.max_range_m,
             anchors_xy_m=anchors_m,
+            fleet=fleet,
+            robot_index=i,
         )
-        choice = self.explorer.choose(view) if len(view) else None
+        return view
+
+    def apply(self, r: RobotState, view: FrontierView, choice: int | None) -> None:
+        """Give robot ``r`` goal ``choice`` (an index of ``view``'s targets) and its path, or
+        none (None: it waits and asks again after :data:`IDLE_RETRY_S`)."""
+        fleet = self.fleet
         had_goal = r.goal_xy is not None
         if choice is None:
             if r.goal_xy is not None:
@@ -175,7 +193,7 @@ class PlanningStage:
             fleet.paths_changed = True
             r.idle_until = fleet.t + IDLE_RETRY_S
             return
-        r.goal_block = int(blocks[choice])
+        r.goal_block = view.block(choice)
         gx, gy = view.frontier_xy_m[choice]
         r.goal_xy = (float(gx), float(gy))
         r.path = view.path_to(choice)

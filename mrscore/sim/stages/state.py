@@ -127,6 +127,9 @@ class FleetState:
         n = len(self.robots)
         #: Who could send maps to whom at the last exchange.
         self.links = np.zeros((n, n), dtype=bool)
+        #: ``heard[i, j]``: robot j's estimated pose (x, y, yaw) and the time, at the last
+        #: exchange where i could hear j (NaN: never). Read by observers, not by the stages.
+        self.heard = np.full((n, n, 4), np.nan)
         #: Set when a robot's path changes (the motion stage then re-packs the paths).
         self.paths_changed = True
 
@@ -168,6 +171,14 @@ class FleetState:
             rad: inflation_offsets(rad, self.res) for rad in radii
         }
         self.footprints: dict[float, Offsets] = {rad: disc_offsets(rad / self.res) for rad in radii}
+
+    def note_links(self) -> None:
+        """Record in :attr:`heard` the poses of the robots each robot hears now."""
+        if not self.links.any():
+            return
+        poses = np.asarray([(r.ex, r.ey, r.eyaw, self.t) for r in self.robots])
+        rows, cols = np.nonzero(self.links)
+        self.heard[rows, cols] = poses[cols]
 
     def cell(self, x: float, y: float) -> tuple[int, int]:
         """(row, col) of the map cell containing the world point (may lie outside the map)."""

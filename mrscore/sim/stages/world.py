@@ -87,6 +87,23 @@ class WorldStage:
             self.world.close()
             raise
 
+    def reset(self) -> None:
+        """Put an open world back in its state at t = 0 for a new run of the same fleet
+        (doors as the ground truth starts them, moving obstacles at their start, schedule
+        rewound), without starting a new physics client. The robots' bodies are placed again
+        by the new run's sensing stage."""
+        initial = set(self.gt.initially_open)
+        changed = initial != self.open_doors
+        for door in sorted(initial ^ self.open_doors):
+            self.world.set_door(door, is_open=door in initial)
+        self.open_doors = initial
+        self.door_cursor = 0
+        self.door_t = -1.0
+        self.moving_xy = np.zeros((0, 2))
+        if changed:
+            self._set_occupancy(self.grid)
+            self._build_edge_index()
+
     def close(self) -> None:
         """Disconnect the physics client."""
         self.world.close()
