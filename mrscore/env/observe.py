@@ -1,0 +1,374 @@
+"""What a robot observes, shared by the environment and by policies run as explorers.
+
+One function of the simulator's state gives a robot's observation, whether the robot is an
+agent of :class:`mrscore.env.MrscoreParallelEnv` or a robot of ``mrscore run`` driven by a
+policy registered as an explorer (:mod:`mrscore.env.policy`): a policy sees the same arrays in
+both, so a policy trained in the environment makes the same decisions in a sweep.
+
+This module needs numpy and numba only (not PettingZoo or Gymnasium): the spaces that
+describe these arrays are built in :mod:`mrscore.env.spaces`.
+
+The keys (``docs/env.md`` describes them with their spaces):
+
+- ``map``: (S, S) uint8 crop of the robot's own map around its estimated position, world
+  axes (row 0 southmost, column 0 westmost), every crop cell the highest code of the map cells
+  it covers: 0 unknown, 1 free, 2 frontier (free with an unknown 4-neighbour), 3 occupied;
+  outside the map: 0.
+- ``crop_origin``: (2,) float32 world x, y (m) of the crop's south-west corner.
+- ``pose``: (3,) float32 estimated x, y (m), yaw (rad).
+- ``t_s``: (1,) float32 simulated time.
+- ``peers``: (N - 1, 5) float32, the other robots in fleet order: known (0/1), x, y, yaw as
+  heard at the last map exchange over a link, and the age of that pose (s); absent with one
+  robot.
+- ``frontiers`` (goal actions): (K, 4) float32 goal candidates of the robot's last decision:
+  valid (0/1), x, y (m, planning-block centre), path length (m); nearest first, ties in the
+  order the simulator's planner reaches them, a candidate in the robot's own block last.
+- ``needs_goal`` (goal actions): 1 when the robot asks for a goal now, else 0.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from mrscore.errors import MrscoreError, problem
+from mrscore.sim.explorers.view import FrontierView
+from mrscore.sim.mapping import L_FREE_MAX, L_OCC_MIN
+from mrscore.sim.paths import OPEN, REACHABLE, _pop, _push
+from mrscore.sim.stages.state import FleetState
+
+#: Codes of the ``map`` crop.
+UNKNOWN_CODE = 0
+FREE_CODE = 1
+FRONTIER_CODE = 2
+OCCUPIED_CODE = 3
+
+
+class EnvError(MrscoreError):
+    """A bad environment option or action, or an episode that cannot go on."""
+
+
+@dataclass(frozen=True)
+class ObservationOptions:
+    """What a robot observes.
+
+    Attributes:
+        crop_cells: side S of the ``map`` crop, in crop cells.
+        crop_resolution_m: size of a crop cell, a whole multiple of the setup's map
+            resolution (``protocol.scoring_resolution_m``); None: the map resolution.
+        max_frontiers: rows K of ``frontiers``: the K nearest goal candidates.
+    """
+
+    crop_cells: int = 64
+    crop_resolution_m: float | None = None
+    max_frontiers: int = 32
+
+    def check_sizes(self, where: str | None = None) -> None:
+        """Raises EnvError for a crop or frontier count below 1."""
+        if self.crop_cells < 1:
+            raise EnvError(problem(where, "crop_cells", self.crop_cells, "is below 1", "use 64"))
+        if self.max_frontiers < 1:
+            raise EnvError(
+                problem(where, "max_frontiers", self.max_frontiers, "is below 1", "use 32")
+            )
+
+    def factor(self, map_resolution_m: float, where: str | None = None) -> int:
+        """Map cells per crop cell.
+
+        Raises:
+            EnvError: a crop size or resolution that does not fit the map.
+        """
+        self.check_sizes(where)
+        if self.crop_resolution_m is None:
+            return 1
+        f = self.crop_resolution_m / map_resolution_m
+        if not math.isfinite(f) or f < 1.0 - 1e-9 or abs(f - round(f)) > 1e-6:
+            raise EnvError(
+                problem(
+                    where,
+                    "crop_resolution_m",
+                    self.crop_resolution_m,
+                    f"is not a whole multiple of the map resolution {map_resolution_m} m",
+                    f"use {map_resolution_m} m or a multiple of it",
+                )
+            )
+        return round(f)
+
+
+@numba.njit(cache=True)
+def crop_codes(
+    logodds: npt.NDArray[np.float32], r0: int, c0: int, size: int, f: int
+) -> npt.NDArray[np.uint8]:
+    """(size, size) crop codes of the fine map from fine cell (r0, c0), ``f`` fine cells per
+    crop cell, each crop cell the maximum code of its fine cells."""
+    rows, cols = logodds.shape
+    out = np.zeros((size, size), dtype=np.uint8)
+    for i in range(size * f):
+        r = r0 + i
+        if r < 0 or r >= rows:
+            continue
+        for j in range(size * f):
+            c = c0 + j
+            if c < 0 or c >= cols:
+                continue
+            v = logodds[r, c]
+            if v >= L_OCC_MIN:
+                code = OCCUPIED_CODE
+            elif v <= L_FREE_MAX:
+                code = FREE_CODE
+                if (
+                    (r > 0 and L_FREE_MAX < logodds[r - 1, c] < L_OCC_MIN)
+                    or (r + 1 < rows and L_FREE_MAX < logodds[r + 1, c] < L_OCC_MIN)
+                    or (c > 0 and L_FREE_MAX < logodds[r, c - 1] < L_OCC_MIN)
+                    or (c + 1 < cols and L_FREE_MAX < logodds[r, c + 1] < L_OCC_MIN)
+                ):
+                    code = FRONTIER_CODE
+            else:
+                continue
+            a = i // f
+            b = j // f
+            if code > out[a, b]:
+                out[a, b] = code
+    return out
+
+
+@numba.njit(cache=True)
+def _nearest_goals(
+    traversable: npt.NDArray[np.uint8],
+    start: int,
+    goals: npt.NDArray[np.uint8],
+    k: int,
+    hd: npt.NDArray[np.float64],
+    hi: npt.NDArray[np.int64],
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64]]:
+    # The search of mrscore.sim.paths.dijkstra, stopped after the k-th goal block settled;
+    # the goal blocks in the order it settles them, and their distances in blocks. The start
+    # block, which the planner takes only when no other goal is reachable, comes last.
+    nr, nc = traversable.shape
+    n = nr * nc
+    dist = np.full(n, np.inf)
+    found = np.empty(k, dtype=np.int64)
+    fdist = np.empty(k)
+    m = 0
+    size = _push(hd, hi, 0, 0.0, start)
+    dist[start] = 0.0
+    sq2 = math.sqrt(2.0)
+    flat_t = traversable.ravel()
+    flat_g = goals.ravel()
+    inv_nc = 1.0 / nc
+    while size > 0 and m < k:
+        d = hd[0]
+        u = hi[0]
+        size = _pop(hd, hi, size)
+        if d > dist[u]:
+            continue
+        if flat_g[u] and u != start:
+            found[m] = u
+            fdist[m] = d
+            m += 1
+            continue
+        if flat_t[u] != OPEN and u != start:
+            continue
+        ur = int((u + 0.5) * inv_nc)
+        uc = u - ur * nc
+        for dr in range(-1, 2):
+            for dc in range(-1, 2):
+                if dr == 0 and dc == 0:
+                    continue
+                vr = ur + dr
+                vc = uc + dc
+                if vr < 0 or vr >= nr or vc < 0 or vc >= nc:
+                    continue
+                v = vr * nc + vc
+                if not (flat_t[v] == OPEN or (flat_t[v] == REACHABLE and flat_g[v])):
+                    continue
+                if dr != 0 and dc != 0:
+                    if flat_t[ur * nc + vc] != OPEN or flat_t[vr * nc + uc] != OPEN:
+                        continue
+                    nd = d + sq2
+                else:
+                    nd = d + 1.0
+                if nd < dist[v]:
+                    dist[v] = nd
+                    size = _push(hd, hi, size, nd, v)
+    if m < k and flat_g[start]:
+        found[m] = start
+        fdist[m] = 0.0
+        m += 1
+    return found[:m], fdist[:m]
+
+
+_HEAPS: dict[int, tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]] = {}
+
+
+@dataclass(frozen=True)
+class Candidates:
+    """The goal candidates of one decision: ``rows`` (K, 4) as in ``frontiers`` and, for
+    every valid row, the index of its target in the :class:`FrontierView`."""
+
+    rows: npt.NDArray[np.float32]
+    targets: npt.NDArray[np.int64]
+
+    @property
+    def count(self) -> int:
+        """How many rows are valid (reachable candidates)."""
+        return int(self.targets.size)
+
+
+def candidates(view: FrontierView, k: int) -> Candidates:
+    """The ``k`` nearest reachable goal candidates of ``view``, in the planner's order (the
+    first is the target ``view.nearest()`` gives)."""
+    rows = np.zeros((k, 4), dtype=np.float32)
+    if len(view) == 0:
+        return Candidates(rows, np.zeros(0, dtype=np.int64))
+    # The view's planning grid, its start block and goal mask (the planner's own inputs).
+    trav, start, mask = view._trav, view._start, view._goal_mask
+    n = int(trav.size)
+    heap = _HEAPS.get(n)
+    if heap is None:
+        heap = (np.empty(8 * n + 8), np.empty(8 * n + 8, dtype=np.int64))
+        _HEAPS.clear()
+        _HEAPS[n] = heap
+    blocks, dist = _nearest_goals(trav, start, mask, k, heap[0], heap[1])
+    targets = np.searchsorted(view._blocks, blocks).astype(np.int64)
+    m = targets.size
+    rows[:m, 0] = 1.0
+    rows[:m, 1:3] = view.frontier_xy_m[targets]
+    rows[:m, 3] = dist * view._block_m
+    return Candidates(rows, targets)
+
+
+def snap_goal(agent: str, goal: object, cands: Candidates) -> int:
+    """Index (into ``cands``) of the valid candidate nearest to goal point ``goal``.
+
+    Raises:
+        EnvError: the goal is not two finite numbers.
+    """
+    xy = check_vector(agent, goal, 2, "goal")
+    d = np.hypot(cands.rows[: cands.count, 1] - xy[0], cands.rows[: cands.count, 2] - xy[1])
+    return int(np.argmin(d))
+
+
+def check_vector(agent: str, action: object, size: int, what: str) -> npt.NDArray[np.float64]:
+    """``action`` as a float64 vector of ``size`` finite numbers.
+
+    Raises:
+        EnvError: wrong shape, not numbers, or NaN / infinite values; the message names the
+            agent.
+    """
+    try:
+        arr = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise EnvError(
+            problem(f"agent {agent}", "action", action, f"is not a {what} of {size} numbers")
+        ) from None
+    if arr.shape != (size,):
+        raise EnvError(
+            problem(
+                f"agent {agent}",
+                "action",
+                action,
+                f"has shape {arr.shape}, a {what} has shape ({size},)",
+                f"give {size} numbers",
+            )
+        )
+    if not np.isfinite(arr).all():
+        raise EnvError(
+            problem(f"agent {agent}", "action", action, f"is not a finite {what}", "no NaN or inf")
+        )
+    return arr
+
+
+def check_goal(
+    agent: str, action: object, bounds: tuple[float, float, float, float]
+) -> npt.NDArray[np.float64]:
+    """A goal action as (x, y), checked to lie on the map.
+
+    Raises:
+        EnvError: not two finite numbers, or outside the map; the message names the agent.
+    """
+    xy = check_vector(agent, action, 2, "goal")
+    x0, y0, x1, y1 = bounds
+    tol = 1e-3
+    if not (x0 - tol <= xy[0] <= x1 + tol and y0 - tol <= xy[1] <= y1 + tol):
+        raise EnvError(
+            problem(
+                f"agent {agent}",
+                "action",
+                xy.tolist(),
+                f"is outside the map [{x0:g}, {x1:g}] x [{y0:g}, {y1:g}] m",
+                "give a point of the map",
+            )
+        )
+    return xy
+
+
+class Observer:
+    """Builds the observations of a fleet's robots.
+
+    Args:
+        fleet: the simulator's fleet state.
+        options: what a robot observes.
+        goals: whether the robots take goal actions (adds ``frontiers`` and ``needs_goal``).
+    """
+
+    def __init__(self, fleet: FleetState, options: ObservationOptions, *, goals: bool) -> None:
+        self.fleet = fleet
+        self.options = options
+        self.goals = goals
+        self.f = options.factor(fleet.res, fleet.setup.id)
+        self.n = len(fleet.robots)
+        self._span = options.crop_cells * self.f
+        self.rows = [
+            np.zeros((options.max_frontiers, 4), dtype=np.float32) for _ in range(self.n)
+        ]
+        self._others = [np.asarray([j for j in range(self.n) if j != i]) for i in range(self.n)]
+
+    def observe(self, i: int, needs_goal: bool = False) -> dict[str, object]:
+        """The observation of robot ``i`` now (``frontiers`` are its last decision's rows)."""
+        fleet = self.fleet
+        r = fleet.robots[i]
+        res = fleet.res
+        ox, oy = fleet.origin[0], fleet.origin[1]
+        half = self._span // 2
+        r0 = math.floor((r.ey - oy) / res) - half
+        c0 = math.floor((r.ex - ox) / res) - half
+        obs: dict[str, object] = {
+            "map": crop_codes(r.logodds, r0, c0, self.options.crop_cells, self.f),
+            "crop_origin": np.asarray([ox + c0 * res, oy + r0 * res], dtype=np.float32),
+            "pose": np.asarray([r.ex, r.ey, r.eyaw], dtype=np.float32),
+            "t_s": np.asarray([fleet.t], dtype=np.float32),
+        }
+        if self.n > 1:
+            heard = fleet.heard[i, self._others[i]]
+            known = np.isfinite(heard[:, 3])
+            peers = np.zeros((self.n - 1, 5), dtype=np.float32)
+            peers[known, 0] = 1.0
+            peers[known, 1:4] = heard[known, :3]
+            peers[known, 4] = fleet.t - heard[known, 3]
+            obs["peers"] = peers
+        if self.goals:
+            obs["frontiers"] = self.rows[i].copy()
+            obs["needs_goal"] = np.int64(1 if needs_goal else 0)
+        return obs
+
+
+__all__ = [
+    "FREE_CODE",
+    "FRONTIER_CODE",
+    "OCCUPIED_CODE",
+    "UNKNOWN_CODE",
+    "Candidates",
+    "EnvError",
+    "ObservationOptions",
+    "Observer",
+    "candidates",
+    "check_goal",
+    "check_vector",
+    "crop_codes",
+    "snap_goal",
+]
