@@ -29,6 +29,7 @@ The keys (``docs/env.md`` describes them with their spaces):
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numba
@@ -137,6 +138,23 @@ def crop_codes(
 
 
 @numba.njit(cache=True)
+def crop_fleet(
+    maps: npt.NDArray[np.float32],
+    which: npt.NDArray[np.int64],
+    r0: npt.NDArray[np.int64],
+    c0: npt.NDArray[np.int64],
+    size: int,
+    f: int,
+) -> npt.NDArray[np.uint8]:
+    """(len(which), size, size): :func:`crop_codes` of the maps ``maps[which[k]]``, each
+    from its own corner (r0[k], c0[k])."""
+    out = np.empty((which.shape[0], size, size), dtype=np.uint8)
+    for k in range(which.shape[0]):
+        out[k] = crop_codes(maps[which[k]], r0[k], c0[k], size, f)
+    return out
+
+
+@numba.njit(cache=True)
 def _nearest_goals(
     traversable: npt.NDArray[np.uint8],
     start: int,
@@ -144,13 +162,19 @@ def _nearest_goals(
     k: int,
     hd: npt.NDArray[np.float64],
     hi: npt.NDArray[np.int64],
-) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64]]:
-    # The search of mrscore.sim.paths.dijkstra, stopped after the k-th goal block settled;
-    # the goal blocks in the order it settles them, and their distances in blocks. The start
-    # block, which the planner takes only when no other goal is reachable, comes last.
+) -> tuple[
+    npt.NDArray[np.int64], npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.int64]
+]:
+    # The search of mrscore.sim.paths.dijkstra, stopped after the k-th goal block settled:
+    # the goal blocks in the order it settles them, their distances in blocks, and the
+    # search's distances and parents. Up to the first goal it does what the planner's early
+    # exit does, and a settled block's parent is final, so the path to any goal found is the
+    # planner's. The start block, which the planner takes only when no other goal is
+    # reachable, comes last.
     nr, nc = traversable.shape
     n = nr * nc
     dist = np.full(n, np.inf)
+    parent = np.full(n, -1, dtype=np.int64)
     found = np.empty(k, dtype=np.int64)
     fdist = np.empty(k)
     m = 0
@@ -194,12 +218,13 @@ def _nearest_goals(
                     nd = d + 1.0
                 if nd < dist[v]:
                     dist[v] = nd
+                    parent[v] = u
                     size = _push(hd, hi, size, nd, v)
     if m < k and flat_g[start]:
         found[m] = start
         fdist[m] = 0.0
         m += 1
-    return found[:m], fdist[:m]
+    return found[:m], fdist[:m], dist, parent
 
 
 _HEAPS: dict[int, tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]] = {}
@@ -207,11 +232,15 @@ _HEAPS: dict[int, tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]] = {}
 
 @dataclass(frozen=True)
 class Candidates:
-    """The goal candidates of one decision: ``rows`` (K, 4) as in ``frontiers`` and, for
-    every valid row, the index of its target in the :class:`FrontierView`."""
+    """The goal candidates of one decision: ``rows`` (K, 4) as in ``frontiers``, for every
+    valid row the index of its target in the :class:`FrontierView` and its planning block,
+    and the search's distances and parents (the planner's paths to those blocks)."""
 
     rows: npt.NDArray[np.float32]
     targets: npt.NDArray[np.int64]
+    blocks: npt.NDArray[np.int64]
+    dist: npt.NDArray[np.float64] | None = None
+    parent: npt.NDArray[np.int64] | None = None
 
     @property
     def count(self) -> int:
@@ -224,7 +253,8 @@ def candidates(view: FrontierView, k: int) -> Candidates:
     first is the target ``view.nearest()`` gives)."""
     rows = np.zeros((k, 4), dtype=np.float32)
     if len(view) == 0:
-        return Candidates(rows, np.zeros(0, dtype=np.int64))
+        none = np.zeros(0, dtype=np.int64)
+        return Candidates(rows, none, none)
     # The view's planning grid, its start block and goal mask (the planner's own inputs).
     trav, start, mask = view._trav, view._start, view._goal_mask
     n = int(trav.size)
@@ -233,13 +263,22 @@ def candidates(view: FrontierView, k: int) -> Candidates:
         heap = (np.empty(8 * n + 8), np.empty(8 * n + 8, dtype=np.int64))
         _HEAPS.clear()
         _HEAPS[n] = heap
-    blocks, dist = _nearest_goals(trav, start, mask, k, heap[0], heap[1])
+    blocks, dist, search_dist, parent = _nearest_goals(trav, start, mask, k, heap[0], heap[1])
     targets = np.searchsorted(view._blocks, blocks).astype(np.int64)
     m = targets.size
     rows[:m, 0] = 1.0
     rows[:m, 1:3] = view.frontier_xy_m[targets]
     rows[:m, 3] = dist * view._block_m
-    return Candidates(rows, targets)
+    return Candidates(rows, targets, blocks, search_dist, parent)
+
+
+def choose(view: FrontierView, cands: Candidates, row: int) -> int:
+    """The view's target index of candidate ``row``, with the view set to follow the path
+    the search found to it (the planner's path, without searching again)."""
+    assert cands.dist is not None and cands.parent is not None
+    # FrontierView.path_to takes the parents of an early-exit search that found this goal.
+    view._early = (cands.dist, cands.parent, int(cands.blocks[row]))
+    return int(cands.targets[row])
 
 
 def snap_goal(agent: str, goal: object, cands: Candidates) -> int:
@@ -330,31 +369,52 @@ class Observer:
 
     def observe(self, i: int, needs_goal: bool = False) -> dict[str, object]:
         """The observation of robot ``i`` now (``frontiers`` are its last decision's rows)."""
+        needs = np.zeros(self.n, dtype=bool)
+        needs[i] = needs_goal
+        return self._build([i], needs)[0]
+
+    def observe_all(self, needs_goal: npt.NDArray[np.bool_]) -> list[dict[str, object]]:
+        """The observations of every robot now, in fleet order."""
+        return self._build(range(self.n), needs_goal)
+
+    def _build(
+        self, which: Sequence[int], needs_goal: npt.NDArray[np.bool_]
+    ) -> list[dict[str, object]]:
         fleet = self.fleet
-        r = fleet.robots[i]
+        robots = fleet.robots
         res = fleet.res
         ox, oy = fleet.origin[0], fleet.origin[1]
         half = self._span // 2
-        r0 = math.floor((r.ey - oy) / res) - half
-        c0 = math.floor((r.ex - ox) / res) - half
-        obs: dict[str, object] = {
-            "map": crop_codes(r.logodds, r0, c0, self.options.crop_cells, self.f),
-            "crop_origin": np.asarray([ox + c0 * res, oy + r0 * res], dtype=np.float32),
-            "pose": np.asarray([r.ex, r.ey, r.eyaw], dtype=np.float32),
-            "t_s": np.asarray([fleet.t], dtype=np.float32),
-        }
+        idx = np.asarray(which, dtype=np.int64)
+        poses = np.asarray([(robots[i].ex, robots[i].ey, robots[i].eyaw) for i in idx])
+        r0 = np.floor((poses[:, 1] - oy) / res).astype(np.int64) - half
+        c0 = np.floor((poses[:, 0] - ox) / res).astype(np.int64) - half
+        crops = crop_fleet(fleet.maps, idx, r0, c0, self.options.crop_cells, self.f)
+        corners = np.column_stack([ox + c0 * res, oy + r0 * res]).astype(np.float32)
+        poses32 = poses.astype(np.float32)
+        t = fleet.t
         if self.n > 1:
-            heard = fleet.heard[i, self._others[i]]
-            known = np.isfinite(heard[:, 3])
-            peers = np.zeros((self.n - 1, 5), dtype=np.float32)
-            peers[known, 0] = 1.0
-            peers[known, 1:4] = heard[known, :3]
-            peers[known, 4] = fleet.t - heard[known, 3]
-            obs["peers"] = peers
-        if self.goals:
-            obs["frontiers"] = self.rows[i].copy()
-            obs["needs_goal"] = np.int64(1 if needs_goal else 0)
-        return obs
+            heard = fleet.heard
+            known = np.isfinite(heard[..., 3])
+            table = np.zeros((self.n, self.n, 5), dtype=np.float32)
+            table[..., 0] = known
+            table[..., 1:4] = np.where(known[..., None], heard[..., :3], 0.0)
+            table[..., 4] = np.where(known, t - heard[..., 3], 0.0)
+        out: list[dict[str, object]] = []
+        for k, i in enumerate(idx):
+            obs: dict[str, object] = {
+                "map": crops[k],
+                "crop_origin": corners[k],
+                "pose": poses32[k],
+                "t_s": np.asarray([t], dtype=np.float32),
+            }
+            if self.n > 1:
+                obs["peers"] = table[i, self._others[i]]
+            if self.goals:
+                obs["frontiers"] = self.rows[i].copy()
+                obs["needs_goal"] = np.int64(1 if needs_goal[i] else 0)
+            out.append(obs)
+        return out
 
 
 __all__ = [
@@ -369,6 +429,7 @@ __all__ = [
     "candidates",
     "check_goal",
     "check_vector",
+    "choose",
     "crop_codes",
     "snap_goal",
 ]

@@ -37,6 +37,7 @@ from mrscore.env.observe import (
     candidates,
     check_goal,
     check_vector,
+    choose,
     snap_goal,
 )
 from mrscore.env.spaces import goal_space, observation_space, velocity_space
@@ -407,7 +408,7 @@ class MrscoreParallelEnv(ParallelEnv):  # type: ignore[misc]
             r = sim.fleet.robots[d.robot]
             choice: int | None = None
             if d.cands.count:
-                choice = int(d.cands.targets[snap_goal(r.rid, goals[d.robot], d.cands)])
+                choice = choose(d.view, d.cands, snap_goal(r.rid, goals[d.robot], d.cands))
             before = len(events)
             sim.planning.apply(r, d.view, choice)
             inserted.append((d.mark, events[before:]))
@@ -424,10 +425,7 @@ class MrscoreParallelEnv(ParallelEnv):  # type: ignore[misc]
         self._decisions = []
 
     def _observations(self) -> dict[str, Any]:
-        return {
-            a: self._observer.observe(i, bool(self._needs[i]))
-            for i, a in enumerate(self.possible_agents)
-        }
+        return dict(zip(self.possible_agents, self._observer.observe_all(self._needs), strict=True))
 
     def _info(self, i: int | str, collisions: int) -> dict[str, Any]:
         sim = self._sim

@@ -24,6 +24,7 @@ from mrscore.env.observe import (
     Observer,
     candidates,
     check_goal,
+    choose,
     snap_goal,
 )
 from mrscore.errors import problem
@@ -96,7 +97,7 @@ class PolicyExplorer:
         x0, y0 = float(fleet.origin[0]), float(fleet.origin[1])
         bounds = (x0, y0, x0 + fleet.shape[1] * res, y0 + fleet.shape[0] * res)
         goal = check_goal(view.robot, action, bounds)
-        return int(cands.targets[snap_goal(view.robot, goal, cands)])
+        return choose(view, cands, snap_goal(view.robot, goal, cands))
 
 
 def policy_explorer(
