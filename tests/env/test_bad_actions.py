@@ -60,15 +60,15 @@ def test_velocity_beyond_the_limits_is_refused() -> None:
     env.reset()
     acts = {a: np.zeros(2, dtype=np.float32) for a in env.agents}
     acts["robot_3"] = np.array([5.0, 0.0])
-    with pytest.raises(EnvError, match="agent robot_3: .*exceeds the robot's limits"):
+    with pytest.raises(EnvError, match=r"agent robot_3: .*exceeds the robot's limits"):
         env.step(acts)
     env.close()
 
 
 def test_after_the_end_steps_are_refused(env) -> None:  # type: ignore[no-untyped-def]
-    obs, _ = env.reset(seed=1)
+    env.reset(seed=1)
     while env.agents:
-        obs, _, term, trunc, infos = env.step(good(env))
+        _, _, term, trunc, infos = env.step(good(env))
     assert all(trunc.values()) and not any(term.values())
     assert infos["robot_0"]["status"] == "timeout"
     with pytest.raises(EnvError, match="call reset"):

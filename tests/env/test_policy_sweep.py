@@ -48,7 +48,9 @@ def test_a_registered_policy_runs_in_a_sweep_and_its_bundle_checks(tmp_path: Pat
     assert len(cards) == 2
     assert all(c["metrics"]["exploration_cost"]["value"] > 0 for c in cards)
     bundle = pack(
-        out, tmp_path / "b.zip", BundleMetadata(algorithm="Random policy", version="1", authors=("T",))
+        out,
+        tmp_path / "b.zip",
+        BundleMetadata(algorithm="Random policy", version="1", authors=("T",)),
     )
     report = check_bundle(bundle, registry=registry)
     assert report.ok, report.problems

@@ -72,9 +72,7 @@ def test_the_policy_registered_as_an_explorer_runs_as_in_the_env() -> None:
 
 
 def test_an_episode_scores_from_disk_as_the_env_scores_it(tmp_path: Path) -> None:
-    env = make_env(
-        capped("paper2015/maze-n4-v1", 30.0), seed=5, runlog_dir=tmp_path / "episodes"
-    )
+    env = make_env(capped("paper2015/maze-n4-v1", 30.0), seed=5, runlog_dir=tmp_path / "episodes")
     obs, _ = env.reset()
     while env.agents:
         obs, *_ = env.step({a: greedy_frontier(obs[a]) for a in env.agents})
