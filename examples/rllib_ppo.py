@@ -45,7 +45,7 @@ def check(steps: int = 200) -> None:
     returns = dict.fromkeys(env.possible_agents, 0.0)
     while env.agents:
         actions = {a: env.action_space(a).sample() for a in env.agents}
-        obs, rewards, terminated, truncated, _ = env.step(actions)
+        obs, rewards, _, _, _ = env.step(actions)
         for a, r in rewards.items():
             returns[a] += r
     card = env.scorecard()

@@ -55,9 +55,7 @@ def make_env(setup: str | Path | Setup, *, seed: int = 0, **options: Any) -> Mrs
     return MrscoreParallelEnv(setup, seed=seed, options=with_options(EnvOptions(), **options))
 
 
-def make_single_env(
-    setup: str | Path | Setup, *, seed: int = 0, **options: Any
-) -> SingleRobotEnv:
+def make_single_env(setup: str | Path | Setup, *, seed: int = 0, **options: Any) -> SingleRobotEnv:
     """A Gymnasium ``Env`` over a one-robot setup (options as :func:`make_env`).
 
     Raises:

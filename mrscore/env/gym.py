@@ -12,7 +12,7 @@ from mrscore.errors import problem
 from mrscore.spec.scorecard import ScoreCard
 
 
-class SingleRobotEnv(gymnasium.Env):  # type: ignore[misc]
+class SingleRobotEnv(gymnasium.Env):
     """The environment of a one-robot setup as a ``gymnasium.Env``: the same observation,
     action, reward and episodes as the one agent of :class:`MrscoreParallelEnv`; ``terminated``
     when the target coverage is reached, ``truncated`` at the timeout.

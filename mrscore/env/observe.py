@@ -107,33 +107,47 @@ def crop_codes(
     """(size, size) crop codes of the fine map from fine cell (r0, c0), ``f`` fine cells per
     crop cell, each crop cell the maximum code of its fine cells."""
     rows, cols = logodds.shape
-    out = np.zeros((size, size), dtype=np.uint8)
-    for i in range(size * f):
-        r = r0 + i
+    span = size * f
+    # The window's classes with a one-cell margin (unknown 0, free 1, occupied 3; outside
+    # the map: 4, which is neither unknown nor a cell a frontier can border).
+    cls = np.full((span + 2, span + 2), 4, dtype=np.uint8)
+    for i in range(span + 2):
+        r = r0 + i - 1
         if r < 0 or r >= rows:
             continue
-        for j in range(size * f):
-            c = c0 + j
+        for j in range(span + 2):
+            c = c0 + j - 1
             if c < 0 or c >= cols:
                 continue
             v = logodds[r, c]
             if v >= L_OCC_MIN:
-                code = OCCUPIED_CODE
+                cls[i, j] = OCCUPIED_CODE
             elif v <= L_FREE_MAX:
-                code = FREE_CODE
-                if (
-                    (r > 0 and L_FREE_MAX < logodds[r - 1, c] < L_OCC_MIN)
-                    or (r + 1 < rows and L_FREE_MAX < logodds[r + 1, c] < L_OCC_MIN)
-                    or (c > 0 and L_FREE_MAX < logodds[r, c - 1] < L_OCC_MIN)
-                    or (c + 1 < cols and L_FREE_MAX < logodds[r, c + 1] < L_OCC_MIN)
-                ):
-                    code = FRONTIER_CODE
+                cls[i, j] = FREE_CODE
             else:
+                cls[i, j] = UNKNOWN_CODE
+    out = np.zeros((size, size), dtype=np.uint8)
+    # Crop cell of every window row / column (no division in the loop).
+    cell = np.empty(span, dtype=np.int64)
+    for j in range(span):
+        cell[j] = j // f
+    for i in range(span):
+        a = cell[i]
+        above = cls[i]
+        here = cls[i + 1]
+        below = cls[i + 2]
+        row = out[a]
+        for j in range(span):
+            code = here[j + 1]
+            if code == 4 or code == 0:
                 continue
-            a = i // f
-            b = j // f
-            if code > out[a, b]:
-                out[a, b] = code
+            if code == FREE_CODE and (
+                above[j + 1] == 0 or below[j + 1] == 0 or here[j] == 0 or here[j + 2] == 0
+            ):
+                code = FRONTIER_CODE
+            b = cell[j]
+            if code > row[b]:
+                row[b] = code
     return out
 
 
@@ -152,6 +166,53 @@ def crop_fleet(
     for k in range(which.shape[0]):
         out[k] = crop_codes(maps[which[k]], r0[k], c0[k], size, f)
     return out
+
+
+@numba.njit(cache=True)
+def _assemble(
+    maps: npt.NDArray[np.float32],
+    which: npt.NDArray[np.int64],
+    poses: npt.NDArray[np.float64],
+    heard: npt.NDArray[np.float64],
+    t: float,
+    ox: float,
+    oy: float,
+    res: float,
+    half: int,
+    size: int,
+    f: int,
+) -> tuple[
+    npt.NDArray[np.uint8], npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.float32]
+]:
+    # The arrays of the observations of robots ``which`` (poses: their estimated poses):
+    # map crops, crop corners, poses and peer rows (every other robot, fleet order).
+    m = which.shape[0]
+    n = heard.shape[0]
+    crops = np.empty((m, size, size), dtype=np.uint8)
+    corners = np.empty((m, 2), dtype=np.float32)
+    out_poses = np.empty((m, 3), dtype=np.float32)
+    peers = np.zeros((m, max(n - 1, 0), 5), dtype=np.float32)
+    for k in range(m):
+        r0 = math.floor((poses[k, 1] - oy) / res) - half
+        c0 = math.floor((poses[k, 0] - ox) / res) - half
+        crops[k] = crop_codes(maps[which[k]], r0, c0, size, f)
+        corners[k, 0] = ox + c0 * res
+        corners[k, 1] = oy + r0 * res
+        for d in range(3):
+            out_poses[k, d] = poses[k, d]
+        i = which[k]
+        row = 0
+        for j in range(n):
+            if j == i:
+                continue
+            if not math.isnan(heard[i, j, 3]):
+                peers[k, row, 0] = 1.0
+                peers[k, row, 1] = heard[i, j, 0]
+                peers[k, row, 2] = heard[i, j, 1]
+                peers[k, row, 3] = heard[i, j, 2]
+                peers[k, row, 4] = t - heard[i, j, 3]
+            row += 1
+    return crops, corners, out_poses, peers
 
 
 @numba.njit(cache=True)
@@ -362,9 +423,7 @@ class Observer:
         self.f = options.factor(fleet.res, fleet.setup.id)
         self.n = len(fleet.robots)
         self._span = options.crop_cells * self.f
-        self.rows = [
-            np.zeros((options.max_frontiers, 4), dtype=np.float32) for _ in range(self.n)
-        ]
+        self.rows = [np.zeros((options.max_frontiers, 4), dtype=np.float32) for _ in range(self.n)]
         self._others = [np.asarray([j for j in range(self.n) if j != i]) for i in range(self.n)]
 
     def observe(self, i: int, needs_goal: bool = False) -> dict[str, object]:
@@ -382,24 +441,13 @@ class Observer:
     ) -> list[dict[str, object]]:
         fleet = self.fleet
         robots = fleet.robots
-        res = fleet.res
-        ox, oy = fleet.origin[0], fleet.origin[1]
-        half = self._span // 2
         idx = np.asarray(which, dtype=np.int64)
         poses = np.asarray([(robots[i].ex, robots[i].ey, robots[i].eyaw) for i in idx])
-        r0 = np.floor((poses[:, 1] - oy) / res).astype(np.int64) - half
-        c0 = np.floor((poses[:, 0] - ox) / res).astype(np.int64) - half
-        crops = crop_fleet(fleet.maps, idx, r0, c0, self.options.crop_cells, self.f)
-        corners = np.column_stack([ox + c0 * res, oy + r0 * res]).astype(np.float32)
-        poses32 = poses.astype(np.float32)
         t = fleet.t
-        if self.n > 1:
-            heard = fleet.heard
-            known = np.isfinite(heard[..., 3])
-            table = np.zeros((self.n, self.n, 5), dtype=np.float32)
-            table[..., 0] = known
-            table[..., 1:4] = np.where(known[..., None], heard[..., :3], 0.0)
-            table[..., 4] = np.where(known, t - heard[..., 3], 0.0)
+        crops, corners, poses32, peers = _assemble(
+            fleet.maps, idx, poses, fleet.heard, t, float(fleet.origin[0]),
+            float(fleet.origin[1]), fleet.res, self._span // 2, self.options.crop_cells, self.f,
+        )  # fmt: skip
         out: list[dict[str, object]] = []
         for k, i in enumerate(idx):
             obs: dict[str, object] = {
@@ -409,7 +457,7 @@ class Observer:
                 "t_s": np.asarray([t], dtype=np.float32),
             }
             if self.n > 1:
-                obs["peers"] = table[i, self._others[i]]
+                obs["peers"] = peers[k]
             if self.goals:
                 obs["frontiers"] = self.rows[i].copy()
                 obs["needs_goal"] = np.int64(1 if needs_goal[i] else 0)

@@ -156,11 +156,23 @@ class MrscoreParallelEnv(ParallelEnv):  # type: ignore[misc]
         opts = self.options
         if opts.action not in ("goal", "velocity"):
             raise EnvError(
-                problem(setup.id, "action", opts.action, "is not an action kind", "use 'goal' or 'velocity'")
+                problem(
+                    setup.id,
+                    "action",
+                    opts.action,
+                    "is not an action kind",
+                    "use 'goal' or 'velocity'",
+                )
             )
         if opts.reward_scope not in ("own", "fleet"):
             raise EnvError(
-                problem(setup.id, "reward_scope", opts.reward_scope, "is not a reward scope", "use 'own' or 'fleet'")
+                problem(
+                    setup.id,
+                    "reward_scope",
+                    opts.reward_scope,
+                    "is not a reward scope",
+                    "use 'own' or 'fleet'",
+                )
             )
         if opts.timeout_s is not None and opts.timeout_s != setup.protocol.timeout_s:
             if not (math.isfinite(opts.timeout_s) and opts.timeout_s > 0):
@@ -302,7 +314,9 @@ class MrscoreParallelEnv(ParallelEnv):  # type: ignore[misc]
         except Exception as exc:
             message = str(exc) or type(exc).__name__
             self._finish("failed", message)
-            raise EnvError(f"{self.setup.id}: the episode failed at t = {fleet.t:.1f} s: {message}") from exc
+            raise EnvError(
+                f"{self.setup.id}: the episode failed at t = {fleet.t:.1f} s: {message}"
+            ) from exc
         collisions = {a: 0 for a in self.possible_agents}
         for e in fleet.events[first_new:]:
             if e.kind == "collision" and e.robot is not None:
@@ -319,7 +333,9 @@ class MrscoreParallelEnv(ParallelEnv):  # type: ignore[misc]
         moved = np.hypot(*(xy - xy0).T)
         rewards: dict[str, float] = {}
         for i, a in enumerate(self.possible_agents):
-            gain = (int(known.max()) - best0) if opts.reward_scope == "fleet" else known[i] - known0[i]
+            gain = (
+                (int(known.max()) - best0) if opts.reward_scope == "fleet" else known[i] - known0[i]
+            )
             rewards[a] = float(
                 gain * res2 - opts.cost_weight * moved[i] - opts.collision_penalty * collisions[a]
             )
@@ -344,12 +360,24 @@ class MrscoreParallelEnv(ParallelEnv):  # type: ignore[misc]
         missing = [a for a in self.agents if a not in actions]
         if missing:
             raise EnvError(
-                problem(self.setup.id, "actions", None, f"no action for agent {missing[0]}", "give one action per agent")
+                problem(
+                    self.setup.id,
+                    "actions",
+                    None,
+                    f"no action for agent {missing[0]}",
+                    "give one action per agent",
+                )
             )
         unknown = [a for a in actions if a not in self._index]
         if unknown:
             raise EnvError(
-                problem(self.setup.id, "actions", None, f"{unknown[0]!r} is not an agent", f"use {self.possible_agents}")
+                problem(
+                    self.setup.id,
+                    "actions",
+                    None,
+                    f"{unknown[0]!r} is not an agent",
+                    f"use {self.possible_agents}",
+                )
             )
         out: list[npt.NDArray[np.float64]] = []
         for i, a in enumerate(self.possible_agents):
@@ -469,7 +497,13 @@ class MrscoreParallelEnv(ParallelEnv):  # type: ignore[misc]
         """
         if self._runlog is None:
             raise EnvError(
-                problem(self.setup.id, "runlog", None, "no episode has finished yet", "step until the agents are done")
+                problem(
+                    self.setup.id,
+                    "runlog",
+                    None,
+                    "no episode has finished yet",
+                    "step until the agents are done",
+                )
             )
         return self._runlog
 
@@ -516,7 +550,13 @@ def with_options(base: EnvOptions, **changes: Any) -> EnvOptions:
     unknown = sorted(set(changes) - obs_fields - env_fields)
     if unknown:
         raise EnvError(
-            problem(None, "option", unknown[0], "is not an environment option", f"use one of {sorted(obs_fields | env_fields)}")
+            problem(
+                None,
+                "option",
+                unknown[0],
+                "is not an environment option",
+                f"use one of {sorted(obs_fields | env_fields)}",
+            )
         )
     if obs_changes:
         env_changes["observation"] = replace(

@@ -84,7 +84,9 @@ class PolicyExplorer:
         fleet, i = view.fleet, view.robot_index
         if fleet is None or i is None:
             raise EnvError(
-                problem(view.robot, "explorer", None, "a policy explorer needs the simulator's view")
+                problem(
+                    view.robot, "explorer", None, "a policy explorer needs the simulator's view"
+                )
             )
         if self._observer is None or self._observer.fleet is not fleet:
             self._observer = Observer(fleet, self.observation, goals=True)

@@ -5,7 +5,8 @@ follower's command replaced by the agent's: the same integration at the mid-step
 same contact rule (a step into a wall slides along it when one axis stays clear, a step into a
 robot or moving obstacle is refused, moving away from a contact is allowed) and the same
 odometry noise and dead reckoning. :class:`CommandedMotion` is the motion stage around it:
-collision events, bumper marks and blocked timers as :class:`~mrscore.sim.stages.motion.MotionStage`.
+collision events, bumper marks and blocked timers as
+:class:`~mrscore.sim.stages.motion.MotionStage`.
 """
 
 from __future__ import annotations
