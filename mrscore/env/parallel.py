@@ -294,9 +294,9 @@ class MrscoreParallelEnv(ParallelEnv):  # type: ignore[misc]
         parsed = self._parse(actions)
         fleet = sim.fleet
         robots = fleet.robots
-        known0 = np.asarray([r.known_e for r in robots])
-        best0 = int(known0.max())
-        xy0 = np.asarray([(r.x, r.y) for r in robots])
+        known0 = [r.known_e for r in robots]
+        best0 = max(known0)
+        xy0 = [(r.x, r.y) for r in robots]
         try:
             if self._goals:
                 self._give_goals(parsed)
@@ -317,43 +317,52 @@ class MrscoreParallelEnv(ParallelEnv):  # type: ignore[misc]
             raise EnvError(
                 f"{self.setup.id}: the episode failed at t = {fleet.t:.1f} s: {message}"
             ) from exc
-        collisions = {a: 0 for a in self.possible_agents}
+        agents = self.possible_agents
+        collisions = dict.fromkeys(agents, 0)
         for e in fleet.events[first_new:]:
             if e.kind == "collision" and e.robot is not None:
                 collisions[e.robot] += 1
         error: str | None = None
         if not ended and self.options.terminate_on_collision:
-            hit = [a for a in self.possible_agents if collisions[a]]
+            hit = [a for a in agents if collisions[a]]
             if hit:
                 error = f"{hit[0]} collided at t = {fleet.t:.1f} s (terminate_on_collision)"
-        res2 = fleet.res * fleet.res
         opts = self.options
-        known = np.asarray([r.known_e for r in robots])
-        xy = np.asarray([(r.x, r.y) for r in robots])
-        moved = np.hypot(*(xy - xy0).T)
+        res2 = fleet.res * fleet.res
+        fleet_gain = (max(r.known_e for r in robots) - best0) * res2
+        cost_w, hit_w = opts.cost_weight, opts.collision_penalty
+        own = opts.reward_scope == "own"
         rewards: dict[str, float] = {}
-        for i, a in enumerate(self.possible_agents):
-            gain = (
-                (int(known.max()) - best0) if opts.reward_scope == "fleet" else known[i] - known0[i]
-            )
-            rewards[a] = float(
-                gain * res2 - opts.cost_weight * moved[i] - opts.collision_penalty * collisions[a]
-            )
+        for i, a in enumerate(agents):
+            r = robots[i]
+            gain = (r.known_e - known0[i]) * res2 if own else fleet_gain
+            if cost_w:
+                gain -= cost_w * math.hypot(r.x - xy0[i][0], r.y - xy0[i][1])
+            if hit_w:
+                gain -= hit_w * collisions[a]
+            rewards[a] = float(gain)
         if not ended and error is None:
             self._decide()
         obs = self._observations()
-        status: RunStatus | None = sim.status
-        if error is not None:
-            status = "failed"
+        status: RunStatus | None = "failed" if error is not None else sim.status
         done = status is not None
-        terminated = {a: done and status != "timeout" for a in self.possible_agents}
-        truncated = {a: status == "timeout" for a in self.possible_agents}
-        infos = {a: self._info(self._index[a], collisions[a]) for a in self.possible_agents}
+        terminated = dict.fromkeys(agents, done and status != "timeout")
+        truncated = dict.fromkeys(agents, status == "timeout")
+        coverage = fleet.coverage()
+        t = fleet.t
+        infos = {
+            a: {
+                "t_s": t,
+                "goal": robots[i].goal_xy,
+                "collisions": collisions[a],
+                "coverage": coverage,
+                "status": status,
+            }
+            for i, a in enumerate(agents)
+        }
         if done:
             assert status is not None
             self._finish(status, error)
-            for a in infos:
-                infos[a]["status"] = status
         return obs, rewards, terminated, truncated, infos
 
     def _parse(self, actions: dict[str, Any]) -> list[npt.NDArray[np.float64]]:
