@@ -66,7 +66,7 @@ class ObservationOptions:
 
     crop_cells: int = 64
     crop_resolution_m: float | None = None
-    max_frontiers: int = 32
+    max_frontiers: int = 16
 
     def check_sizes(self, where: str | None = None) -> None:
         """Raises EnvError for a crop or frontier count below 1."""
@@ -74,7 +74,7 @@ class ObservationOptions:
             raise EnvError(problem(where, "crop_cells", self.crop_cells, "is below 1", "use 64"))
         if self.max_frontiers < 1:
             raise EnvError(
-                problem(where, "max_frontiers", self.max_frontiers, "is below 1", "use 32")
+                problem(where, "max_frontiers", self.max_frontiers, "is below 1", "use 16")
             )
 
     def factor(self, map_resolution_m: float, where: str | None = None) -> int:
@@ -221,6 +221,7 @@ def _nearest_goals(
     start: int,
     goals: npt.NDArray[np.uint8],
     k: int,
+    total: int,
     hd: npt.NDArray[np.float64],
     hi: npt.NDArray[np.int64],
 ) -> tuple[
@@ -231,7 +232,8 @@ def _nearest_goals(
     # search's distances and parents. Up to the first goal it does what the planner's early
     # exit does, and a settled block's parent is final, so the path to any goal found is the
     # planner's. The start block, which the planner takes only when no other goal is
-    # reachable, comes last.
+    # reachable, comes last. ``total``: how many goal blocks there are (the search stops when
+    # it has found them all).
     nr, nc = traversable.shape
     n = nr * nc
     dist = np.full(n, np.inf)
@@ -245,7 +247,8 @@ def _nearest_goals(
     flat_t = traversable.ravel()
     flat_g = goals.ravel()
     inv_nc = 1.0 / nc
-    while size > 0 and m < k:
+    wanted = min(k, total - (1 if flat_g[start] else 0))
+    while size > 0 and m < wanted:
         d = hd[0]
         u = hi[0]
         size = _pop(hd, hi, size)
@@ -324,7 +327,9 @@ def candidates(view: FrontierView, k: int) -> Candidates:
         heap = (np.empty(8 * n + 8), np.empty(8 * n + 8, dtype=np.int64))
         _HEAPS.clear()
         _HEAPS[n] = heap
-    blocks, dist, search_dist, parent = _nearest_goals(trav, start, mask, k, heap[0], heap[1])
+    blocks, dist, search_dist, parent = _nearest_goals(
+        trav, start, mask, k, len(view), heap[0], heap[1]
+    )
     targets = np.searchsorted(view._blocks, blocks).astype(np.int64)
     m = targets.size
     rows[:m, 0] = 1.0

@@ -108,7 +108,7 @@ def policy_explorer(
     factory: bool = False,
     crop_cells: int = 64,
     crop_resolution_m: float | None = None,
-    max_frontiers: int = 32,
+    max_frontiers: int = 16,
 ) -> Callable[[], Explorer]:
     """A zero-argument explorer factory for ``policy`` (what the explorer registry and an
     entry point in ``mrscore.explorers`` hold). With ``factory=True``, ``policy`` is called
@@ -131,7 +131,7 @@ def register_policy(
     factory: bool = False,
     crop_cells: int = 64,
     crop_resolution_m: float | None = None,
-    max_frontiers: int = 32,
+    max_frontiers: int = 16,
 ) -> None:
     """Register ``policy`` as explorer ``name`` (see :func:`policy_explorer`), for
     :func:`mrscore.sim.simulate` and in-process sweeps; a sweep on worker processes or the
