@@ -5,7 +5,8 @@ coverage or the timeout; ``--sim-s`` caps them) driven by the nearest-frontier r
 observations (``mrscore.env.greedy_frontier``), after one warm-up episode, and prints:
 
 - steps per second (one step = 0.1 s simulated for the whole fleet), and robot-seconds per
-  second (steps x N x 0.1);
+  second (steps x N x 0.1), the median over the episodes; seconds are the process's CPU
+  time, so that other processes on a shared machine weigh less on the figures;
 - the same simulation without the environment (``mrscore.sim.simulate`` with
   ``nearest_frontier``, the same seed: the same run), so the environment's own cost shows;
 - the time of a reset (the world is kept; a new fleet at t = 0 and its first scans);
@@ -39,16 +40,16 @@ def capped(setup_id: str, sim_s: float | None) -> Setup:
 
 
 def episode(env, seed: int) -> tuple[int, float, float]:  # type: ignore[no-untyped-def]
-    """Steps, wall seconds of the steps (policy included), wall seconds of the reset."""
-    t0 = time.perf_counter()
+    """Steps, CPU seconds of the steps (policy included), CPU seconds of the reset."""
+    t0 = time.process_time()
     obs, _ = env.reset(seed=seed, options={"run_index": 0})
-    reset_s = time.perf_counter() - t0
+    reset_s = time.process_time() - t0
     steps = 0
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     while env.agents:
         obs, *_ = env.step({a: greedy_frontier(obs[a]) for a in env.agents})
         steps += 1
-    return steps, time.perf_counter() - t0, reset_s
+    return steps, time.process_time() - t0, reset_s
 
 
 def main() -> None:
@@ -71,9 +72,12 @@ def main() -> None:
             steps, wall, reset_s = episode(env, seed)
             rates.append(steps / wall)
             resets.append(reset_s)
-        t0 = time.perf_counter()
-        log = simulate(setup, explorer="nearest_frontier", seed=seed)
-        sim_rate = round(log.meta.sim_time_s / 0.1) / (time.perf_counter() - t0)
+        sim_rates = []
+        for _ in range(args.episodes):
+            t0 = time.process_time()
+            log = simulate(setup, explorer="nearest_frontier", seed=seed)
+            sim_rates.append(round(log.meta.sim_time_s / 0.1) / (time.process_time() - t0))
+        sim_rate = statistics.median(sim_rates)
         rate = statistics.median(rates)
         env_cost_us = 1e6 * (1.0 / rate - 1.0 / sim_rate)
         print(
@@ -89,6 +93,7 @@ def main() -> None:
             pstats.Stats(prof, stream=out).sort_stats("tottime").print_stats(12)
             print(out.getvalue())
         env.close()
+    print("seconds of CPU time; steps/s: median of the episodes;")
     print("sim only: the same runs with mrscore.sim.simulate (includes building the world);")
     print("env cost: the environment's time per step beyond the simulator's (observations,")
     print("candidates, actions, rewards, the policy).")
