@@ -97,4 +97,3 @@ def test_a_robot_driven_into_a_wall_ends_the_episode_when_asked() -> None:
     with pytest.raises(EnvError, match="call reset"):
         env.step({"robot_0": np.zeros(2, dtype=np.float32)})
     env.close()
-
