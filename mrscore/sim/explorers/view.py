@@ -5,11 +5,15 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 
 from mrscore.sim.planning import dijkstra, extract_path
+
+if TYPE_CHECKING:
+    from mrscore.sim.stages.state import FleetState
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -37,6 +41,10 @@ class FrontierView:
 
     ``anchors_xy_m`` (blocks, 2), when given, are the world points a path passes in every
     planning block (see :func:`~mrscore.sim.planning.planning_grid`); else block centres.
+
+    ``fleet`` and ``robot_index``, when the simulator builds the view, are its fleet state
+    and the deciding robot's index in it, for explorers that observe more than the frontiers
+    (the policies of :mod:`mrscore.env`); None outside the simulator.
     """
 
     def __init__(
@@ -51,8 +59,12 @@ class FrontierView:
         peers: Mapping[str, PeerInfo],
         laser_range_m: float,
         anchors_xy_m: FloatArray | None = None,
+        fleet: FleetState | None = None,
+        robot_index: int | None = None,
     ) -> None:
         self.robot = robot
+        self.fleet = fleet
+        self.robot_index = robot_index
         self.time_s = time_s
         self.xy_m = xy_m
         self.peers = dict(peers)
@@ -90,6 +102,10 @@ class FrontierView:
 
     def __len__(self) -> int:
         return int(self._blocks.size)
+
+    def block(self, index: int) -> int:
+        """Flat index of the planning block of target ``index``."""
+        return int(self._blocks[index])
 
     def nearest(self) -> int | None:
         """Index of the frontier target with the shortest path (None if none is reachable);
