@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import capped
+from env_helpers import capped
 from gymnasium.utils.env_checker import check_env
 from pettingzoo.test import parallel_api_test
 

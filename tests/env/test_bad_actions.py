@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import capped
+from env_helpers import capped
 
 from mrscore.env import EnvError, make_env
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from conftest import capped, differences
+from env_helpers import capped, differences
 
 from mrscore.env import greedy_frontier, make_env, register_policy
 from mrscore.runlog.io import read_runlog
