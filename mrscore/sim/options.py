@@ -16,7 +16,7 @@ from typing import Literal
 
 from mrscore.errors import SimulationError, problem
 
-#: How the simulator casts laser beams: one caster, pybullet's ``rayTestBatch``.
+#: How the simulator casts laser beams: one caster, pybullet's ray test (see the module docstring).
 LaserBackend = Literal["pybullet"]
 #: Every value :class:`SimOptions` accepts for ``laser_backend``.
 LASER_BACKENDS: tuple[LaserBackend, ...] = ("pybullet",)
