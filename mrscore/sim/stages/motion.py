@@ -81,10 +81,11 @@ class MotionStage:
         if fleet.paths_changed:
             fleet.paths_changed = False
             m.set_paths([r.path for r in robots])
-        for i, r in enumerate(robots):
-            m.pose[i] = (r.x, r.y, r.yaw)
-            m.est[i] = (r.ex, r.ey, r.eyaw)
-            m.path_index[i] = r.path_index
+        # One conversion per array, not one numpy row write per robot (the same doubles).
+        m.pose[:] = [(r.x, r.y, r.yaw) for r in robots]
+        m.est[:] = [(r.ex, r.ey, r.eyaw) for r in robots]
+        m.path_index[:] = [r.path_index for r in robots]
+        for r in robots:
             if r.path.shape[0] and (
                 math.hypot(r.x - r.progress_xy[0], r.y - r.progress_xy[1]) > PROGRESS_DISTANCE_M
             ):
@@ -103,8 +104,12 @@ class MotionStage:
             noise, moving, ei.edges, ei.start, ei.index, ei.origin[0], ei.origin[1], BUCKET_M,
             ei.rows, ei.cols,
         )  # fmt: skip
+        codes = touched.tolist()
+        poses = m.pose.tolist()
+        ests = m.est.tolist()
+        indices = m.path_index.tolist()
         for i, r in enumerate(robots):
-            code = int(touched[i])
+            code = codes[i]
             if code == NO_PATH:
                 r.blocked_since = None
             elif code == FREE:
@@ -123,11 +128,9 @@ class MotionStage:
                 if code & WALL:
                     self.mapping.bump(r, float(bump_dir[i]))
                 r.contacts = hit
-            x, y, yaw = m.pose[i]
-            r.x, r.y, r.yaw = float(x), float(y), float(yaw)
-            ex, ey, eyaw = m.est[i]
-            r.ex, r.ey, r.eyaw = float(ex), float(ey), float(eyaw)
-            r.path_index = int(m.path_index[i])
+            r.x, r.y, r.yaw = poses[i]
+            r.ex, r.ey, r.eyaw = ests[i]
+            r.path_index = indices[i]
 
 
 __all__ = ["CONTACT_MARGIN_M", "MotionArrays", "MotionStage"]
