@@ -18,9 +18,8 @@ its hit fractions are pybullet's ``rayTestBatch`` fractions bit for bit; the tes
 two on rays of real runs of every terrain. What differs is the search, not the arithmetic: the
 static mesh's triangles are bucketed on a uniform grid of :data:`CELL_M` cells, each with a
 margin wider than the tolerance above lets a hit fall outside its triangle, and a ray walks the
-cells it crosses, stopping once its closest hit lies in a cell already walked; the other bodies
-are binned in the same cells for each batch of rays, and a body is tested only when the ray
-passes within its bounding circle (plus a margin of the same kind). Bullet's own
+cells it crosses, stopping once its closest hit lies in a cell already walked; a moving body is
+tested only when the ray passes within its bounding circle (plus the same margin). Bullet's own
 search (a bounding-volume tree per mesh behind a broadphase tree) is conservative too, so both
 test every triangle that can report a hit, and the closest fraction is the same.
 
@@ -350,43 +349,7 @@ def _test(
 
 
 @numba.njit(cache=True, nogil=True)
-def _test_body(
-    b: int,
-    fx: float,
-    fy: float,
-    fz: float,
-    tx: float,
-    ty: float,
-    tz: float,
-    best: float,
-    tie: bool,
-    body_tri: npt.NDArray[np.float64],
-    body_start: npt.NDArray[np.int64],
-    body_quant: npt.NDArray[np.float64],
-    body_pos: npt.NDArray[np.float64],
-    q: npt.NDArray[np.float64],
-) -> float:
-    """Body ``b``'s closest hit below ``best`` (or equal to it when ``tie``: a body hit exactly
-    as far as the static mesh's is the body's, as pybullet answers it); ``best`` itself when
-    none, or the next float above it when ``tie`` and none."""
-    px = body_pos[b, 0]
-    py = body_pos[b, 1]
-    pz = body_pos[b, 2]
-    lfx = fx - px
-    lfy = fy - py
-    lfz = fz - pz
-    ltx = tx - px
-    lty = ty - py
-    ltz = tz - pz
-    found = np.nextafter(best, 2.0) if tie else best
-    _ray_query(lfx, lfy, lfz, ltx, lty, ltz, body_quant[b], q)
-    for k in range(body_start[b], body_start[b + 1]):
-        found = _test(body_tri, k, lfx, lfy, lfz, ltx, lty, ltz, found, q)
-    return found
-
-
-@numba.njit(cache=True, nogil=True)
-def _walk(
+def _cast_static(
     fx: float,
     fy: float,
     fz: float,
@@ -401,29 +364,16 @@ def _walk(
     rows: int,
     cols: int,
     quant: npt.NDArray[np.float64],
-    static_id: int,
-    head: npt.NDArray[np.int64],
-    entry_body: npt.NDArray[np.int64],
-    entry_next: npt.NDArray[np.int64],
-    seen: npt.NDArray[np.int64],
-    ray: int,
-    body_tri: npt.NDArray[np.float64],
-    body_start: npt.NDArray[np.int64],
-    body_quant: npt.NDArray[np.float64],
-    body_pos: npt.NDArray[np.float64],
-    body_circle: npt.NDArray[np.float64],
-    body_id: npt.NDArray[np.int64],
     q: npt.NDArray[np.float64],
-    qb: npt.NDArray[np.float64],
-) -> tuple[float, int]:
-    """The closest hit of one ray on the static mesh and the bodies binned in the grid's
-    cells (``head``/``entry_*``: a list of bodies per cell; ``seen[b] == ray`` once body ``b``
-    was tested for this ray): its fraction (1.0: none) and the body hit (-1: none)."""
+) -> float:
+    """The closest hit fraction of one ray on the static mesh (1.0: none)."""
     best = 1.0
-    who = -1
+    if index.shape[0] == 0:
+        return best
+    _ray_query(fx, fy, fz, tx, ty, tz, quant, q)
     dx = tx - fx
     dy = ty - fy
-    # Clip the ray to the grid's box (parametric slabs).
+    # Clip the ray to the grid's box (parametric slabs), conservatively by a cell.
     t0 = 0.0
     t1 = 1.0
     x_lo = ox
@@ -438,7 +388,7 @@ def _walk(
         t0 = max(t0, a)
         t1 = min(t1, b)
     elif fx < x_lo or fx > x_hi:
-        return best, who
+        return best
     if dy != 0.0:
         a = (y_lo - fy) / dy
         b = (y_hi - fy) / dy
@@ -447,10 +397,9 @@ def _walk(
         t0 = max(t0, a)
         t1 = min(t1, b)
     elif fy < y_lo or fy > y_hi:
-        return best, who
+        return best
     if t0 > t1:
-        return best, who
-    _ray_query(fx, fy, fz, tx, ty, tz, quant, q)
+        return best
     sx = fx + t0 * dx
     sy = fy + t0 * dy
     col = math.floor((sx - ox) / CELL_M)
@@ -486,51 +435,20 @@ def _walk(
         cell = row * cols + col
         for j in range(start[cell], start[cell + 1]):
             k = index[j]
-            found = _test(tri, k, fx, fy, fz, tx, ty, tz, best, q)
-            if found < best:
-                best = found
-                who = static_id
-        e = head[cell]
-        while e >= 0:
-            bb = entry_body[e]
-            if seen[bb] != ray:
-                seen[bb] = ray
-                # Only when the ray passes within the body's bounding circle before its
-                # closest hit so far (a robot's own body never: its rays start outside it).
-                cx = body_circle[bb, 0] + body_pos[bb, 0] - fx
-                cy = body_circle[bb, 1] + body_pos[bb, 1] - fy
-                rad = body_circle[bb, 2]
-                len2 = dx * dx + dy * dy
-                u = (cx * dx + cy * dy) / len2 if len2 > 0.0 else 0.0
-                w = min(max(u, 0.0), best)
-                ex = cx - w * dx
-                ey = cy - w * dy
-                if ex * ex + ey * ey > rad * rad:
-                    e = entry_next[e]
-                    continue
-                tie = who == static_id and who >= 0
-                before = np.nextafter(best, 2.0) if tie else best
-                found = _test_body(
-                    bb, fx, fy, fz, tx, ty, tz, best, tie,
-                    body_tri, body_start, body_quant, body_pos, qb,
-                )  # fmt: skip
-                if found < before:
-                    best = found
-                    who = body_id[bb]
-            e = entry_next[e]
+            best = _test(tri, k, fx, fy, fz, tx, ty, tz, best, q)
         t_exit = min(t_next_c, t_next_r)
         if best <= t_exit or t_exit >= t1:
-            return best, who
+            return best
         if t_next_c < t_next_r:
             col += step_c
             t_next_c += dt_c
             if col < 0 or col >= cols:
-                return best, who
+                return best
         else:
             row += step_r
             t_next_r += dt_r
             if row < 0 or row >= rows:
-                return best, who
+                return best
 
 
 @numba.njit(cache=True, nogil=True)
@@ -560,66 +478,13 @@ def cast_rays(
     (world frame, id ``static_id``, -1: none) and the other bodies (triangles in their own frame,
     at ``body_pos``; ``body_circle`` their bounding circles (cx, cy, r) in their frame).
 
-    Bodies whose bounding box lies in the static mesh's grid are binned in its cells for this
-    call and met as the ray walks the cells; the others are tested for every ray, nearest
-    first. Writes every ray's closest hit fraction (1.0: none) in ``frac`` and the id of the
-    body hit (-1: none) in ``hit``.
+    Writes every ray's closest hit fraction (1.0: none) in ``frac`` and the id of the body hit
+    (-1: none) in ``hit``.
     """
     nb = body_pos.shape[0]
     q = np.empty(13)
-    qb = np.empty(13)
     cand_u = np.empty(nb)
     cand_b = np.empty(nb, dtype=np.int64)
-    walkable = static_index.shape[0] > 0
-    head = np.full(rows * cols if walkable else 0, -1, dtype=np.int64)
-    entry_body = np.empty(0, dtype=np.int64)
-    entry_next = np.empty(0, dtype=np.int64)
-    loose = np.empty(nb, dtype=np.int64)
-    n_loose = 0
-    if walkable:
-        # Bin the bodies: the cells their bounding circle's box covers.
-        count = 0
-        spans = np.zeros((nb, 4), dtype=np.int64)
-        for b in range(nb):
-            if not body_active[b]:
-                spans[b, 0] = -1
-                continue
-            cx = body_circle[b, 0] + body_pos[b, 0]
-            cy = body_circle[b, 1] + body_pos[b, 1]
-            r = body_circle[b, 2]
-            c0 = math.floor((cx - r - ox) / CELL_M)
-            c1 = math.floor((cx + r - ox) / CELL_M)
-            r0 = math.floor((cy - r - oy) / CELL_M)
-            r1 = math.floor((cy + r - oy) / CELL_M)
-            if c0 < 0 or r0 < 0 or c1 >= cols or r1 >= rows:
-                spans[b, 0] = -1
-                loose[n_loose] = b
-                n_loose += 1
-                continue
-            spans[b, 0] = c0
-            spans[b, 1] = c1
-            spans[b, 2] = r0
-            spans[b, 3] = r1
-            count += (c1 - c0 + 1) * (r1 - r0 + 1)
-        entry_body = np.empty(count, dtype=np.int64)
-        entry_next = np.empty(count, dtype=np.int64)
-        e = 0
-        for b in range(nb):
-            if spans[b, 0] < 0:
-                continue
-            for rr in range(spans[b, 2], spans[b, 3] + 1):
-                for cc in range(spans[b, 0], spans[b, 1] + 1):
-                    cell = rr * cols + cc
-                    entry_body[e] = b
-                    entry_next[e] = head[cell]
-                    head[cell] = e
-                    e += 1
-    else:
-        for b in range(nb):
-            if body_active[b]:
-                loose[n_loose] = b
-                n_loose += 1
-    seen = np.full(nb, -1, dtype=np.int64)
     for i in range(ray_from.shape[0]):
         fx = ray_from[i, 0]
         fy = ray_from[i, 1]
@@ -629,54 +494,65 @@ def cast_rays(
         tz = ray_to[i, 2]
         best = 1.0
         who = -1
-        if walkable:
-            best, who = _walk(
-                fx, fy, fz, tx, ty, tz, static_tri, static_start, static_index, ox, oy, rows,
-                cols, static_quant, static_id, head, entry_body, entry_next, seen, i,
-                body_tri, body_start, body_quant, body_pos, body_circle, body_id, q, qb,
+        if static_id >= 0:
+            best = _cast_static(
+                fx, fy, fz, tx, ty, tz, static_tri, static_start, static_index, ox, oy, rows, cols,
+                static_quant, q,
             )  # fmt: skip
-        if n_loose:
-            dx = tx - fx
-            dy = ty - fy
-            len2 = dx * dx + dy * dy
-            inv_len = 1.0 / math.sqrt(len2) if len2 > 0.0 else 0.0
-            inv_len2 = inv_len * inv_len
-            # The loose bodies whose bounding circle the ray meets before its closest hit so
-            # far, sorted by where it enters them, so that a near body's hit culls the rest.
-            nc = 0
-            for j in range(n_loose):
-                b = loose[j]
-                cx = body_circle[b, 0] + body_pos[b, 0] - fx
-                cy = body_circle[b, 1] + body_pos[b, 1] - fy
-                r = body_circle[b, 2]
-                u = (cx * dx + cy * dy) * inv_len2
-                w = min(max(u, 0.0), best)
-                ex = cx - w * dx
-                ey = cy - w * dy
-                if ex * ex + ey * ey > r * r:
-                    continue
-                enter = u - r * inv_len
-                k = nc
-                while k > 0 and cand_u[k - 1] > enter:
-                    cand_u[k] = cand_u[k - 1]
-                    cand_b[k] = cand_b[k - 1]
-                    k -= 1
-                cand_u[k] = enter
-                cand_b[k] = b
-                nc += 1
-            for c in range(nc):
-                if cand_u[c] > best + 1e-9:
-                    break
-                b = cand_b[c]
-                tie = who == static_id and who >= 0
-                before = np.nextafter(best, 2.0) if tie else best
-                found = _test_body(
-                    b, fx, fy, fz, tx, ty, tz, best, tie,
-                    body_tri, body_start, body_quant, body_pos, qb,
-                )  # fmt: skip
-                if found < before:
-                    best = found
-                    who = body_id[b]
+            if best < 1.0:
+                who = static_id
+        dx = tx - fx
+        dy = ty - fy
+        len2 = dx * dx + dy * dy
+        inv_len = 1.0 / math.sqrt(len2) if len2 > 0.0 else 0.0
+        inv_len2 = inv_len * inv_len
+        # The bodies whose bounding circle the ray meets before its closest hit so far,
+        # sorted by where it enters them, so that a near body's hit culls the ones behind.
+        nc = 0
+        for b in range(nb):
+            if not body_active[b]:
+                continue
+            cx = body_circle[b, 0] + body_pos[b, 0] - fx
+            cy = body_circle[b, 1] + body_pos[b, 1] - fy
+            r = body_circle[b, 2]
+            u = (cx * dx + cy * dy) * inv_len2
+            w = min(max(u, 0.0), best)
+            ex = cx - w * dx
+            ey = cy - w * dy
+            if ex * ex + ey * ey > r * r:
+                continue
+            enter = u - r * inv_len
+            j = nc
+            while j > 0 and cand_u[j - 1] > enter:
+                cand_u[j] = cand_u[j - 1]
+                cand_b[j] = cand_b[j - 1]
+                j -= 1
+            cand_u[j] = enter
+            cand_b[j] = b
+            nc += 1
+        for c in range(nc):
+            if cand_u[c] > best + 1e-9:
+                break
+            b = cand_b[c]
+            px = body_pos[b, 0]
+            py = body_pos[b, 1]
+            pz = body_pos[b, 2]
+            lfx = fx - px
+            lfy = fy - py
+            lfz = fz - pz
+            ltx = tx - px
+            lty = ty - py
+            ltz = tz - pz
+            # A body hit exactly as far as the static mesh's is the body's (a door in its
+            # frame, a robot against a wall), as pybullet answers it.
+            before = np.nextafter(best, 2.0) if who == static_id and who >= 0 else best
+            found = before
+            _ray_query(lfx, lfy, lfz, ltx, lty, ltz, body_quant[b], q)
+            for k in range(body_start[b], body_start[b + 1]):
+                found = _test(body_tri, k, lfx, lfy, lfz, ltx, lty, ltz, found, q)
+            if found < before:
+                best = found
+                who = body_id[b]
         frac[i] = best
         hit[i] = who
 
