@@ -87,16 +87,12 @@ def _touches(
 
 
 @numba.njit(cache=True)
-def move_fleet(
+def move_by_commands(
     dt: float,
-    paths: FloatArray,
-    path_start: IntArray,
-    path_index: IntArray,
+    command: FloatArray,
+    active: npt.NDArray[np.bool_],
     pose: FloatArray,
     est: FloatArray,
-    v_max: FloatArray,
-    w_max: FloatArray,
-    holonomic: npt.NDArray[np.bool_],
     radii: FloatArray,
     keep: FloatArray,
     perfect: npt.NDArray[np.bool_],
@@ -113,27 +109,13 @@ def move_fleet(
     rows: int,
     cols: int,
 ) -> tuple[IntArray, FloatArray, npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
-    """Move every robot one step of ``dt`` seconds, in place.
-
-    Args:
-        paths: (P, 2) every robot's waypoints, concatenated; robot ``i`` has rows
-            ``path_start[i]:path_start[i + 1]`` (none: no goal, it stands still).
-        path_index: (n,) index of the look-ahead waypoint within each path (updated).
-        pose: (n, 3) true poses x, y, yaw (updated).
-        est: (n, 3) estimated poses (updated: dead reckoning, or the true pose when
-            ``perfect``).
-        v_max, w_max, holonomic: the locomotion limits and model of every robot.
-        radii: footprint radii; ``keep``: distance every robot keeps from the walls.
-        pos_std, rot_std: odometry noise of every robot; ``noise``: (3, n) standard normal draws.
-        moving: (m, 3) moving obstacles as x, y, radius.
-        edges ... cols: the wall outlines' :class:`~mrscore.sim.raycast.EdgeIndex`.
-
-    Returns:
-        ``(touched, bump_dir, robot_hits, moving_hits)``: per robot :data:`NO_PATH`,
-        :data:`FREE`, or the :data:`WALL` / :data:`OTHER` bits of the refused step;
-        the refused step's direction relative to the heading (radians; for bumps); which
-        robots (n, n) and moving obstacles (n, m) each robot touched.
-    """
+    """Move every ``active`` robot one step of ``dt`` seconds with ``command`` (n, 3):
+    forward, lateral (m/s) and angular (rad/s) velocity in the robot frame, in place; the
+    others stand still (:data:`NO_PATH`). Integration at the mid-step heading, the contact
+    rule (a step into a wall slides along it when one axis stays clear, a step into a robot
+    or moving obstacle is refused, moving away from a contact is allowed), then odometry
+    noise and dead reckoning for every robot. The other arguments and the result are those
+    of :func:`move_fleet`."""
     n = pose.shape[0]
     touched = np.zeros(n, dtype=np.int64)
     bump_dir = np.zeros(n)
@@ -145,21 +127,15 @@ def move_fleet(
         xy[i, 0] = pose[i, 0]
         xy[i, 1] = pose[i, 1]
     for i in range(n):
-        a = path_start[i]
-        b = path_start[i + 1]
-        if b == a:
+        if not active[i]:
             touched[i] = NO_PATH
             continue
         x = pose[i, 0]
         y = pose[i, 1]
         yaw = pose[i, 2]
-        path = paths[a:b]
-        k = lookahead_index(path, path_index[i], est[i, 0], est[i, 1])
-        path_index[i] = k
-        v, vl, w = velocity(
-            v_max[i], w_max[i], holonomic[i], est[i, 0], est[i, 1], est[i, 2],
-            path[k, 0], path[k, 1],
-        )  # fmt: skip
+        v = command[i, 0]
+        vl = command[i, 1]
+        w = command[i, 2]
         # The command is in the robot frame; the estimated and true headings differ only by
         # the odometry error, so the true motion uses the true heading.
         mid = yaw + 0.5 * w * dt
@@ -215,4 +191,78 @@ def move_fleet(
     return touched, bump_dir, robot_hits, moving_hits
 
 
-__all__ = ["FREE", "NO_PATH", "OTHER", "WALL", "move_fleet"]
+@numba.njit(cache=True)
+def move_fleet(
+    dt: float,
+    paths: FloatArray,
+    path_start: IntArray,
+    path_index: IntArray,
+    pose: FloatArray,
+    est: FloatArray,
+    v_max: FloatArray,
+    w_max: FloatArray,
+    holonomic: npt.NDArray[np.bool_],
+    radii: FloatArray,
+    keep: FloatArray,
+    perfect: npt.NDArray[np.bool_],
+    pos_std: FloatArray,
+    rot_std: FloatArray,
+    noise: FloatArray,
+    moving: FloatArray,
+    edges: FloatArray,
+    start: IntArray,
+    index: IntArray,
+    ox: float,
+    oy: float,
+    size: float,
+    rows: int,
+    cols: int,
+) -> tuple[IntArray, FloatArray, npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+    """Move every robot one step of ``dt`` seconds along its path, in place: the path
+    follower's command of every robot with a path, then :func:`move_by_commands`.
+
+    Args:
+        paths: (P, 2) every robot's waypoints, concatenated; robot ``i`` has rows
+            ``path_start[i]:path_start[i + 1]`` (none: no goal, it stands still).
+        path_index: (n,) index of the look-ahead waypoint within each path (updated).
+        pose: (n, 3) true poses x, y, yaw (updated).
+        est: (n, 3) estimated poses (updated: dead reckoning, or the true pose when
+            ``perfect``).
+        v_max, w_max, holonomic: the locomotion limits and model of every robot.
+        radii: footprint radii; ``keep``: distance every robot keeps from the walls.
+        pos_std, rot_std: odometry noise of every robot; ``noise``: (3, n) standard normal draws.
+        moving: (m, 3) moving obstacles as x, y, radius.
+        edges ... cols: the wall outlines' :class:`~mrscore.sim.raycast.EdgeIndex`.
+
+    Returns:
+        ``(touched, bump_dir, robot_hits, moving_hits)``: per robot :data:`NO_PATH`,
+        :data:`FREE`, or the :data:`WALL` / :data:`OTHER` bits of the refused step;
+        the refused step's direction relative to the heading (radians; for bumps); which
+        robots (n, n) and moving obstacles (n, m) each robot touched.
+    """
+    n = pose.shape[0]
+    command = np.zeros((n, 3))
+    active = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        a = path_start[i]
+        b = path_start[i + 1]
+        if b == a:
+            continue
+        active[i] = True
+        path = paths[a:b]
+        k = lookahead_index(path, path_index[i], est[i, 0], est[i, 1])
+        path_index[i] = k
+        v, vl, w = velocity(
+            v_max[i], w_max[i], holonomic[i], est[i, 0], est[i, 1], est[i, 2],
+            path[k, 0], path[k, 1],
+        )  # fmt: skip
+        command[i, 0] = v
+        command[i, 1] = vl
+        command[i, 2] = w
+    return move_by_commands(
+        dt, command, active, pose, est, radii, keep, perfect, pos_std, rot_std, noise, moving,
+        edges, start, index, ox, oy, size, rows, cols,
+    )  # fmt: skip
+
+
+__all__ = ["FREE", "NO_PATH", "OTHER", "WALL", "move_by_commands", "move_fleet"]

@@ -74,16 +74,10 @@ class MotionStage:
         """Move every robot one step of :data:`~mrscore.sim.stages.state.DT_S` along its path."""
         fleet = self.fleet
         robots = fleet.robots
-        n = len(robots)
-        if self._arrays is None:
-            self._arrays = MotionArrays(robots)
-        m = self._arrays
+        m = self._pack()
         if fleet.paths_changed:
             fleet.paths_changed = False
             m.set_paths([r.path for r in robots])
-        # One conversion per array, not one numpy row write per robot (the same doubles).
-        m.pose[:] = [(r.x, r.y, r.yaw) for r in robots]
-        m.est[:] = [(r.ex, r.ey, r.eyaw) for r in robots]
         m.path_index[:] = [r.path_index for r in robots]
         for r in robots:
             if r.path.shape[0] and (
@@ -91,19 +85,49 @@ class MotionStage:
             ):
                 r.progress_xy = (r.x, r.y)
                 r.progress_t = fleet.t
-        noise = fleet.rng.standard_normal((3, n))
-        obstacles = self.world.moving
-        moving = _NO_MOVING
-        if obstacles:
-            radii = [ob.radius_m for ob in obstacles]
-            moving = np.column_stack([self.world.moving_xy, radii]).astype(np.float64)
+        noise = fleet.rng.standard_normal((3, len(robots)))
+        moving = self._moving()
         ei = self.world.edge_index
-        touched, bump_dir, robot_hits, moving_hits = move_fleet(
+        result = move_fleet(
             DT_S, m.paths, m.path_start, m.path_index, m.pose, m.est,
             m.v_max, m.w_max, m.holonomic, m.radii, m.keep, m.perfect, m.pos_std, m.rot_std,
             noise, moving, ei.edges, ei.start, ei.index, ei.origin[0], ei.origin[1], BUCKET_M,
             ei.rows, ei.cols,
         )  # fmt: skip
+        self._unpack(m, *result)
+
+    def _pack(self) -> MotionArrays:
+        """The fleet's arrays with every robot's true and estimated pose (one conversion per
+        array, not one numpy row write per robot: the same doubles)."""
+        robots = self.fleet.robots
+        if self._arrays is None:
+            self._arrays = MotionArrays(robots)
+        m = self._arrays
+        m.pose[:] = [(r.x, r.y, r.yaw) for r in robots]
+        m.est[:] = [(r.ex, r.ey, r.eyaw) for r in robots]
+        return m
+
+    def _moving(self) -> npt.NDArray[np.float64]:
+        """The moving obstacles now, as rows x, y, radius."""
+        obstacles = self.world.moving
+        if not obstacles:
+            return _NO_MOVING
+        radii = [ob.radius_m for ob in obstacles]
+        return np.column_stack([self.world.moving_xy, radii]).astype(np.float64)
+
+    def _unpack(
+        self,
+        m: MotionArrays,
+        touched: npt.NDArray[np.int64],
+        bump_dir: npt.NDArray[np.float64],
+        robot_hits: npt.NDArray[np.bool_],
+        moving_hits: npt.NDArray[np.bool_],
+    ) -> None:
+        """Back to the robots: poses, path indices, blocked timers, contacts and their
+        ``collision`` events, bumper marks."""
+        fleet = self.fleet
+        robots = fleet.robots
+        obstacles = self.world.moving
         codes = touched.tolist()
         poses = m.pose.tolist()
         ests = m.est.tolist()
