@@ -29,7 +29,7 @@ class CommandedMotion(MotionStage):
     def move(self) -> None:
         robots = self.fleet.robots
         n = len(robots)
-        if self._arrays is None:
+        if not hasattr(self, "command"):
             self.command = np.zeros((n, 3))
         m = self._pack()
         m.path_index[:] = [r.path_index for r in robots]

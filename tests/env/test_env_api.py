@@ -80,3 +80,13 @@ def test_unknown_options_are_refused() -> None:
         make_env("paper2015/maze-n1-v1", crop_resolution_m=0.3)
     with pytest.raises(EnvError, match="single-agent"):
         make_single_env("paper2015/maze-n4-v1")
+
+
+def test_the_first_velocity_command_moves_the_robot() -> None:
+    env = make_env("paper2015/maze-n1-v1", seed=0, action="velocity")
+    env.reset(seed=0)
+    agent = env.agents[0]
+    x0 = env._sim.fleet.robots[0].x
+    env.step({agent: np.array([1.0, 0.0], dtype=np.float32)})
+    # 1 m/s forward for one 0.1 s step from the start pose (heading +x, nothing in the way).
+    assert env._sim.fleet.robots[0].x - x0 == pytest.approx(0.1)
