@@ -349,6 +349,32 @@ def _test(
 
 
 @numba.njit(cache=True, nogil=True)
+def _slab(lo: float, hi: float, f: float, d: float, t0: float, t1: float) -> tuple[float, float]:
+    """The ray parameters ``t0..t1`` clipped to the slab ``lo..hi`` of one axis (the ray
+    starts at ``f`` and moves ``d`` per unit of t); empty (``t0 > t1``) when it misses."""
+    if d != 0.0:
+        a = (lo - f) / d
+        b = (hi - f) / d
+        if a > b:
+            a, b = b, a
+        return max(t0, a), min(t1, b)
+    if f < lo or f > hi:
+        return 1.0, 0.0
+    return t0, t1
+
+
+@numba.njit(cache=True, nogil=True)
+def _axis(cell: int, o: float, f: float, d: float) -> tuple[int, float, float]:
+    """One axis of the walk through the cells from cell ``cell`` (grid origin ``o``): the
+    cell step, the t at which the ray leaves the cell and the t to cross a cell."""
+    if d > 0.0:
+        return 1, ((cell + 1) * CELL_M + o - f) / d, CELL_M / d
+    if d < 0.0:
+        return -1, (cell * CELL_M + o - f) / d, -CELL_M / d
+    return 0, math.inf, math.inf
+
+
+@numba.njit(cache=True, nogil=True)
 def _cast_static(
     fx: float,
     fy: float,
@@ -380,24 +406,8 @@ def _cast_static(
     x_hi = ox + cols * CELL_M
     y_lo = oy
     y_hi = oy + rows * CELL_M
-    if dx != 0.0:
-        a = (x_lo - fx) / dx
-        b = (x_hi - fx) / dx
-        if a > b:
-            a, b = b, a
-        t0 = max(t0, a)
-        t1 = min(t1, b)
-    elif fx < x_lo or fx > x_hi:
-        return best
-    if dy != 0.0:
-        a = (y_lo - fy) / dy
-        b = (y_hi - fy) / dy
-        if a > b:
-            a, b = b, a
-        t0 = max(t0, a)
-        t1 = min(t1, b)
-    elif fy < y_lo or fy > y_hi:
-        return best
+    t0, t1 = _slab(x_lo, x_hi, fx, dx, t0, t1)
+    t0, t1 = _slab(y_lo, y_hi, fy, dy, t0, t1)
     if t0 > t1:
         return best
     sx = fx + t0 * dx
@@ -406,31 +416,8 @@ def _cast_static(
     row = math.floor((sy - oy) / CELL_M)
     col = min(max(col, 0), cols - 1)
     row = min(max(row, 0), rows - 1)
-    inf = math.inf
-    if dx > 0.0:
-        step_c = 1
-        t_next_c = ((col + 1) * CELL_M + ox - fx) / dx
-        dt_c = CELL_M / dx
-    elif dx < 0.0:
-        step_c = -1
-        t_next_c = (col * CELL_M + ox - fx) / dx
-        dt_c = -CELL_M / dx
-    else:
-        step_c = 0
-        t_next_c = inf
-        dt_c = inf
-    if dy > 0.0:
-        step_r = 1
-        t_next_r = ((row + 1) * CELL_M + oy - fy) / dy
-        dt_r = CELL_M / dy
-    elif dy < 0.0:
-        step_r = -1
-        t_next_r = (row * CELL_M + oy - fy) / dy
-        dt_r = -CELL_M / dy
-    else:
-        step_r = 0
-        t_next_r = inf
-        dt_r = inf
+    step_c, t_next_c, dt_c = _axis(col, ox, fx, dx)
+    step_r, t_next_r, dt_r = _axis(row, oy, fy, dy)
     while True:
         cell = row * cols + col
         for j in range(start[cell], start[cell + 1]):
@@ -469,7 +456,6 @@ def cast_rays(
     body_quant: npt.NDArray[np.float64],
     body_pos: npt.NDArray[np.float64],
     body_circle: npt.NDArray[np.float64],
-    body_active: npt.NDArray[np.bool_],
     body_id: npt.NDArray[np.int64],
     frac: npt.NDArray[np.float64],
     hit: npt.NDArray[np.int64],
@@ -510,8 +496,6 @@ def cast_rays(
         # sorted by where it enters them, so that a near body's hit culls the ones behind.
         nc = 0
         for b in range(nb):
-            if not body_active[b]:
-                continue
             cx = body_circle[b, 0] + body_pos[b, 0] - fx
             cy = body_circle[b, 1] + body_pos[b, 1] - fy
             r = body_circle[b, 2]

@@ -18,6 +18,7 @@ import os
 import sys
 from collections.abc import Iterable, Sequence
 from types import ModuleType
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -62,6 +63,21 @@ MAX_RAYS_PER_BATCH = int(getattr(pybullet, "MAX_RAY_INTERSECTION_BATCH_SIZE", 16
 
 
 _NO_ROTATION = (0.0, 0.0, 0.0, 1.0)
+
+
+class MirrorArrays(NamedTuple):
+    """The mirrored bodies as :func:`~mrscore.sim.trirays.cast_rays` takes them: their
+    triangles (concatenated, each body's rows from ``start``), quantization, positions,
+    bounding circles and pybullet ids."""
+
+    tri: npt.NDArray[np.float64]
+    start: npt.NDArray[np.int64]
+    quant: npt.NDArray[np.float64]
+    pos: npt.NDArray[np.float64]
+    circle: npt.NDArray[np.float64]
+    ids: npt.NDArray[np.int64]
+
+
 #: Margin of a mirrored body's bounding circle, metres, beyond the share of its triangles' size
 #: by which Bullet's edge tolerance lets a hit fall outside them (mrscore.sim.trirays). Narrower
 #: than the 0.01 m by which rays start outside their robot's body, so that a robot's own body is
@@ -138,18 +154,7 @@ class World:
         self._mirror_dirty = True
         self._slot: dict[int, int] | None = None
         self._unsynced: set[int] = set()
-        self._arrays: (
-            tuple[
-                npt.NDArray[np.float64],
-                npt.NDArray[np.int64],
-                npt.NDArray[np.float64],
-                npt.NDArray[np.float64],
-                npt.NDArray[np.float64],
-                npt.NDArray[np.bool_],
-                npt.NDArray[np.int64],
-            ]
-            | None
-        ) = None
+        self._arrays: MirrorArrays | None = None
         try:
             self.height_m = obstacle_height_m
             self.static_body = self._mesh_body(_polygons(static))
@@ -267,7 +272,7 @@ class World:
             self._mirror_pos[k] = pos
             self._unsynced.add(body)
             if self._arrays is not None:
-                self._arrays[3][k] = pos
+                self._arrays.pos[k] = pos
 
     def _slots(self) -> dict[int, int]:
         if self._slot is None:
@@ -283,17 +288,7 @@ class World:
             )
         self._unsynced.clear()
 
-    def _mirror_arrays(
-        self,
-    ) -> tuple[
-        npt.NDArray[np.float64],
-        npt.NDArray[np.int64],
-        npt.NDArray[np.float64],
-        npt.NDArray[np.float64],
-        npt.NDArray[np.float64],
-        npt.NDArray[np.bool_],
-        npt.NDArray[np.int64],
-    ]:
+    def _mirror_arrays(self) -> MirrorArrays:
         """The mirrored bodies as the arrays of :func:`~mrscore.sim.trirays.cast_rays`."""
         if self._arrays is None or self._mirror_dirty:
             tables = [m[1] for m in self._mirror]
@@ -313,9 +308,8 @@ class World:
                 ],
                 dtype=np.float64,
             ).reshape(-1, 3)
-            active = np.ones(len(tables), dtype=bool)
             ids = np.asarray([m[0] for m in self._mirror], dtype=np.int64)
-            self._arrays = (tri, start, quant, pos, circle, active, ids)
+            self._arrays = MirrorArrays(tri, start, quant, pos, circle, ids)
             self._mirror_dirty = False
         return self._arrays
 
@@ -332,12 +326,12 @@ class World:
         frac = np.ones(n)
         body = np.full(n, -1, dtype=np.int64)
         g = self._grid
-        tri, start, quant, pos, circle, active, ids = self._mirror_arrays()
+        tri, start, quant, pos, circle, ids = self._mirror_arrays()
         cast_rays(
             np.ascontiguousarray(ray_from, dtype=np.float64),
             np.ascontiguousarray(ray_to, dtype=np.float64),
             g.table, g.start, g.index, g.origin[0], g.origin[1], g.rows, g.cols, g.quant,
-            self.static_body, tri, start, quant, pos, circle, active, ids, frac, body,
+            self.static_body, tri, start, quant, pos, circle, ids, frac, body,
         )  # fmt: skip
         return frac, body
 
