@@ -39,7 +39,7 @@ import numpy.typing as npt
 from mrscore.errors import MrscoreError, problem
 from mrscore.sim.explorers.view import FrontierView
 from mrscore.sim.mapping import L_FREE_MAX, L_OCC_MIN
-from mrscore.sim.paths import OPEN, REACHABLE, _pop, _push
+from mrscore.sim.paths import OPEN, _pop, _push, expand
 from mrscore.sim.stages.state import FleetState
 
 #: Codes of the ``map`` crop.
@@ -243,7 +243,6 @@ def _nearest_goals(
     m = 0
     size = _push(hd, hi, 0, 0.0, start)
     dist[start] = 0.0
-    sq2 = math.sqrt(2.0)
     flat_t = traversable.ravel()
     flat_g = goals.ravel()
     inv_nc = 1.0 / nc
@@ -261,29 +260,7 @@ def _nearest_goals(
             continue
         if flat_t[u] != OPEN and u != start:
             continue
-        ur = int((u + 0.5) * inv_nc)
-        uc = u - ur * nc
-        for dr in range(-1, 2):
-            for dc in range(-1, 2):
-                if dr == 0 and dc == 0:
-                    continue
-                vr = ur + dr
-                vc = uc + dc
-                if vr < 0 or vr >= nr or vc < 0 or vc >= nc:
-                    continue
-                v = vr * nc + vc
-                if not (flat_t[v] == OPEN or (flat_t[v] == REACHABLE and flat_g[v])):
-                    continue
-                if dr != 0 and dc != 0:
-                    if flat_t[ur * nc + vc] != OPEN or flat_t[vr * nc + uc] != OPEN:
-                        continue
-                    nd = d + sq2
-                else:
-                    nd = d + 1.0
-                if nd < dist[v]:
-                    dist[v] = nd
-                    parent[v] = u
-                    size = _push(hd, hi, size, nd, v)
+        size = expand(u, d, flat_t, flat_g, nr, nc, inv_nc, dist, parent, hd, hi, size)
     if m < k and flat_g[start]:
         found[m] = start
         fdist[m] = 0.0

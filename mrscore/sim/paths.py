@@ -89,6 +89,52 @@ def dijkstra(
     return dist, parent, int(found)
 
 
+@numba.njit(cache=True, inline="always")
+def expand(
+    u: int,
+    d: float,
+    flat_t: npt.NDArray[np.uint8],
+    flat_g: npt.NDArray[np.uint8],
+    nr: int,
+    nc: int,
+    inv_nc: float,
+    dist: npt.NDArray[np.float64],
+    parent: npt.NDArray[np.int64],
+    hd: npt.NDArray[np.float64],
+    hi: npt.NDArray[np.int64],
+    size: int,
+) -> int:
+    """Relax the 8 neighbours of block ``u`` (settled at ``d``) on the planning grid: open
+    blocks, and reachable goal blocks; diagonals (length sqrt 2) only between two open
+    orthogonal neighbours. Returns the heap's new size."""
+    sq2 = math.sqrt(2.0)
+    ur = int((u + 0.5) * inv_nc)
+    uc = u - ur * nc
+    for dr in range(-1, 2):
+        for dc in range(-1, 2):
+            if dr == 0 and dc == 0:
+                continue
+            vr = ur + dr
+            vc = uc + dc
+            if vr < 0 or vr >= nr or vc < 0 or vc >= nc:
+                continue
+            v = vr * nc + vc
+            if not (flat_t[v] == OPEN or (flat_t[v] == REACHABLE and flat_g[v])):
+                continue
+            if dr != 0 and dc != 0:
+                # No corner cutting: both orthogonal neighbours must be open.
+                if flat_t[ur * nc + vc] != OPEN or flat_t[vr * nc + uc] != OPEN:
+                    continue
+                nd = d + sq2
+            else:
+                nd = d + 1.0
+            if nd < dist[v]:
+                dist[v] = nd
+                parent[v] = u
+                size = _push(hd, hi, size, nd, v)
+    return size
+
+
 @numba.njit(cache=True)
 def _dijkstra(
     traversable: npt.NDArray[np.uint8],
@@ -104,7 +150,6 @@ def _dijkstra(
     parent = np.full(n, -1, dtype=np.int64)
     size = _push(hd, hi, 0, 0.0, start)
     dist[start] = 0.0
-    sq2 = math.sqrt(2.0)
     flat_t = traversable.ravel()
     flat_g = goals.ravel()
     # Row of a flat index by a multiplication: an integer division per block costs more than
@@ -122,30 +167,7 @@ def _dijkstra(
             return dist, parent, u
         if flat_t[u] != OPEN and u != start:
             continue
-        ur = int((u + 0.5) * inv_nc)
-        uc = u - ur * nc
-        for dr in range(-1, 2):
-            for dc in range(-1, 2):
-                if dr == 0 and dc == 0:
-                    continue
-                vr = ur + dr
-                vc = uc + dc
-                if vr < 0 or vr >= nr or vc < 0 or vc >= nc:
-                    continue
-                v = vr * nc + vc
-                if not (flat_t[v] == OPEN or (flat_t[v] == REACHABLE and flat_g[v])):
-                    continue
-                if dr != 0 and dc != 0:
-                    # No corner cutting: both orthogonal neighbours must be open.
-                    if flat_t[ur * nc + vc] != OPEN or flat_t[vr * nc + uc] != OPEN:
-                        continue
-                    nd = d + sq2
-                else:
-                    nd = d + 1.0
-                if nd < dist[v]:
-                    dist[v] = nd
-                    parent[v] = u
-                    size = _push(hd, hi, size, nd, v)
+        size = expand(u, d, flat_t, flat_g, nr, nc, inv_nc, dist, parent, hd, hi, size)
     if early_exit and flat_g[start]:
         return dist, parent, start
     return dist, parent, -1
@@ -168,4 +190,4 @@ def extract_path(parent: npt.NDArray[np.int64], goal: int) -> npt.NDArray[np.int
     return out
 
 
-__all__ = ["CLOSED", "OPEN", "REACHABLE", "dijkstra", "extract_path"]
+__all__ = ["CLOSED", "OPEN", "REACHABLE", "dijkstra", "expand", "extract_path"]
