@@ -282,6 +282,27 @@ def _leaf(
     return bool(tmin < q[6] and tmax > 0.0)
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _inside(
+    ax: float,
+    ay: float,
+    az: float,
+    bx: float,
+    by: float,
+    bz: float,
+    nx: float,
+    ny: float,
+    nz: float,
+    tol: float,
+) -> bool:
+    """One of Bullet's three edge tests: ``((v_a - p) x (v_b - p)) . n >= tol``, with
+    ``a``, ``b`` the two corners relative to the hit point."""
+    cx = ay * bz - az * by
+    cy = az * bx - ax * bz
+    cz = ax * by - ay * bx
+    return bool(((cx * nx + cy * ny) + cz * nz) >= tol)
+
+
 @numba.njit(cache=True, nogil=True)
 def _test(
     tri: npt.NDArray[np.float64],
@@ -327,23 +348,14 @@ def _test(
     bx = tri[k, 3] - px
     by = tri[k, 4] - py
     bz = tri[k, 5] - pz
-    cx = ay * bz - az * by
-    cy = az * bx - ax * bz
-    cz = ax * by - ay * bx
-    if not ((cx * nx + cy * ny) + cz * nz) >= tol:
+    if not _inside(ax, ay, az, bx, by, bz, nx, ny, nz, tol):
         return best
     qx = tri[k, 6] - px
     qy = tri[k, 7] - py
     qz = tri[k, 8] - pz
-    cx = by * qz - bz * qy
-    cy = bz * qx - bx * qz
-    cz = bx * qy - by * qx
-    if not ((cx * nx + cy * ny) + cz * nz) >= tol:
+    if not _inside(bx, by, bz, qx, qy, qz, nx, ny, nz, tol):
         return best
-    cx = qy * az - qz * ay
-    cy = qz * ax - qx * az
-    cz = qx * ay - qy * ax
-    if not ((cx * nx + cy * ny) + cz * nz) >= tol:
+    if not _inside(qx, qy, qz, ax, ay, az, nx, ny, nz, tol):
         return best
     return float(distance)
 
