@@ -151,7 +151,6 @@ class World:
         # The compiled mirror of every body's triangles (see mrscore.sim.trirays).
         self._mirror: list[tuple[int, npt.NDArray[np.float64], npt.NDArray[np.float64], float]] = []
         self._mirror_pos: list[tuple[float, float, float]] = []
-        self._mirror_dirty = True
         self._slot: dict[int, int] | None = None
         self._unsynced: set[int] = set()
         self._arrays: MirrorArrays | None = None
@@ -163,7 +162,7 @@ class World:
             if self._mirror:
                 static_table = self._mirror.pop()[1]
                 self._mirror_pos.pop()
-                self._slot = None
+                self._forget_arrays()
             self._grid = StaticGrid(static_table)
             self._door_polygons = dict(doors)
             self.door_bodies: dict[str, int] = {}
@@ -201,8 +200,7 @@ class World:
         radius = float(np.hypot(*(xy - centre).T).max())
         self._mirror.append((body, table, centre, radius))
         self._mirror_pos.append(position)
-        self._mirror_dirty = True
-        self._slot = None
+        self._forget_arrays()
 
     def _static_mesh(
         self, vertices: Sequence[Sequence[float]], indices: list[int], z_m: float
@@ -254,8 +252,7 @@ class World:
             k = [m[0] for m in self._mirror].index(body)
             del self._mirror[k]
             del self._mirror_pos[k]
-            self._mirror_dirty = True
-            self._slot = None
+            self._forget_arrays()
         if not is_open:
             new = self._mesh_body([self._door_polygons[name]])
             if new >= 0:
@@ -274,6 +271,11 @@ class World:
             if self._arrays is not None:
                 self._arrays.pos[k] = pos
 
+    def _forget_arrays(self) -> None:
+        """The mirror changed: its arrays and slots are built again when next needed."""
+        self._arrays = None
+        self._slot = None
+
     def _slots(self) -> dict[int, int]:
         if self._slot is None:
             self._slot = {m[0]: k for k, m in enumerate(self._mirror)}
@@ -290,7 +292,7 @@ class World:
 
     def _mirror_arrays(self) -> MirrorArrays:
         """The mirrored bodies as the arrays of :func:`~mrscore.sim.trirays.cast_rays`."""
-        if self._arrays is None or self._mirror_dirty:
+        if self._arrays is None:
             tables = [m[1] for m in self._mirror]
             start = np.zeros(len(tables) + 1, dtype=np.int64)
             np.cumsum([t.shape[0] for t in tables], out=start[1:])
@@ -310,7 +312,6 @@ class World:
             ).reshape(-1, 3)
             ids = np.asarray([m[0] for m in self._mirror], dtype=np.int64)
             self._arrays = MirrorArrays(tri, start, quant, pos, circle, ids)
-            self._mirror_dirty = False
         return self._arrays
 
     def cast(
