@@ -23,8 +23,8 @@ tested only when the ray passes within its bounding circle (plus the same margin
 search (a bounding-volume tree per mesh behind a broadphase tree) is conservative too, so both
 test every triangle that can report a hit, and the closest fraction is the same.
 
-The caster costs about a tenth of ``rayTestBatch`` per ray here, most of which is pybullet's
-per-ray Python result (see ``docs/performance.md``).
+The caster costs about a quarter of ``rayTestBatch``'s CPU time per ray here; most of pybullet's
+cost is its per-ray interface, not the geometry (see ``docs/performance.md``).
 """
 
 from __future__ import annotations
