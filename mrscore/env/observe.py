@@ -39,7 +39,7 @@ import numpy.typing as npt
 from mrscore.errors import MrscoreError, problem
 from mrscore.sim.explorers.view import FrontierView
 from mrscore.sim.mapping import L_FREE_MAX, L_OCC_MIN
-from mrscore.sim.paths import OPEN, _pop, _push, expand
+from mrscore.sim.paths import ALL_EXITS, OPEN, _pop, _push, expand
 from mrscore.sim.stages.state import FleetState
 
 #: Codes of the ``map`` crop.
@@ -224,6 +224,7 @@ def _nearest_goals(
     total: int,
     hd: npt.NDArray[np.float64],
     hi: npt.NDArray[np.int64],
+    start_exits: int,
 ) -> tuple[
     npt.NDArray[np.int64], npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.int64]
 ]:
@@ -260,7 +261,8 @@ def _nearest_goals(
             continue
         if flat_t[u] != OPEN and u != start:
             continue
-        size = expand(u, d, flat_t, flat_g, nr, nc, inv_nc, dist, parent, hd, hi, size)
+        exits = start_exits if u == start else ALL_EXITS
+        size = expand(u, d, flat_t, flat_g, nr, nc, inv_nc, dist, parent, hd, hi, size, exits)
     if m < k and flat_g[start]:
         found[m] = start
         fdist[m] = 0.0
@@ -305,7 +307,7 @@ def candidates(view: FrontierView, k: int) -> Candidates:
         _HEAPS.clear()
         _HEAPS[n] = heap
     blocks, dist, search_dist, parent = _nearest_goals(
-        trav, start, mask, k, len(view), heap[0], heap[1]
+        trav, start, mask, k, len(view), heap[0], heap[1], view.start_exits
     )
     targets = np.searchsorted(view._blocks, blocks).astype(np.int64)
     m = targets.size

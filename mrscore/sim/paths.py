@@ -63,14 +63,27 @@ def _pop(hd: npt.NDArray[np.float64], hi: npt.NDArray[np.int64], n: int) -> int:
 _HEAPS: dict[int, tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]] = {}
 
 
+#: :func:`dijkstra`'s ``start_exits`` when every neighbour of the start may be entered.
+ALL_EXITS = 0x1FF
+
+
+def exit_bit(dr: int, dc: int) -> int:
+    """The bit of a ``start_exits`` mask for the neighbour at row/column offset (dr, dc)."""
+    return 1 << ((dr + 1) * 3 + (dc + 1))
+
+
 def dijkstra(
     traversable: npt.NDArray[np.uint8],
     start: int,
     goals: npt.NDArray[np.uint8],
     early_exit: bool,
+    start_exits: int = ALL_EXITS,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], int]:
     """Shortest 8-connected paths from flat index ``start`` over :data:`OPEN` blocks; a path
-    may also end in a goal block that is :data:`REACHABLE`.
+    may also end in a goal block that is :data:`REACHABLE`. ``start_exits`` (bits of
+    :func:`exit_bit`) says which neighbours the start block may step into directly: the
+    robot's straight move to a neighbour's anchor must not cross a known wall (see
+    :func:`mrscore.sim.planning.start_exits`).
 
     Returns ``(dist, parent, found)``: distances in blocks (inf where unreached), the parent of
     every settled block (-1 at the start) and, with ``early_exit``, the first goal block settled
@@ -85,7 +98,9 @@ def dijkstra(
         heap = (np.empty(8 * n + 8), np.empty(8 * n + 8, dtype=np.int64))
         _HEAPS.clear()
         _HEAPS[n] = heap
-    dist, parent, found = _dijkstra(traversable, start, goals, early_exit, heap[0], heap[1])
+    dist, parent, found = _dijkstra(
+        traversable, start, goals, early_exit, heap[0], heap[1], start_exits
+    )
     return dist, parent, int(found)
 
 
@@ -103,10 +118,12 @@ def expand(
     hd: npt.NDArray[np.float64],
     hi: npt.NDArray[np.int64],
     size: int,
+    exits: int,
 ) -> int:
     """Relax the 8 neighbours of block ``u`` (settled at ``d``) on the planning grid: open
     blocks, and reachable goal blocks; diagonals (length sqrt 2) only between two open
-    orthogonal neighbours. Returns the heap's new size."""
+    orthogonal neighbours; of those, only the ones whose bit is set in ``exits`` (see
+    :func:`exit_bit`; :data:`ALL_EXITS` but at the start). Returns the heap's new size."""
     sq2 = math.sqrt(2.0)
     ur = int((u + 0.5) * inv_nc)
     uc = u - ur * nc
@@ -117,6 +134,8 @@ def expand(
             vr = ur + dr
             vc = uc + dc
             if vr < 0 or vr >= nr or vc < 0 or vc >= nc:
+                continue
+            if not (exits >> ((dr + 1) * 3 + (dc + 1))) & 1:
                 continue
             v = vr * nc + vc
             if not (flat_t[v] == OPEN or (flat_t[v] == REACHABLE and flat_g[v])):
@@ -143,6 +162,7 @@ def _dijkstra(
     early_exit: bool,
     hd: npt.NDArray[np.float64],
     hi: npt.NDArray[np.int64],
+    start_exits: int,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], int]:
     nr, nc = traversable.shape
     n = nr * nc
@@ -167,7 +187,8 @@ def _dijkstra(
             return dist, parent, u
         if flat_t[u] != OPEN and u != start:
             continue
-        size = expand(u, d, flat_t, flat_g, nr, nc, inv_nc, dist, parent, hd, hi, size)
+        exits = start_exits if u == start else ALL_EXITS
+        size = expand(u, d, flat_t, flat_g, nr, nc, inv_nc, dist, parent, hd, hi, size, exits)
     if early_exit and flat_g[start]:
         return dist, parent, start
     return dist, parent, -1
@@ -190,4 +211,13 @@ def extract_path(parent: npt.NDArray[np.int64], goal: int) -> npt.NDArray[np.int
     return out
 
 
-__all__ = ["CLOSED", "OPEN", "REACHABLE", "dijkstra", "expand", "extract_path"]
+__all__ = [
+    "ALL_EXITS",
+    "CLOSED",
+    "OPEN",
+    "REACHABLE",
+    "dijkstra",
+    "exit_bit",
+    "expand",
+    "extract_path",
+]

@@ -20,7 +20,8 @@ import numpy as np
 import numpy.typing as npt
 
 from mrscore.sim.mapping import L_FREE_MAX, L_OCC_MIN, LogOdds
-from mrscore.sim.paths import CLOSED, OPEN, REACHABLE, dijkstra, extract_path
+from mrscore.sim.paths import ALL_EXITS, CLOSED, OPEN, REACHABLE, dijkstra, extract_path
+from mrscore.sim.traversal import axis_start
 
 # Cell classes kept by :class:`PlanningState`.
 _FREE = 0
@@ -386,6 +387,72 @@ def path_blocked(
     return False
 
 
+@numba.njit(cache=True)
+def segment_hits_occupied(logodds: LogOdds, x0: float, y0: float, x1: float, y1: float) -> bool:
+    """True when the segment between two points (grid coordinates, cells from the grid
+    corner) passes a cell the map holds OCCUPIED (Amanatides-Woo traversal; cells off the
+    map are ignored)."""
+    rows, cols = logodds.shape
+    cx = math.floor(x0)
+    cy = math.floor(y0)
+    n = abs(math.floor(x1) - cx) + abs(math.floor(y1) - cy)
+    step_x, t_dx, t_mx = axis_start(x0, x1 - x0)
+    step_y, t_dy, t_my = axis_start(y0, y1 - y0)
+    occ = np.float32(L_OCC_MIN)
+    for _ in range(n + 1):
+        if 0 <= cy < rows and 0 <= cx < cols and logodds[cy, cx] >= occ:
+            return True
+        if t_mx < t_my:
+            t_mx += t_dx
+            cx += step_x
+        else:
+            t_my += t_dy
+            cy += step_y
+    return False
+
+
+@numba.njit(cache=True)
+def start_exits(
+    logodds: LogOdds,
+    codes: npt.NDArray[np.uint8],
+    anchors_m: npt.NDArray[np.float64],
+    start: int,
+    x_m: float,
+    y_m: float,
+    ox: float,
+    oy: float,
+    resolution_m: float,
+) -> int:
+    """Which neighbours of block ``start`` a robot at (``x_m``, ``y_m``) may step into
+    directly (the ``start_exits`` of :func:`~mrscore.sim.paths.dijkstra`): those whose anchor
+    it reaches in a straight line without crossing a cell its map holds OCCUPIED.
+
+    Between two blocks that are both traversable a path cannot cross a known wall (both
+    anchors are outside the wall's inflation), but the start block is entered from the
+    robot's own position, which may be pressed against a wall thinner than a block: without
+    this rule the shortest path runs through it to the free side beyond."""
+    nr, nc = codes.shape
+    sr = start // nc
+    sc = start - sr * nc
+    gx = (x_m - ox) / resolution_m
+    gy = (y_m - oy) / resolution_m
+    exits = ALL_EXITS
+    for dr in range(-1, 2):
+        for dc in range(-1, 2):
+            vr = sr + dr
+            vc = sc + dc
+            if (dr == 0 and dc == 0) or vr < 0 or vr >= nr or vc < 0 or vc >= nc:
+                continue
+            v = vr * nc + vc
+            if codes[vr, vc] == CLOSED:
+                continue
+            ax = (anchors_m[v, 0] - ox) / resolution_m
+            ay = (anchors_m[v, 1] - oy) / resolution_m
+            if segment_hits_occupied(logodds, gx, gy, ax, ay):
+                exits &= ~(1 << ((dr + 1) * 3 + (dc + 1)))
+    return exits
+
+
 def traversable_blocks(
     logodds: LogOdds, k: int, off_r: npt.NDArray[np.int64], off_c: npt.NDArray[np.int64]
 ) -> npt.NDArray[np.uint8]:
@@ -407,5 +474,7 @@ __all__ = [
     "inflation_offsets",
     "path_blocked",
     "planning_grid",
+    "segment_hits_occupied",
+    "start_exits",
     "traversable_blocks",
 ]

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
+from mrscore.sim.paths import ALL_EXITS
 from mrscore.sim.planning import dijkstra, extract_path
 
 if TYPE_CHECKING:
@@ -45,6 +46,9 @@ class FrontierView:
     ``fleet`` and ``robot_index``, when the simulator builds the view, are its fleet state
     and the deciding robot's index in it, for explorers that observe more than the frontiers
     (the policies of :mod:`mrscore.env`); None outside the simulator.
+
+    ``start_exits`` are the neighbours of the robot's block that its paths may step into
+    directly (see :func:`mrscore.sim.planning.start_exits`; default all).
     """
 
     def __init__(
@@ -61,8 +65,10 @@ class FrontierView:
         anchors_xy_m: FloatArray | None = None,
         fleet: FleetState | None = None,
         robot_index: int | None = None,
+        start_exits: int = ALL_EXITS,
     ) -> None:
         self.robot = robot
+        self.start_exits = start_exits
         self.fleet = fleet
         self.robot_index = robot_index
         self.time_s = time_s
@@ -111,7 +117,9 @@ class FrontierView:
         """Index of the frontier target with the shortest path (None if none is reachable);
         Dijkstra stops at the first target reached."""
         if self._early is None:
-            self._early = dijkstra(self._trav, self._start, self._goal_mask, True)
+            self._early = dijkstra(
+                self._trav, self._start, self._goal_mask, True, self.start_exits
+            )
         found = self._early[2]
         if found < 0:
             return None
@@ -120,7 +128,9 @@ class FrontierView:
     def distances_m(self) -> FloatArray:
         """(K,) path length from the robot to every target, metres (inf: unreachable)."""
         if self._full is None:
-            dist, parent, _ = dijkstra(self._trav, self._start, self._goal_mask, False)
+            dist, parent, _ = dijkstra(
+                self._trav, self._start, self._goal_mask, False, self.start_exits
+            )
             self._full = (dist, parent)
         return self._full[0][self._blocks] * self._block_m
 

@@ -14,10 +14,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 
 from mrscore.sim.explorers import Explorer, FrontierView, PeerInfo
 from mrscore.sim.frontiers import MIN_FRONTIER_CELLS, block_is_frontier
-from mrscore.sim.planning import CLOSED, PlanningState, path_blocked
+from mrscore.sim.planning import CLOSED, PlanningState, path_blocked, start_exits
 from mrscore.sim.stages.state import FleetState, RobotState
 
 #: A goal closer than this (metres, estimated pose) is reached.
@@ -126,7 +127,11 @@ class PlanningStage:
 
     def view(self, i: int, r: RobotState) -> FrontierView:
         """The :class:`FrontierView` of robot ``i`` (``r``) asking for a goal now: its
-        planning grid brought up to date, its goal candidates and the peers it hears."""
+        planning grid brought up to date, its goal candidates and the peers it hears.
+
+        Teammates it hears are planned around; when they leave it no reachable frontier (a
+        teammate in the only door), the view is the one without them: a robot waits idle only
+        when its own map has no frontier it can reach."""
         fleet = self.fleet
         origin = fleet.origin
         r.replan = False
@@ -136,10 +141,30 @@ class PlanningStage:
                 fleet.shape, fleet.k, offr, offc, fleet.res, (origin[0], origin[1])
             )
         codes, anchors_m, clear, counts = r.planning.update(r.logodds)
+        links = np.flatnonzero(fleet.links[i])
+        view = self._view(i, r, codes, anchors_m, clear, counts, links)
+        if links.size and view.nearest() is None:
+            view = self._view(i, r, codes, anchors_m, clear, counts, links[:0])
+        return view
+
+    def _view(
+        self,
+        i: int,
+        r: RobotState,
+        codes: npt.NDArray[np.uint8],
+        anchors_m: npt.NDArray[np.float64],
+        clear: npt.NDArray[np.uint8],
+        counts: npt.NDArray[np.int32],
+        avoid: npt.NDArray[np.intp],
+    ) -> FrontierView:
+        """The view on the planning grid ``codes`` with the teammates ``avoid`` (fleet
+        indices) closed off."""
+        fleet = self.fleet
+        origin = fleet.origin
         trav = codes.copy()
         # Teammates are not in the maps, but their positions are shared: plan around the ones
         # it can communicate with (its own block stays open).
-        for j in np.flatnonzero(fleet.links[i]):
+        for j in avoid:
             o = fleet.robots[j]
             br = math.floor((o.ey - origin[1]) / fleet.block_m)
             bc = math.floor((o.ex - origin[0]) / fleet.block_m)
@@ -163,6 +188,14 @@ class PlanningStage:
             )
             for j in np.flatnonzero(fleet.links[i])
         }
+        start = math.floor((r.ey - origin[1]) / fleet.block_m), math.floor(
+            (r.ex - origin[0]) / fleet.block_m
+        )
+        nr, nc = trav.shape
+        start_block = min(nr - 1, max(0, start[0])) * nc + min(nc - 1, max(0, start[1]))
+        exits = start_exits(
+            r.logodds, trav, anchors_m, start_block, r.ex, r.ey, origin[0], origin[1], fleet.res
+        )
         view = FrontierView(
             r.rid,
             fleet.t,
@@ -176,6 +209,7 @@ class PlanningStage:
             anchors_xy_m=anchors_m,
             fleet=fleet,
             robot_index=i,
+            start_exits=exits,
         )
         return view
 

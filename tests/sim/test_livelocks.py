@@ -1,0 +1,139 @@
+"""The baselines fail only when exploring fails: the livelocks once seen in the paper sweep.
+
+Each case is a run that used to end at the timeout with robots re-taking the same goal every
+two seconds or idling beside reachable frontiers; each is replayed on its own seed far enough
+to show the livelock would have set in, and the rule that removed it is tested on its own.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+import pytest
+
+from mrscore.adapters.ground_truth import load_ground_truth
+from mrscore.maps.ground_truth import scoring_doors, start_cells
+from mrscore.maps.regions import explorable_region
+from mrscore.setups.registry import load_setup
+from mrscore.sim import FleetSimulation, SimOptions, create_explorer, create_merger
+from mrscore.sim.paths import ALL_EXITS, OPEN, dijkstra, exit_bit
+from mrscore.sim.planning import segment_hits_occupied, start_exits
+
+
+def _simulation(ref: str, merger: str, seed: int) -> FleetSimulation:
+    setup = load_setup(ref)
+    gt = load_ground_truth(setup)
+    grid = gt.grid(setup.protocol.scoring_resolution_m, scoring_doors(setup, gt))
+    region = explorable_region(
+        grid.trinary(), start_cells(setup, grid), basis=setup.protocol.area_basis
+    )
+    options = SimOptions(merger=merger, seed=seed)
+    return FleetSimulation(
+        setup,
+        gt,
+        np.asarray(region, dtype=bool),
+        create_explorer("nearest_frontier"),
+        create_merger(merger),
+        options,
+    )
+
+
+def _run_until(sim: FleetSimulation, t_s: float) -> None:
+    try:
+        while sim.t < t_s and not sim.step():
+            pass
+    finally:
+        sim.world.close()
+
+
+def _most_repeated_goal(sim: FleetSimulation) -> int:
+    goals = Counter(
+        (e.robot, e.data["x_m"], e.data["y_m"]) for e in sim.fleet.events if e.kind == "goal"
+    )
+    return max(goals.values())
+
+
+def test_robots_pressed_against_a_thin_wall_do_not_plan_through_it() -> None:
+    # zigzag-n4, probabilistic merger, run 1 (seed 2016): from t = 100 s all four robots sat
+    # against the first thin wall, each planning straight through it to the corridor beyond
+    # and re-taking the same goals every 2 s; the run ended at 2000 s with 14.8 % explored.
+    sim = _simulation("paper2015/zigzag-n4-v1", "probabilistic", 2016)
+    _run_until(sim, 400.0)
+    assert sim.coverage() > 0.3  # 0.148 at 400 s (and at 2000 s) with the livelock
+    assert _most_repeated_goal(sim) < 20  # was over 60 by 400 s
+    # They left the first corridor (west of the wall at x = -32).
+    assert all(r.x > -31.9 for r in sim.robots)
+
+
+def test_a_robot_whose_teammates_close_the_only_way_out_does_not_idle() -> None:
+    # maze-n3, greedy merger, run 2 (seed 2017): at 265 s robot_0 found every frontier cut off
+    # by its teammates behind it and stopped in a door as idle; the two others, blocked by
+    # it, re-took the same goals until the timeout (87.7 % explored).
+    sim = _simulation("paper2015/maze-n3-v1", "greedy", 2017)
+    _run_until(sim, 400.0)
+    assert not [e for e in sim.fleet.events if e.kind == "idle"]
+    assert sim.coverage() > 0.89  # 0.877 from 265 s on with the livelock
+    assert _most_repeated_goal(sim) < 20
+
+
+def test_line_of_sight_fleet_explores_the_maze_without_idling() -> None:
+    # comms/maze-line-of-sight-n6 (seed 101, its first run): five of six robots declared
+    # themselves idle between 52 s and 398 s and the run timed out at 96.6 %.
+    sim = _simulation("comms/maze-line-of-sight-n6-v1", "greedy", 101)
+    _run_until(sim, 600.0)
+    assert sim.status == "completed"
+    assert not [e for e in sim.fleet.events if e.kind == "idle"]
+
+
+def _wall_map() -> np.ndarray:
+    # 8 x 8 cells of 1 m, all FREE but for a one-cell wall along column 3.
+    lo = np.full((8, 8), -5.0, dtype=np.float32)
+    lo[:, 3] = 5.0
+    return lo
+
+
+def test_segment_test_sees_a_one_cell_wall() -> None:
+    lo = _wall_map()
+    assert segment_hits_occupied(lo, 2.5, 4.5, 4.5, 4.5)  # straight through it
+    assert segment_hits_occupied(lo, 2.9, 0.5, 4.1, 7.5)  # steeply through it
+    assert not segment_hits_occupied(lo, 0.5, 0.5, 2.9, 7.5)  # along it, on the free side
+    assert not segment_hits_occupied(lo, 4.5, 1.5, 7.5, 6.5)  # beyond it
+
+
+def test_start_exits_forbid_the_blocks_behind_a_wall_the_robot_touches() -> None:
+    lo = _wall_map()
+    # Blocks of 2 x 2 cells: the robot at x = 2.7 (block column 1) touches the wall, which
+    # lies in block column 1 too; block column 2 is open beyond it.
+    codes = np.full((4, 4), OPEN, dtype=np.uint8)
+    anchors = np.empty((16, 2))
+    for b in range(16):
+        col = b % 4
+        # A free cell of each block: the one off the wall in block column 1.
+        anchors[b] = (2 * col + (0.5 if col == 1 else 1.5), 2 * (b // 4) + 1.5)
+    start = 2 * 4 + 1  # row 2, column 1
+    exits = start_exits(lo, codes, anchors, start, 2.7, 4.6, 0.0, 0.0, 1.0)
+    for dr in (-1, 0, 1):
+        assert not exits & exit_bit(dr, 1)  # anchors at x = 5.5, behind the wall
+        assert exits & exit_bit(dr, -1)  # anchors at x = 1.5, on the robot's side
+    # Without the rule the nearest path steps from the start straight through the wall (the
+    # wall closes blocks only through its inflation, which the start block is exempt from).
+    goals = np.zeros((4, 4), dtype=np.uint8)
+    goals[2, 2] = 1
+    _, _, found = dijkstra(codes, start, goals, True, ALL_EXITS)
+    # With every other block open the search goes round: reached, but not straight from the
+    # start.
+    _, parent, found = dijkstra(codes, start, goals, True, exits)
+    assert found == 2 * 4 + 2
+    assert parent[found] != start
+
+
+@pytest.mark.parametrize("exits", [ALL_EXITS, 0])
+def test_start_exits_leave_other_blocks_alone(exits: int) -> None:
+    codes = np.full((3, 3), OPEN, dtype=np.uint8)
+    goals = np.zeros((3, 3), dtype=np.uint8)
+    goals[2, 2] = 1
+    dist, _, found = dijkstra(codes, 0, goals, True, exits)
+    assert (found == 8) == (exits == ALL_EXITS)
+    if exits == 0:
+        assert np.isinf(dist[1:]).all()  # the start's exits only: nothing else is reached
