@@ -19,12 +19,15 @@ from mrscore.cli.app import app
 from mrscore.errors import MrscoreError
 
 #: CLI modules, each registering its verbs on :data:`app` when imported.
-_VERB_MODULES = ("validate", "spec", "setups", "score", "run", "report", "leaderboard")
+_VERB_MODULES = (
+    "validate", "spec", "setups", "score", "run", "report", "reproduce", "leaderboard",
+)  # fmt: skip
 
 #: The module that registers each top-level verb (or group of verbs).
 _MODULE_OF_VERB = {
     "leaderboard": "leaderboard",
     "report": "report",
+    "reproduce": "reproduce",
     "run": "run",
     "score": "score",
     "setups": "setups",
