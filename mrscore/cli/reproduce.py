@@ -36,7 +36,7 @@ def reproduce_command(
 
     from mrscore.errors import SpecError, problem
     from mrscore.scoring.results import read_results
-    from mrscore.stats.reproduction import check_findings
+    from mrscore.stats.reproduction import check_findings, run_outcomes
 
     if results.is_dir():
         table_path = results / "results.parquet"
@@ -61,10 +61,16 @@ def reproduce_command(
         verdicts = check_findings(
             table, runs_dir=runs_dir, alpha=alpha, seed=seed, progress=progress
         )
+    outcomes = run_outcomes(table, runs_dir)
     if as_json:
-        typer.echo(json.dumps([v.as_dict() for v in verdicts], indent=2, ensure_ascii=False))
+        doc = {"runs": outcomes, "findings": [v.as_dict() for v in verdicts]}
+        typer.echo(json.dumps(doc, indent=2, ensure_ascii=False))
         return
     out = Console(highlight=False)
+    total = sum(outcomes.values())
+    out.print(
+        f"{total} runs: " + ", ".join(f"{n} {kind}" for kind, n in sorted(outcomes.items()))
+    )
     colour = {True: "green", False: "red", None: "yellow"}
     for v in verdicts:
         out.print(f"[bold]{v.finding}[/bold] [{colour[v.holds]}]{v.label}[/]: {v.claim}")

@@ -21,6 +21,7 @@ of no difference, so F1 also asks the medians to agree within :data:`EQUIVALENCE
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -490,6 +491,46 @@ def top_shares(
     return out
 
 
+#: A failed run "stopped progressing" when its coverage grew less than this (a fraction of E)...
+STALL_GAIN = 0.005
+#: ...over this last share of its duration.
+STALL_WINDOW = 0.2
+
+
+def failure_cause(curve: Sequence[Sequence[float]]) -> str:
+    """Why a run failed, from its coverage curve c(t) (pairs t, fraction): ``no progress``
+    when the coverage grew less than :data:`STALL_GAIN` over the last :data:`STALL_WINDOW`
+    of the run, else ``timeout while exploring``."""
+    if len(curve) < 2:
+        return "no progress"
+    t = np.asarray([p[0] for p in curve], dtype=float)
+    c = np.asarray([p[1] for p in curve], dtype=float)
+    start = t[-1] - STALL_WINDOW * (t[-1] - t[0])
+    before = float(np.interp(start, t, c))
+    return "no progress" if c[-1] - before < STALL_GAIN else "timeout while exploring"
+
+
+def run_outcomes(table: pa.Table, runs_dir: Path | None) -> dict[str, int]:
+    """How the runs of a results table ended: ``success``, ``timeout while exploring``,
+    ``no progress`` (see :func:`failure_cause`; needs the run folders' scorecards, else
+    ``failed``) and ``crashed``."""
+    runs = runs_of(table)
+    out: dict[str, int] = {}
+    for run_id, run in sorted(runs.items()):
+        if run.success:
+            kind = "success"
+        else:
+            kind = "failed"
+            card = None if runs_dir is None else Path(runs_dir) / run_id / "scorecard.json"
+            if card is not None and card.is_file():
+                data = json.loads(card.read_text(encoding="utf-8"))
+                kind = failure_cause(data.get("coverage_curve") or [])
+            elif runs_dir is not None:
+                kind = "crashed"
+        out[kind] = out.get(kind, 0) + 1
+    return out
+
+
 def check_findings(
     table: pa.Table,
     *,
@@ -533,7 +574,9 @@ __all__ = [
     "check_f5",
     "check_findings",
     "contribution_shares",
+    "failure_cause",
     "holm",
+    "run_outcomes",
     "runs_of",
     "top_shares",
 ]

@@ -18,7 +18,12 @@ from mrscore.maps.grid import OccupancyGrid
 from mrscore.runlog.io import write_runlog
 from mrscore.runlog.model import MapSnapshot
 from mrscore.scoring.results import RESULTS_SCHEMA, write_results
-from mrscore.stats.reproduction import check_findings, contribution_shares, holm
+from mrscore.stats.reproduction import (
+    check_findings,
+    contribution_shares,
+    failure_cause,
+    holm,
+)
 
 SIZES = (1, 2, 4, 6, 8, 11, 14, 20, 25, 30)
 TERRAINS = ("loop", "cross", "zigzag", "maze")
@@ -190,7 +195,9 @@ def test_reproduce_prints_the_verdicts_of_a_results_file(
     monkeypatch.setattr(sys, "argv", ["mrscore", "reproduce", str(path), "--json"])
     with pytest.raises(SystemExit):
         main()
-    got = {v["finding"]: v["verdict"] for v in json.loads(capsys.readouterr().out)}
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["runs"] == {"success": len(TERRAINS) * len(SIZES) * 2 * 5}
+    got = {v["finding"]: v["verdict"] for v in doc["findings"]}
     assert got == {
         "F1": "holds", "F2": "holds", "F3": "holds", "F4": "holds", "F5": "untested",
     }  # fmt: skip
@@ -205,3 +212,11 @@ def test_reproduce_refuses_a_folder_without_results_in_one_line(
     assert exc.value.code == 1
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "holds no results.parquet" in err
+
+
+def test_a_failed_run_is_told_stalled_from_still_exploring() -> None:
+    rising = [(0.0, 0.0), (1000.0, 0.5), (1600.0, 0.8), (2000.0, 0.95)]
+    stalled = [(0.0, 0.0), (300.0, 0.877), (2000.0, 0.879)]
+    assert failure_cause(rising) == "timeout while exploring"
+    assert failure_cause(stalled) == "no progress"
+    assert failure_cause([]) == "no progress"
