@@ -66,7 +66,7 @@ def reproduce_command(
         doc = {"runs": outcomes, "findings": [v.as_dict() for v in verdicts]}
         typer.echo(json.dumps(doc, indent=2, ensure_ascii=False))
         return
-    out = Console(highlight=False)
+    out = Console(highlight=False, soft_wrap=True)
     total = sum(outcomes.values())
     out.print(
         f"{total} runs: " + ", ".join(f"{n} {kind}" for kind, n in sorted(outcomes.items()))

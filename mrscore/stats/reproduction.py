@@ -15,8 +15,9 @@ successful one). With five runs per setup a test per setup has no power after a 
 for 120 setups (the smallest two-sided Mann–Whitney p of 5 against 5 runs is 0.008, times
 120), so the merger comparisons (F1, F4) pair the two mergers' medians fleet size by fleet
 size and test the differences with Wilcoxon's signed-rank test, one test per terrain and
-metric, Holm-corrected over the tests of the finding. A non-significant test is not evidence
-of no difference, so F1 also asks the medians to agree within :data:`EQUIVALENCE_MARGIN`.
+metric, Holm-corrected over the tests of the finding. A non-significant difference test is
+not evidence of no difference (with too few runs it cannot fail), so F1 is an equivalence
+test: the medians agree within :data:`EQUIVALENCE_MARGIN` (two one-sided tests).
 """
 
 from __future__ import annotations
@@ -208,8 +209,9 @@ def check_f1(runs: Sequence[_Run], alpha: float) -> Verdict:
         "cost and efficiency"
     )
     test = (
-        "per terrain and metric, Wilcoxon signed-rank over fleet sizes of the difference of "
-        f"the two mergers' medians, Holm-corrected; and medians within ±{EQUIVALENCE_MARGIN:.0%}"
+        "per terrain and metric, an equivalence test (two one-sided Wilcoxon signed-rank "
+        "tests over fleet sizes) that the two mergers' medians differ by less than "
+        f"±{EQUIVALENCE_MARGIN:.0%}, Holm-corrected; the difference test is shown beside it"
     )
     pair = _mergers(runs)
     if pair is None:
@@ -219,21 +221,30 @@ def check_f1(runs: Sequence[_Run], alpha: float) -> Verdict:
         return Verdict(
             "F1", claim, test, None, f"needs both mergers at {MIN_PAIRS} or more fleet sizes"
         )
-    adjusted = holm([t.p for t in tests])
-    significant = [t for t, p in zip(tests, adjusted, strict=True) if p < alpha]
-    worst = max(max(abs(x) for x in t.rel) for t in tests)
-    median_rel = max(abs(float(np.median(t.rel))) for t in tests)
-    holds = not significant and median_rel <= EQUIVALENCE_MARGIN
+    margin = EQUIVALENCE_MARGIN
+    equivalence = [
+        max(
+            _signed_rank([r + margin for r in t.rel], "greater"),
+            _signed_rank([r - margin for r in t.rel], "less"),
+        )
+        for t in tests
+    ]
+    eq_adjusted = holm(equivalence)
+    diff_adjusted = holm([t.p for t in tests])
+    equivalent = [p < alpha for p in eq_adjusted]
+    differ = sum(p < alpha for p in diff_adjusted)
     details = tuple(
         f"{t.terrain} {_SHORT[t.metric]}: median difference {float(np.median(t.rel)):+.1%} "
-        f"over {len(t.sizes)} fleet sizes, p = {_fmt_p(p)} (Holm)"
-        for t, p in zip(tests, adjusted, strict=True)
+        f"over {len(t.sizes)} fleet sizes; equivalent within ±{margin:.0%}: p = {_fmt_p(pe)}"
+        f"{'' if ok else ' ✗'}; different: p = {_fmt_p(pd)} (Holm)"
+        for t, pe, pd, ok in zip(tests, eq_adjusted, diff_adjusted, equivalent, strict=True)
     )
     stat = (
-        f"{len(significant)} of {len(tests)} tests significant at α = {alpha}; largest median "
-        f"relative difference {median_rel:.1%} (largest at one fleet size {worst:.1%})"
+        f"{sum(equivalent)} of {len(tests)} comparisons equivalent within ±{margin:.0%} at "
+        f"α = {alpha}; {differ} of {len(tests)} detectably different (a difference smaller "
+        "than the margin can be both)"
     )
-    return Verdict("F1", claim, test, holds, stat, details)
+    return Verdict("F1", claim, test, all(equivalent), stat, details)
 
 
 def check_f2(runs: Sequence[_Run], alpha: float) -> Verdict:
