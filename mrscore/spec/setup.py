@@ -9,9 +9,16 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import Field, PrivateAttr, Strict, model_validator
+from pydantic import (
+    Field,
+    PrivateAttr,
+    SerializerFunctionWrapHandler,
+    Strict,
+    model_serializer,
+    model_validator,
+)
 from pydantic_core import PydanticCustomError
 
 from mrscore.spec.base import SpecModel
@@ -90,6 +97,48 @@ class OdometryNoise(SpecModel):
     rotation_std_rad: NonNegativeFloat = 0.0
 
 
+class Navigation(SpecModel):
+    """Factors of a robot's navigation stack that the reference simulator otherwise idealises
+    (docs/simulator.md, "Navigation factors"). Each is off unless set: ``None`` (or ``false``)
+    keeps the simulator's own behaviour, so a setup turns on only the factors it models."""
+
+    #: Give a goal up after this long without 0.5 m of progress, seconds (simulator: 10 s).
+    progress_timeout_s: PositiveFloat | None = None
+    #: How long a given-up goal is avoided, seconds (simulator: 30 s).
+    blacklist_s: PositiveFloat | None = None
+    #: Frontier targets this close to a given-up goal are avoided with it, metres
+    #: (simulator: 1 m).
+    blacklist_radius_m: PositiveFloat | None = None
+    #: Largest change of the linear speed per second, m/s² (None: speed changes at once).
+    max_linear_accel_m_s2: PositiveFloat | None = None
+    #: Largest change of the angular speed per second, rad/s² (None: at once).
+    max_angular_accel_rad_s2: PositiveFloat | None = None
+    #: Plan around the teammates the laser sees (within ``obstacle_range_m``, in line of
+    #: sight), instead of around the teammates the robot communicates with.
+    peers_as_obstacles: Annotated[bool, Strict()] = False
+    #: How far obstacles are inflated for planning, metres: the wall inflation, and the
+    #: margin around a teammate seen as an obstacle (None: footprint radius plus the
+    #: planner's clearance).
+    inflation_radius_m: PositiveFloat | None = None
+    #: Teammates within this distance are seen as obstacles, metres (None: the laser's
+    #: ``max_range_m``); only with ``peers_as_obstacles``.
+    obstacle_range_m: PositiveFloat | None = None
+
+    @model_validator(mode="after")
+    def _range_needs_peers(self) -> Navigation:
+        if self.obstacle_range_m is not None and not self.peers_as_obstacles:
+            msg = (
+                "teammates are seen as obstacles only with peers_as_obstacles; set "
+                "peers_as_obstacles: true, or leave obstacle_range_m out"
+            )
+            raise PydanticCustomError(
+                "navigation_field_unused",
+                msg,
+                {"field_path": "obstacle_range_m", "field_value": self.obstacle_range_m},
+            )
+        return self
+
+
 class RobotType(SpecModel):
     """One kind of robot of the fleet. Heterogeneous fleets list several."""
 
@@ -102,6 +151,48 @@ class RobotType(SpecModel):
     #: Pose the robot maps at: the true pose (a perfect localiser, e.g. converged SLAM) or its
     #: own dead-reckoned odometry, so that odometry drift shows in map quality.
     localization: Literal["perfect", "dead_reckoning"] = "perfect"
+    #: Navigation factors of a real stack (all off when absent).
+    navigation: Navigation | None = None
+
+    @model_serializer(mode="wrap")
+    def _without_absent_navigation(self, handler: SerializerFunctionWrapHandler) -> Any:
+        # A robot type without navigation factors dumps as it did before the block existed,
+        # so that its canonical JSON, and the hash of every setup written before, is unchanged.
+        data = handler(self)
+        if self.navigation is None and isinstance(data, dict):
+            data.pop("navigation", None)
+        return data
+
+    @model_validator(mode="after")
+    def _navigation_consistent(self) -> RobotType:
+        nav = self.navigation
+        if nav is None:
+            return self
+        radius = self.locomotion.footprint_radius_m
+        if nav.inflation_radius_m is not None and nav.inflation_radius_m < radius:
+            msg = (
+                f"below the footprint radius of {radius:g} m, so plans would lead the body into "
+                f"walls; give at least {radius:g} m, or leave it out"
+            )
+            raise PydanticCustomError(
+                "inflation_below_footprint",
+                msg,
+                {
+                    "field_path": "navigation.inflation_radius_m",
+                    "field_value": nav.inflation_radius_m,
+                },
+            )
+        if nav.obstacle_range_m is not None and nav.obstacle_range_m > self.laser.max_range_m:
+            msg = (
+                f"beyond the laser's max_range_m of {self.laser.max_range_m:g} m, which sees no "
+                f"farther; give at most {self.laser.max_range_m:g} m, or leave it out"
+            )
+            raise PydanticCustomError(
+                "obstacle_range_beyond_laser",
+                msg,
+                {"field_path": "navigation.obstacle_range_m", "field_value": nav.obstacle_range_m},
+            )
+        return self
 
 
 # --------------------------------------------------------------------------- fleet

@@ -54,6 +54,20 @@ def test_errors_exit_1_one_line_each_and_plain_when_piped(world: Path) -> None:
     assert "\x1b[" not in result.output
 
 
+def test_a_bad_navigation_value_exits_1_with_one_line_naming_it(world: Path) -> None:
+    doc = yaml.safe_load((world / "room.setup.yaml").read_text())
+    doc["robot_types"][0]["navigation"] = {"progress_timeout_s": -3.0, "blacklist_s": 30.0}
+    bad = world / "bad_navigation.yaml"
+    bad.write_text(yaml.safe_dump(doc))
+    result = runner.invoke(app, ["validate", str(bad)])
+    assert result.exit_code == 1
+    assert result.output.splitlines() == [
+        f"error: {bad}: robot_types.0.navigation.progress_timeout_s = -3.0: input should be "
+        "greater than 0; give a value above 0 seconds",
+        "1 file, 1 error, 0 warnings",
+    ]
+
+
 def test_warnings_pass_unless_strict(world: Path) -> None:
     slow = _with(world, "slow.yaml", timeout_s=5)
     result = runner.invoke(app, ["validate", str(slow)])
