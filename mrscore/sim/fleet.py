@@ -85,7 +85,7 @@ class FleetSimulation:
         self.sensing = SensingStage(self.fleet, self.world)
         self.mapping = MappingStage(self.fleet, self.sensing.consts)
         self.exchange = ExchangeStage(self.fleet, merger)
-        self.planning = PlanningStage(self.fleet, explorer)
+        self.planning = PlanningStage(self.fleet, explorer, self.world)
         self.motion = MotionStage(self.fleet, self.world, self.mapping)
         self.recording = RecordingStage(self.fleet)
         explorer.reset(self.options.seed)

@@ -37,10 +37,13 @@ def build_setup(
     events: list[dict[str, Any]] | None = None,
     target: float = 0.95,
     holonomic: bool = False,
+    max_linear_speed_m_s: float = 1.2,
+    navigation: dict[str, Any] | None = None,
     setup_id: str = "test/room-v1",
 ) -> Setup:
     """A setup of a closed ``width_m`` x ``height_m`` room with the origin at its lower-left
-    corner; ``starts`` are the robots' (x, y)."""
+    corner; ``starts`` are the robots' (x, y); ``navigation`` is the robot type's navigation
+    block (left out when None)."""
     t = 0.2
     outer = [
         (0.0, 0.0, width_m, t),
@@ -66,7 +69,7 @@ def build_setup(
                 "name": "bot",
                 "locomotion": {
                     "model": "holonomic" if holonomic else "differential_drive",
-                    "max_linear_speed_m_s": 1.2,
+                    "max_linear_speed_m_s": max_linear_speed_m_s,
                     "max_angular_speed_rad_s": 5.24,
                     "footprint_radius_m": 0.25,
                 },
@@ -100,4 +103,6 @@ def build_setup(
             "scoring_resolution_m": 0.2,
         },
     }
+    if navigation is not None:
+        data["robot_types"][0]["navigation"] = navigation
     return Setup.model_validate(data).with_base_dir(folder)

@@ -4,8 +4,10 @@ Replanning is event-driven: a robot plans when it has no goal, reaches it, its g
 the blocks around it are no longer frontiers (checked after each map change), an obstacle
 appears on the next stretch of its path, it has been blocked for :data:`BLOCKED_REPLAN_S`, or
 it did not move :data:`PROGRESS_DISTANCE_M` in :data:`PROGRESS_TIMEOUT_S` (the goal is then
-avoided for :data:`BLACKLIST_S`, as is a goal reached while still a frontier). A plan updates
-the robot's planning grid (:class:`mrscore.sim.planning.PlanningState`), builds the
+avoided for :data:`BLACKLIST_S`, as is a goal reached while still a frontier); a robot type's
+navigation factors replace these two times and :data:`BLACKLIST_RADIUS_M` (the resolved values
+are on :class:`~mrscore.sim.stages.state.RobotState`). A plan updates the robot's planning grid
+(:class:`mrscore.sim.planning.PlanningState`), builds the
 :class:`~mrscore.sim.explorers.FrontierView` of its goal candidates and asks the explorer.
 """
 
@@ -16,33 +18,68 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+from mrscore.sim.comms import walls_crossed
 from mrscore.sim.explorers import Explorer, FrontierView, PeerInfo
 from mrscore.sim.frontiers import MIN_FRONTIER_CELLS, block_is_frontier
 from mrscore.sim.planning import CLOSED, PlanningState, path_blocked, start_exits
-from mrscore.sim.stages.state import FleetState, RobotState
+from mrscore.sim.stages.state import (
+    BLACKLIST_RADIUS_M,
+    BLACKLIST_S,
+    PROGRESS_TIMEOUT_S,
+    FleetState,
+    RobotState,
+)
+from mrscore.sim.stages.world import WorldStage
 
 #: A goal closer than this (metres, estimated pose) is reached.
 GOAL_TOLERANCE_M = 0.6
 #: Replan after being blocked by a contact this long, seconds.
 BLOCKED_REPLAN_S = 2.0
-#: Give up a goal after this long without moving PROGRESS_DISTANCE_M, seconds.
-PROGRESS_TIMEOUT_S = 10.0
+#: Progress that resets the give-up timer (PROGRESS_TIMEOUT_S, or the robot type's
+#: ``navigation.progress_timeout_s``), metres.
 PROGRESS_DISTANCE_M = 0.5
-#: A given-up goal (and targets within BLACKLIST_RADIUS_M of it) is avoided this long, seconds.
-BLACKLIST_S = 30.0
-BLACKLIST_RADIUS_M = 1.0
 #: A robot without a reachable frontier asks its explorer again after this long, seconds.
 IDLE_RETRY_S = 1.0
 #: How many upcoming waypoints are checked for newly seen obstacles.
 PATH_CHECK_WAYPOINTS = 10
 
 
-class PlanningStage:
-    """Decides who replans and gives them goals and paths."""
+def close_discs(
+    trav: npt.NDArray[np.uint8],
+    discs: npt.NDArray[np.float64],
+    block_m: float,
+    origin_xy_m: tuple[float, float],
+) -> None:
+    """Mark :data:`~mrscore.sim.paths.CLOSED` in the planning grid ``trav`` (in place) every
+    block whose square comes closer than a disc's radius to its centre (``discs``: rows x, y,
+    radius, metres), as an obstacle inflated by that radius closes every cell it reaches."""
+    nr, nc = trav.shape
+    for x, y, radius in discs.tolist():
+        c0 = max(0, math.floor((x - radius - origin_xy_m[0]) / block_m))
+        c1 = min(nc - 1, math.floor((x + radius - origin_xy_m[0]) / block_m))
+        r0 = max(0, math.floor((y - radius - origin_xy_m[1]) / block_m))
+        r1 = min(nr - 1, math.floor((y + radius - origin_xy_m[1]) / block_m))
+        for br in range(r0, r1 + 1):
+            lo_y = origin_xy_m[1] + br * block_m
+            gap_y = max(0.0, lo_y - y, y - (lo_y + block_m))
+            for bc in range(c0, c1 + 1):
+                lo_x = origin_xy_m[0] + bc * block_m
+                gap_x = max(0.0, lo_x - x, x - (lo_x + block_m))
+                if gap_x * gap_x + gap_y * gap_y < radius * radius:
+                    trav[br, bc] = CLOSED
 
-    def __init__(self, fleet: FleetState, explorer: Explorer) -> None:
+
+class PlanningStage:
+    """Decides who replans and gives them goals and paths. ``world`` (the run's world stage)
+    is needed when a robot type sees its teammates as obstacles (they are seen in line of
+    sight on its current ground truth)."""
+
+    def __init__(
+        self, fleet: FleetState, explorer: Explorer, world: WorldStage | None = None
+    ) -> None:
         self.fleet = fleet
         self.explorer = explorer
+        self.world = world
 
     def plan(self) -> None:
         """Check every robot's goal and replan those that need it."""
@@ -69,7 +106,7 @@ class PlanningStage:
                 ):
                     # Reached but still a frontier: its unknown cells cannot be seen from
                     # here (e.g. the inside of a wall), so do not come back at once.
-                    r.blacklist.append((r.goal_xy[0], r.goal_xy[1], t + BLACKLIST_S))
+                    r.blacklist.append((r.goal_xy[0], r.goal_xy[1], t + r.blacklist_s))
             elif (
                 r.map_changed
                 and r.goal_block is not None
@@ -79,9 +116,9 @@ class PlanningStage:
                 )
             ):
                 r.replan = True
-            if r.goal_xy is not None and t - r.progress_t > PROGRESS_TIMEOUT_S:
+            if r.goal_xy is not None and t - r.progress_t > r.progress_timeout_s:
                 r.progress_t = t
-                r.blacklist.append((r.goal_xy[0], r.goal_xy[1], t + BLACKLIST_S))
+                r.blacklist.append((r.goal_xy[0], r.goal_xy[1], t + r.blacklist_s))
                 fleet.event("goal_abandoned", r.rid, x_m=r.goal_xy[0], y_m=r.goal_xy[1])
                 r.replan = True
             if r.blocked_since is not None and t - r.blocked_since > BLOCKED_REPLAN_S:
@@ -129,23 +166,88 @@ class PlanningStage:
         """The :class:`FrontierView` of robot ``i`` (``r``) asking for a goal now: its
         planning grid brought up to date, its goal candidates and the peers it hears.
 
-        Teammates it hears are planned around; when they leave it no reachable frontier (a
-        teammate in the only door), the view is the one without them: a robot waits idle only
-        when its own map has no frontier it can reach."""
+        Teammates it hears are planned around (or, with the robot type's
+        ``navigation.peers_as_obstacles``, the teammates its laser sees: :meth:`seen_peers`);
+        when they leave it no reachable frontier (a teammate in the only door), the view is the
+        one without them: a robot waits idle only when its own map has no frontier it can
+        reach."""
         fleet = self.fleet
         origin = fleet.origin
         r.replan = False
         if r.planning is None:
-            offr, offc = fleet.inflation[r.locomotion.footprint_radius_m]
+            offr, offc = fleet.inflation[r.inflation_key]
             r.planning = PlanningState(
                 fleet.shape, fleet.k, offr, offc, fleet.res, (origin[0], origin[1])
             )
         codes, anchors_m, clear, counts = r.planning.update(r.logodds)
-        links = np.flatnonzero(fleet.links[i])
-        view = self._view(i, r, codes, anchors_m, clear, counts, links)
-        if links.size and view.nearest() is None:
-            view = self._view(i, r, codes, anchors_m, clear, counts, links[:0])
+        if r.peer_obstacle_range_m is None:
+            links = np.flatnonzero(fleet.links[i])
+            view = self._view(i, r, codes, anchors_m, clear, counts, links)
+            if links.size and view.nearest() is None:
+                view = self._view(i, r, codes, anchors_m, clear, counts, links[:0])
+            return view
+        seen = self.seen_peers(i, r)
+        view = self._view(i, r, codes, anchors_m, clear, counts, seen_xy_r=seen)
+        if seen.shape[0] and view.nearest() is None:
+            view = self._view(i, r, codes, anchors_m, clear, counts, seen_xy_r=seen[:0])
         return view
+
+    def seen_peers(self, i: int, r: RobotState) -> npt.NDArray[np.float64]:
+        """The teammates robot ``i`` (``r``) sees as obstacles now: those within its
+        ``peer_obstacle_range_m`` with no OCCUPIED cell of the current ground truth between
+        the two (as the ``line_of_sight`` communication model), as rows x, y (in the robot's
+        map frame: where its laser puts them, seen from its estimated pose) and the disc
+        radius to close (their footprint radius plus its ``peer_margin_m``).
+
+        Raises:
+            SimulationError: the stage was built without the world stage.
+        """
+        fleet = self.fleet
+        reach = r.peer_obstacle_range_m
+        if reach is None:
+            return np.zeros((0, 3))
+        if self.world is None:
+            from mrscore.errors import SimulationError, problem
+
+            raise SimulationError(
+                problem(
+                    fleet.setup.id,
+                    "navigation.peers_as_obstacles",
+                    True,
+                    "the planning stage has no world stage to see teammates in",
+                    "build PlanningStage with the run's world stage",
+                )
+            )
+        occupied = self.world.occupied
+        ox, oy = fleet.origin[0], fleet.origin[1]
+        # The laser measures a teammate relative to the true pose; the robot places that
+        # offset at its estimated pose (the identity under perfect localization).
+        turn = r.eyaw - r.yaw
+        cos_t, sin_t = math.cos(turn), math.sin(turn)
+        out: list[tuple[float, float, float]] = []
+        for j, o in enumerate(fleet.robots):
+            if j == i:
+                continue
+            dx, dy = o.x - r.x, o.y - r.y
+            if math.hypot(dx, dy) > reach:
+                continue
+            walls = walls_crossed(
+                occupied,
+                (r.x - ox) / fleet.res,
+                (r.y - oy) / fleet.res,
+                (o.x - ox) / fleet.res,
+                (o.y - oy) / fleet.res,
+            )
+            if walls:
+                continue
+            out.append(
+                (
+                    r.ex + cos_t * dx - sin_t * dy,
+                    r.ey + sin_t * dx + cos_t * dy,
+                    o.locomotion.footprint_radius_m + r.peer_margin_m,
+                )
+            )
+        return np.asarray(out, dtype=np.float64).reshape(-1, 3)
 
     def _view(
         self,
@@ -155,20 +257,24 @@ class PlanningStage:
         anchors_m: npt.NDArray[np.float64],
         clear: npt.NDArray[np.uint8],
         counts: npt.NDArray[np.int32],
-        avoid: npt.NDArray[np.intp],
+        avoid: npt.NDArray[np.intp] | None = None,
+        seen_xy_r: npt.NDArray[np.float64] | None = None,
     ) -> FrontierView:
         """The view on the planning grid ``codes`` with the teammates ``avoid`` (fleet
-        indices) closed off."""
+        indices) closed off, or the discs ``seen_xy_r`` (rows x, y, radius: teammates seen as
+        obstacles, :meth:`seen_peers`)."""
         fleet = self.fleet
         origin = fleet.origin
         trav = codes.copy()
         # Teammates are not in the maps, but their positions are shared: plan around the ones
         # it can communicate with (its own block stays open).
-        for j in avoid:
+        for j in avoid if avoid is not None else ():
             o = fleet.robots[j]
             br = math.floor((o.ey - origin[1]) / fleet.block_m)
             bc = math.floor((o.ex - origin[0]) / fleet.block_m)
             trav[max(0, br - 1) : br + 2, max(0, bc - 1) : bc + 2] = CLOSED
+        if seen_xy_r is not None and seen_xy_r.shape[0]:
+            close_discs(trav, seen_xy_r, fleet.block_m, (origin[0], origin[1]))
         # Goals only where the block centre is clear of walls: a frontier hugging a wall is
         # mostly the wall's unseen inside, and chasing those costs long detours; passages
         # narrower than a block still plan through their anchors.
@@ -180,7 +286,7 @@ class PlanningStage:
             cx = origin[0] + (np.arange(nc) + 0.5) * fleet.block_m
             for bx, by, _ in r.blacklist:
                 near = (cy[:, None] - by) ** 2 + (cx[None, :] - bx) ** 2
-                goal_mask &= near > BLACKLIST_RADIUS_M**2
+                goal_mask &= near > r.blacklist_radius_m**2
         blocks = np.flatnonzero(goal_mask.ravel()).astype(np.int64)
         peers = {
             fleet.robots[j].rid: PeerInfo(
@@ -249,4 +355,5 @@ __all__ = [
     "PROGRESS_DISTANCE_M",
     "PROGRESS_TIMEOUT_S",
     "PlanningStage",
+    "close_discs",
 ]

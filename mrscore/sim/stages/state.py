@@ -19,11 +19,25 @@ from mrscore.errors import SimulationError, problem
 from mrscore.maps.grid import OccupancyGrid
 from mrscore.runlog.model import RunEvent
 from mrscore.sim.lidar import LaserModel
-from mrscore.sim.planning import PlanningState, block_size, disc_offsets, inflation_offsets
-from mrscore.spec.setup import Locomotion, Setup
+from mrscore.sim.planning import (
+    CLEARANCE_M,
+    PlanningState,
+    block_size,
+    disc_offsets,
+    inflation_offsets,
+)
+from mrscore.spec.setup import Locomotion, RobotType, Setup
 
 #: Simulation step, seconds. Lasers faster than 1 / DT_S scan once per step.
 DT_S = 0.1
+
+#: Give up a goal after this long without moving the planning stage's progress distance,
+#: seconds (a robot type's ``navigation.progress_timeout_s`` replaces it).
+PROGRESS_TIMEOUT_S = 10.0
+#: A given-up goal (and targets within BLACKLIST_RADIUS_M of it) is avoided this long, seconds
+#: (``navigation.blacklist_s`` and ``navigation.blacklist_radius_m`` replace them).
+BLACKLIST_S = 30.0
+BLACKLIST_RADIUS_M = 1.0
 
 #: Row and column offsets of the cells of a disc (a footprint or an inflation).
 Offsets = tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]
@@ -66,6 +80,51 @@ class RobotState:
     same_pose_scans: int = 0
     force_scan: bool = False
     planning: PlanningState | None = None
+    #: The give-up rule: the robot type's navigation factors, else the simulator's own.
+    progress_timeout_s: float = PROGRESS_TIMEOUT_S
+    blacklist_s: float = BLACKLIST_S
+    blacklist_radius_m: float = BLACKLIST_RADIUS_M
+    #: Largest change of the linear and angular speed per second (inf: changes at once).
+    max_linear_accel_m_s2: float = math.inf
+    max_angular_accel_rad_s2: float = math.inf
+    #: Planning around teammates: None, around the teammates it communicates with; else
+    #: around those the laser sees within this range, metres, each closed as a disc of its
+    #: footprint radius plus :attr:`peer_margin_m`.
+    peer_obstacle_range_m: float | None = None
+    peer_margin_m: float = 0.0
+    #: Key of :attr:`FleetState.inflation`: the wall inflation's radius and clearance, metres.
+    inflation_key: tuple[float, float] = (0.0, CLEARANCE_M)
+
+
+def navigation_factors(rtype: RobotType) -> dict[str, Any]:
+    """The :class:`RobotState` fields that robot type ``rtype``'s navigation factors set
+    (docs/simulator.md, "Navigation factors"): each factor it leaves out keeps the simulator's
+    own value."""
+    radius = rtype.locomotion.footprint_radius_m
+    nav = rtype.navigation
+    if nav is None:
+        return {"inflation_key": (radius, CLEARANCE_M)}
+    inflation = nav.inflation_radius_m
+    out: dict[str, Any] = {
+        # With inflation_radius_m, obstacles are inflated by exactly that much (it includes
+        # the footprint); else by the footprint radius plus the planner's clearance.
+        "inflation_key": (radius, CLEARANCE_M) if inflation is None else (inflation, 0.0),
+        "peer_margin_m": radius + CLEARANCE_M if inflation is None else inflation,
+    }
+    if nav.progress_timeout_s is not None:
+        out["progress_timeout_s"] = nav.progress_timeout_s
+    if nav.blacklist_s is not None:
+        out["blacklist_s"] = nav.blacklist_s
+    if nav.blacklist_radius_m is not None:
+        out["blacklist_radius_m"] = nav.blacklist_radius_m
+    if nav.max_linear_accel_m_s2 is not None:
+        out["max_linear_accel_m_s2"] = nav.max_linear_accel_m_s2
+    if nav.max_angular_accel_rad_s2 is not None:
+        out["max_angular_accel_rad_s2"] = nav.max_angular_accel_rad_s2
+    if nav.peers_as_obstacles:
+        reach = nav.obstacle_range_m
+        out["peer_obstacle_range_m"] = rtype.laser.max_range_m if reach is None else reach
+    return out
 
 
 class FleetState:
@@ -163,12 +222,15 @@ class FleetState:
                     eyaw=pose.yaw_rad,
                     logodds=logodds,
                     first_known=first_known,
+                    **navigation_factors(rtype),
                 )
             )
         radii = {r.locomotion.footprint_radius_m for r in self.robots}
-        #: Inflation offsets (planning) and footprint offsets (mapping) by footprint radius.
-        self.inflation: dict[float, Offsets] = {
-            rad: inflation_offsets(rad, self.res) for rad in radii
+        #: Inflation offsets of the planning grid by (radius, clearance) in metres
+        #: (:attr:`RobotState.inflation_key`), and footprint offsets (mapping) by footprint radius.
+        self.inflation: dict[tuple[float, float], Offsets] = {
+            key: inflation_offsets(key[0], self.res, key[1])
+            for key in sorted({r.inflation_key for r in self.robots})
         }
         self.footprints: dict[float, Offsets] = {rad: disc_offsets(rad / self.res) for rad in radii}
 
@@ -196,4 +258,13 @@ class FleetState:
         return max(r.known_e for r in self.robots) / self.explorable_cells
 
 
-__all__ = ["DT_S", "FleetState", "Offsets", "RobotState"]
+__all__ = [
+    "BLACKLIST_RADIUS_M",
+    "BLACKLIST_S",
+    "DT_S",
+    "PROGRESS_TIMEOUT_S",
+    "FleetState",
+    "Offsets",
+    "RobotState",
+    "navigation_factors",
+]
