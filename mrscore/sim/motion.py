@@ -5,8 +5,10 @@ and the contact rule of :mod:`mrscore.sim.stages.motion` describe: advance the
 look-ahead waypoint, compute the command, integrate it over one step at the true heading, and
 refuse a step that would bring the body (or the laser's ray starts) closer than the keep-out
 distance to a wall or into another robot or moving obstacle, sliding along a wall when one
-axis of the step stays clear. Robots move one after the other, so a robot sees the positions
-its predecessors in the fleet order already took in this step. Then every robot's odometry
+axis of the step stays clear. A robot type with acceleration limits (its navigation factors)
+reaches the command only as fast as they allow from its velocity of the last step. Robots
+move one after the other, so a robot sees the positions its predecessors in the fleet order
+already took in this step. Then every robot's odometry
 reports the step with the spec's noise (see :mod:`mrscore.sim.odometry`) and dead reckoning
 composes it into the estimated pose.
 
@@ -202,6 +204,9 @@ def move_fleet(
     v_max: FloatArray,
     w_max: FloatArray,
     holonomic: npt.NDArray[np.bool_],
+    a_max: FloatArray,
+    alpha_max: FloatArray,
+    vel: FloatArray,
     radii: FloatArray,
     keep: FloatArray,
     perfect: npt.NDArray[np.bool_],
@@ -219,7 +224,8 @@ def move_fleet(
     cols: int,
 ) -> tuple[IntArray, FloatArray, npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
     """Move every robot one step of ``dt`` seconds along its path, in place: the path
-    follower's command of every robot with a path, then :func:`move_by_commands`.
+    follower's command of every robot with a path, limited by its acceleration limits, then
+    :func:`move_by_commands`.
 
     Args:
         paths: (P, 2) every robot's waypoints, concatenated; robot ``i`` has rows
@@ -229,6 +235,11 @@ def move_fleet(
         est: (n, 3) estimated poses (updated: dead reckoning, or the true pose when
             ``perfect``).
         v_max, w_max, holonomic: the locomotion limits and model of every robot.
+        a_max, alpha_max: largest change of the linear (each of forward and lateral, m/s²)
+            and angular (rad/s²) velocity per second; ``inf``: the command is taken at once.
+        vel: (n, 3) every robot's velocity of the last step, forward, lateral (m/s) and
+            angular (rad/s) in the robot frame (updated: the command taken, 0 for a robot
+            without a path or whose step was refused).
         radii: footprint radii; ``keep``: distance every robot keeps from the walls.
         pos_std, rot_std: odometry noise of every robot; ``noise``: (3, n) standard normal draws.
         moving: (m, 3) moving obstacles as x, y, radius.
@@ -256,13 +267,28 @@ def move_fleet(
             v_max[i], w_max[i], holonomic[i], est[i, 0], est[i, 1], est[i, 2],
             path[k, 0], path[k, 1],
         )  # fmt: skip
+        # Without a limit (inf) the command is the follower's, untouched.
+        if not math.isinf(a_max[i]):
+            dv = a_max[i] * dt
+            v = min(max(v, vel[i, 0] - dv), vel[i, 0] + dv)
+            vl = min(max(vl, vel[i, 1] - dv), vel[i, 1] + dv)
+        if not math.isinf(alpha_max[i]):
+            dw = alpha_max[i] * dt
+            w = min(max(w, vel[i, 2] - dw), vel[i, 2] + dw)
         command[i, 0] = v
         command[i, 1] = vl
         command[i, 2] = w
-    return move_by_commands(
+    out = move_by_commands(
         dt, command, active, pose, est, radii, keep, perfect, pos_std, rot_std, noise, moving,
         edges, start, index, ox, oy, size, rows, cols,
     )  # fmt: skip
+    touched = out[0]
+    for i in range(n):
+        # A robot that stands still (no path) or was stopped by a contact has no speed left.
+        moved = touched[i] == FREE
+        for a in range(3):
+            vel[i, a] = command[i, a] if moved else 0.0
+    return out
 
 
 __all__ = ["FREE", "NO_PATH", "OTHER", "WALL", "move_by_commands", "move_fleet"]

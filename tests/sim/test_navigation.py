@@ -95,6 +95,84 @@ def test_blacklist_radius_keeps_targets_near_a_given_up_goal_out_of_the_view(
     assert near(wide, 3.0 - 0.3) == 0
 
 
+# --------------------------------------------------------------------------- acceleration
+
+
+def _drive(
+    tmp_path: Path, navigation: dict[str, Any] | None, target: tuple[float, float], steps: int
+) -> list[tuple[float, float, float]]:
+    """Poses of a robot starting still at (3, 2) facing +x, on a straight path to ``target``."""
+    setup = build_setup(
+        _dir(tmp_path), width_m=10.0, height_m=4.0, starts=((3.0, 2.0),), navigation=navigation
+    )
+    sim = _simulation(setup)
+    r = sim.robots[0]
+    r.path = np.asarray([[3.0, 2.0], target])
+    r.goal_xy = target
+    out = []
+    try:
+        for _ in range(steps):
+            sim.motion.move()
+            sim.fleet.t += 0.1
+            out.append((r.x, r.y, r.yaw))
+    finally:
+        sim.world.close()
+    return out
+
+
+def test_linear_acceleration_ramps_the_speed_up_from_standstill(tmp_path: Path) -> None:
+    poses = _drive(tmp_path / "a", {"max_linear_accel_m_s2": 2.5}, (8.0, 2.0), 6)
+    # 0.25 m/s more every 0.1 s step up to the 1.2 m/s top speed.
+    speeds = [0.25, 0.5, 0.75, 1.0, 1.2, 1.2]
+    expected = 3.0 + np.cumsum(np.asarray(speeds) * 0.1)
+    assert [p[0] for p in poses] == pytest.approx(expected.tolist(), abs=1e-12)
+    assert all(p[2] == 0.0 for p in poses)
+    # Without the limit it starts at top speed.
+    instant = _drive(tmp_path / "b", None, (8.0, 2.0), 2)
+    assert [p[0] for p in instant] == pytest.approx([3.12, 3.24], abs=1e-12)
+
+
+def test_angular_acceleration_ramps_a_turn_in_place(tmp_path: Path) -> None:
+    # The path goes straight up: the robot turns in place (heading error 90 degrees).
+    poses = _drive(tmp_path / "a", {"max_angular_accel_rad_s2": 3.2}, (3.0, 3.8), 3)
+    # 0.32 rad/s more every step, below the heading controller's 2.5 * error.
+    assert [p[2] for p in poses] == pytest.approx([0.032, 0.096, 0.192], abs=1e-9)
+    assert all(p[:2] == (3.0, 2.0) for p in poses)
+    instant = _drive(tmp_path / "b", None, (3.0, 3.8), 1)
+    assert instant[0][2] == pytest.approx(0.1 * 2.5 * math.pi / 2)
+
+
+def test_a_stopped_robot_starts_again_from_standstill(tmp_path: Path) -> None:
+    setup = build_setup(
+        tmp_path,
+        width_m=10.0,
+        height_m=4.0,
+        starts=((3.0, 2.0),),
+        navigation={"max_linear_accel_m_s2": 2.5},
+    )
+    sim = _simulation(setup)
+    r = sim.robots[0]
+    try:
+        r.path = np.asarray([[3.0, 2.0], [8.0, 2.0]])
+        for _ in range(3):
+            sim.motion.move()
+        m = sim.motion._arrays
+        assert m is not None and m.vel[0, 0] == pytest.approx(0.75)
+        # No path: it stands still, and its speed is gone.
+        r.path = np.zeros((0, 2))
+        sim.fleet.paths_changed = True
+        sim.motion.move()
+        assert m.vel[0].tolist() == [0.0, 0.0, 0.0]
+        x = r.x
+        r.path = np.asarray([[x, 2.0], [8.0, 2.0]])
+        r.path_index = 0
+        sim.fleet.paths_changed = True
+        sim.motion.move()
+        assert r.x - x == pytest.approx(0.025)
+    finally:
+        sim.world.close()
+
+
 # --------------------------------------------------------------------------- peers as obstacles
 
 

@@ -40,6 +40,10 @@ class MotionArrays:
         self.v_max = np.asarray([r.locomotion.max_linear_speed_m_s for r in robots], dtype=float)
         self.w_max = np.asarray([r.locomotion.max_angular_speed_rad_s for r in robots], dtype=float)
         self.holonomic = np.asarray([r.locomotion.model == "holonomic" for r in robots])
+        # Acceleration limits (inf: none) and the velocity each robot left the last step with.
+        self.a_max = np.asarray([r.max_linear_accel_m_s2 for r in robots], dtype=float)
+        self.alpha_max = np.asarray([r.max_angular_accel_rad_s2 for r in robots], dtype=float)
+        self.vel = np.zeros((n, 3))
         self.radii = np.asarray([r.locomotion.footprint_radius_m for r in robots], dtype=float)
         # The body must stay off the walls, and so must the laser's ray starts (just outside
         # the body): a ray starting inside a wall would see through it.
@@ -90,9 +94,9 @@ class MotionStage:
         ei = self.world.edge_index
         result = move_fleet(
             DT_S, m.paths, m.path_start, m.path_index, m.pose, m.est,
-            m.v_max, m.w_max, m.holonomic, m.radii, m.keep, m.perfect, m.pos_std, m.rot_std,
-            noise, moving, ei.edges, ei.start, ei.index, ei.origin[0], ei.origin[1], BUCKET_M,
-            ei.rows, ei.cols,
+            m.v_max, m.w_max, m.holonomic, m.a_max, m.alpha_max, m.vel, m.radii, m.keep,
+            m.perfect, m.pos_std, m.rot_std, noise, moving, ei.edges, ei.start, ei.index,
+            ei.origin[0], ei.origin[1], BUCKET_M, ei.rows, ei.cols,
         )  # fmt: skip
         self._unpack(m, *result)
 
