@@ -18,6 +18,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+from mrscore.errors import SimulationError, problem
 from mrscore.sim.comms import walls_crossed
 from mrscore.sim.explorers import Explorer, FrontierView, PeerInfo
 from mrscore.sim.frontiers import MIN_FRONTIER_CELLS, block_is_frontier
@@ -207,8 +208,6 @@ class PlanningStage:
         if reach is None:
             return np.zeros((0, 3))
         if self.world is None:
-            from mrscore.errors import SimulationError, problem
-
             raise SimulationError(
                 problem(
                     fleet.setup.id,

@@ -92,8 +92,18 @@ class RobotState:
     #: footprint radius plus :attr:`peer_margin_m`.
     peer_obstacle_range_m: float | None = None
     peer_margin_m: float = 0.0
-    #: Key of :attr:`FleetState.inflation`: the wall inflation's radius and clearance, metres.
-    inflation_key: tuple[float, float] = (0.0, CLEARANCE_M)
+    #: Reach of the wall inflation of its planning grid, metres (None: the footprint radius
+    #: plus the planner's clearance).
+    inflation_radius_m: float | None = None
+
+    @property
+    def inflation_key(self) -> tuple[float, float]:
+        """Key of :attr:`FleetState.inflation`: the radius and the clearance (metres) the
+        walls of its planning grid are inflated by. An ``inflation_radius_m`` includes the
+        footprint, so no clearance is added to it."""
+        if self.inflation_radius_m is None:
+            return (self.locomotion.footprint_radius_m, CLEARANCE_M)
+        return (self.inflation_radius_m, 0.0)
 
 
 def navigation_factors(rtype: RobotType) -> dict[str, Any]:
@@ -103,12 +113,10 @@ def navigation_factors(rtype: RobotType) -> dict[str, Any]:
     radius = rtype.locomotion.footprint_radius_m
     nav = rtype.navigation
     if nav is None:
-        return {"inflation_key": (radius, CLEARANCE_M)}
+        return {}
     inflation = nav.inflation_radius_m
     out: dict[str, Any] = {
-        # With inflation_radius_m, obstacles are inflated by exactly that much (it includes
-        # the footprint); else by the footprint radius plus the planner's clearance.
-        "inflation_key": (radius, CLEARANCE_M) if inflation is None else (inflation, 0.0),
+        "inflation_radius_m": inflation,
         "peer_margin_m": radius + CLEARANCE_M if inflation is None else inflation,
     }
     if nav.progress_timeout_s is not None:
