@@ -16,7 +16,17 @@ from mrscore.resources import data_dir
 from mrscore.setups.registry import SetupDatabase
 from mrscore.spec.setup import Setup
 
-FAMILIES = ("paper2015", "mazes", "office", "fields", "large", "hetero", "comms", "dynamic")
+FAMILIES = (
+    "paper2015",
+    "paper2015-testbed",
+    "mazes",
+    "office",
+    "fields",
+    "large",
+    "hetero",
+    "comms",
+    "dynamic",
+)
 
 
 @functools.cache
@@ -40,6 +50,35 @@ def test_database_is_small_on_disk() -> None:
     root = data_dir("reference_setups")
     total = sum(p.stat().st_size for p in root.rglob("*") if p.is_file())
     assert total < 1_000_000
+
+
+def test_testbed_family_is_the_paper_sweep_with_the_testbed_navigation() -> None:
+    from mrscore.resources import resolve_setup_path
+    from mrscore.spec.hashing import setup_hash
+
+    sweep = registry().sweep("paper2015-testbed/sweep-v1")
+    assert sweep.size == 120
+    for terrain in ("loop", "cross", "zigzag", "maze"):
+        for n in (1, 11, 30):
+            ideal = registry().get(f"paper2015/{terrain}-n{n}-v1")
+            testbed = registry().get(f"paper2015-testbed/{terrain}-n{n}-v1")
+            nav = testbed.robot_types[0].navigation
+            assert nav is not None and ideal.robot_types[0].navigation is None
+            # The testbed's parameter files: explore, TrajectoryPlannerROS, costmaps.
+            assert (nav.progress_timeout_s, nav.max_linear_accel_m_s2) == (3.0, 2.5)
+            assert (nav.max_angular_accel_rad_s2, nav.peers_as_obstacles) == (3.2, True)
+            assert (nav.obstacle_range_m, nav.inflation_radius_m) == (2.5, 0.55)
+            # Everything else is the idealised setup's: the same terrain, fleet and protocol.
+            bare = testbed.robot_types[0].model_copy(update={"navigation": None})
+            assert bare == ideal.robot_types[0]
+            assert testbed.fleet == ideal.fleet and testbed.protocol == ideal.protocol
+            assert (
+                resolve_setup_path(
+                    testbed.base_dir, testbed.environment.ground_truth.file
+                ).resolve()
+                == resolve_setup_path(ideal.base_dir, ideal.environment.ground_truth.file).resolve()
+            )
+            assert setup_hash(testbed) != setup_hash(ideal)
 
 
 def test_paper_sweep() -> None:
