@@ -90,9 +90,16 @@ def build_command(
     bundles: Annotated[list[Path], typer.Argument(metavar="BUNDLE...", help="Bundles to show.")],
     out: Annotated[Path, typer.Option("--out", help="Folder of the static site.")],
     baselines: Annotated[
-        Path | None,
-        typer.Option("--baselines", help="Results table of the reference baselines (anchors)."),
+        list[Path] | None,
+        typer.Option(
+            "--baselines",
+            help="Results table of reference baselines shown as anchors (repeatable); default "
+            "the baselines shipped with mrscore (the paper2015 and paper2015-testbed sweeps).",
+        ),
     ] = None,
+    no_baselines: Annotated[
+        bool, typer.Option("--no-baselines", help="Show no baseline rows.")
+    ] = False,
     min_runs: Annotated[
         int | None,
         typer.Option("--min-runs", help="Runs required per setup; default each setup's protocol."),
@@ -102,9 +109,12 @@ def build_command(
 
     Refused bundles are listed with their problems on stderr (exit code 1) and on the site.
     """
-    from mrscore.leaderboard.site import build_site, read_site
+    from mrscore.leaderboard.site import build_site, read_site, shipped_baselines
 
-    index = build_site(bundles, out, baselines=baselines, min_runs=min_runs)
+    tables = baselines if baselines else shipped_baselines()
+    index = build_site(
+        bundles, out, include_baselines=not no_baselines, baselines=tables, min_runs=min_runs
+    )
     typer.echo(str(index))
     refused = read_site(out)["refused"]
     for r in refused:

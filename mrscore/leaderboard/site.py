@@ -156,12 +156,25 @@ def _ranking_tables(rankings: Sequence[dict[str, object]]) -> list[tuple[str, li
     return out
 
 
+#: The baselines shipped with mrscore: the reference explorer and mergers on the paper's full
+#: sweep of each family, as ``mrscore run`` scored them (docs/reproduction.md).
+SHIPPED_BASELINES = ("paper2015/baselines.parquet", "paper2015-testbed/baselines.parquet")
+
+
+def shipped_baselines() -> list[Path]:
+    """The results tables of :data:`SHIPPED_BASELINES` in this installation."""
+    from mrscore.resources import data_dir
+
+    root = data_dir("reference_setups")
+    return [root / name for name in SHIPPED_BASELINES if (root / name).is_file()]
+
+
 def build_site(
     bundles: Sequence[Path],
     out_dir: Path,
     *,
     include_baselines: bool = True,
-    baselines: Path | None = None,
+    baselines: Path | Sequence[Path] | None = None,
     registry: SetupDatabase | None = None,
     min_runs: int | None = None,
 ) -> Path:
@@ -173,7 +186,8 @@ def build_site(
             replaces whole (no page of an earlier build stays).
         include_baselines: show the reference baselines as anchor rows when ``baselines``
             is given.
-        baselines: a results table of reference baseline runs (``mrscore run`` output).
+        baselines: results tables of reference baseline runs (``mrscore run`` output); the
+            tables shipped with mrscore (:func:`shipped_baselines`) are one choice.
         registry: the reference database the bundles are checked against.
         min_runs: a stated minimum of runs per setup (default: each setup's protocol).
 
@@ -208,9 +222,11 @@ def build_site(
     if include_baselines and baselines is not None:
         from mrscore.scoring.results import read_results
 
-        for row in distinct_series(read_results(baselines).to_pylist()):
-            row["algorithm"] = BASELINE_PREFIX + str(row["algorithm"])
-            baseline_rows.append(row)
+        tables = [baselines] if isinstance(baselines, (str, Path)) else list(baselines)
+        for table in tables:
+            for row in distinct_series(read_results(Path(table)).to_pylist()):
+                row["algorithm"] = BASELINE_PREFIX + str(row["algorithm"])
+                baseline_rows.append(row)
     if not submissions and not baseline_rows:
         detail = refused[0].problems[0] if refused and refused[0].problems else "no bundle given"
         raise BundleError(problem(
