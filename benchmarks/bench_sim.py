@@ -1,7 +1,8 @@
 """Simulator throughput: robot-seconds simulated per wall-clock second on one core.
 
-Runs the reference simulator on ``paper2015/maze-n{N}-v1`` (the paper's robot: 180 beams over
-180°, 30 m, 10 Hz; the paper's fleet and protocol) for N = 1, 10 and 30 robots, whole runs (to
+Runs the reference simulator on ``paper2015/maze-n{N}-v1`` (with ``--family
+paper2015-testbed``, ``paper2015-testbed/maze-n{N}-v1``: the testbed's navigation factors on;
+the paper's robot: 180 beams over 180°, 30 m, 10 Hz; the paper's fleet and protocol) for N = 1, 10 and 30 robots, whole runs (to
 the target coverage or the timeout; ``--sim-s`` caps them), ``--repeat`` times each, and prints
 robot-seconds per second (the median of the repeats, with their range) and where the time went
 (cProfile, top functions, from one more run: the figures come from runs without the
@@ -19,8 +20,8 @@ profiler). Then it estimates the wall time of the paper's whole sweep
 Runs cast their lasers with pybullet's batched ray tests, the simulator's one caster (the
 compiled caster of :mod:`mrscore.sim.raycast` is a test oracle and casts no run).
 
-Usage: ``python benchmarks/bench_sim.py [--sim-s S] [--repeat 3] [--sweep-sizes 1,10,30]
-[--no-sweep] [--no-profile] [--backends pybullet]``.
+Usage: ``python benchmarks/bench_sim.py [--family F] [--sim-s S] [--repeat 3]
+[--sweep-sizes 1,10,30] [--no-sweep] [--no-profile] [--backends pybullet]``.
 Pin it to one core for clean figures, e.g. ``taskset -c 0 python benchmarks/bench_sim.py``.
 """
 
@@ -44,8 +45,12 @@ from mrscore.sim import simulate
 TERRAINS = ("loop", "cross", "zigzag", "maze")
 
 
+#: The family measured (``--family``): ``paper2015`` or ``paper2015-testbed``.
+FAMILY = ["paper2015"]
+
+
 def _setup(terrain: str, n: int, sim_s: float | None):  # type: ignore[no-untyped-def]
-    setup = default_registry().get(f"paper2015/{terrain}-n{n}-v1")
+    setup = default_registry().get(f"{FAMILY[0]}/{terrain}-n{n}-v1")
     if sim_s is not None:
         proto = setup.protocol.model_copy(update={"timeout_s": sim_s})
         setup = setup.model_copy(update={"protocol": proto})
@@ -169,6 +174,12 @@ def main() -> None:
     )
     parser.add_argument("--repeat", type=int, default=3, help="runs per throughput figure")
     parser.add_argument(
+        "--family",
+        default="paper2015",
+        choices=("paper2015", "paper2015-testbed"),
+        help="the setups measured: the idealised reference or the testbed-faithful family",
+    )
+    parser.add_argument(
         "--sweep-sizes",
         default="1,10,30",
         help="fleet sizes of the full runs behind the sweep estimate",
@@ -181,6 +192,7 @@ def main() -> None:
         help="laser backends to measure (the sweep uses the last one); only pybullet",
     )
     args = parser.parse_args()
+    FAMILY[0] = args.family
     backends = args.backends.split(",")
     for backend in backends:
         # Compile (numba caches to disk) outside the measurements.
