@@ -1,13 +1,13 @@
 """Simulator throughput: robot-seconds simulated per wall-clock second on one core.
 
-Runs the reference simulator on ``paper2015/maze-n{N}-v1`` (with ``--family
-paper2015-testbed``, ``paper2015-testbed/maze-n{N}-v1``: the testbed's navigation factors on;
-the paper's robot: 180 beams over 180°, 30 m, 10 Hz; the paper's fleet and protocol) for N = 1, 10 and 30 robots, whole runs (to
-the target coverage or the timeout; ``--sim-s`` caps them), ``--repeat`` times each, and prints
-robot-seconds per second (the median of the repeats, with their range) and where the time went
-(cProfile, top functions, from one more run: the figures come from runs without the
-profiler). Then it estimates the wall time of the paper's whole sweep
-(4 terrains x 30 fleet sizes x 2 mergers x 5 runs = 1200 runs) on this machine:
+Runs the reference simulator on ``paper2015/maze-n{N}-v1`` (with ``--family paper2015-testbed``,
+``paper2015-testbed/maze-n{N}-v1``: the testbed's navigation factors on; the paper's robot: 180
+beams over 180°, 30 m, 10 Hz; the paper's fleet and protocol) for N = 1, 10 and 30 robots, whole
+runs (to the target coverage or the timeout; ``--sim-s`` caps them), ``--repeat`` times each,
+and prints robot-seconds per second (the median of the repeats, with their range) and where the
+time went (cProfile, top functions, from one more run: the figures come from runs without the
+profiler). Then it estimates the wall time of the paper's whole sweep (4 terrains x 30 fleet
+sizes x 2 mergers x 5 runs = 1200 runs) on this machine:
 
 - for each terrain, full runs (to the target or the 2000 s timeout) at a few sample fleet sizes
   give the wall time of a run; the wall time at other fleet sizes is interpolated linearly in
