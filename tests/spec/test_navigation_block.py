@@ -37,13 +37,21 @@ def test_reference_setups_keep_their_hash(setup_id: str) -> None:
     assert setup_hash(load_setup(setup_id)) == HASHES_BEFORE_NAVIGATION[setup_id]
 
 
+#: The family that models its testbed's navigation factors, so its setups dump the block.
+WITH_NAVIGATION = "paper2015-testbed/"
+
+
 def test_no_reference_setup_dumps_a_navigation_key() -> None:
     db = default_registry()
     for setup_id in db.ids():
         if setup_id in db.sweep_ids():
             continue
         setup = db.get(setup_id)
-        for robot in setup.model_dump(mode="json")["robot_types"]:
+        robots = setup.model_dump(mode="json")["robot_types"]
+        if setup_id.startswith(WITH_NAVIGATION):
+            assert all("navigation" in robot for robot in robots), setup_id
+            continue
+        for robot in robots:
             assert "navigation" not in robot, setup_id
         assert '"navigation"' not in canonical_json(setup), setup_id
 
