@@ -131,6 +131,8 @@ def problems_of(exc: MrscoreError, file: str) -> list[Problem]:
 
 #: Unit words by field-name suffix, longest first, for fixes such as "give a value above 0 m/s".
 _UNIT_SUFFIXES = (
+    ("_rad_per_sqrt_s", "rad/√s"),
+    ("_m_per_sqrt_s", "m/√s"),
     ("_rad_s2", "rad/s²"),
     ("_m_s2", "m/s²"),
     ("_rad_s", "rad/s"),

@@ -139,6 +139,34 @@ class Navigation(SpecModel):
         return self
 
 
+class ScanMatching(SpecModel):
+    """The pose error of localisation by scan matching (docs/simulator.md, "Localisation by
+    scan matching"): the pose a robot maps and plans at is its true pose plus an error whose
+    components (x, y, yaw) each follow an Ornstein-Uhlenbeck process. The error diffuses like
+    a random walk of the given intensity and is pulled back toward zero with the time constant
+    ``correction_time_s``, as registering scans against the map corrects it, so it stays
+    bounded with a stationary standard deviation of ``drift_std * sqrt(correction_time_s / 2)``.
+    The defaults give 0.05 m per axis and 0.0175 rad (about 1 degree) of heading: a quarter of
+    a 0.2 m map cell, so that two robots' maps are misaligned slightly but not grossly."""
+
+    #: Random-walk intensity of the position error, per axis, metres per sqrt(second).
+    drift_std_m_per_sqrt_s: NonNegativeFloat = 0.05
+    #: Random-walk intensity of the heading error, radians per sqrt(second).
+    drift_std_rad_per_sqrt_s: NonNegativeFloat = 0.0175
+    #: Time constant with which the error is pulled back toward zero, seconds.
+    correction_time_s: PositiveFloat = 2.0
+
+    @property
+    def position_std_m(self) -> float:
+        """Stationary standard deviation of the position error, per axis, metres."""
+        return self.drift_std_m_per_sqrt_s * math.sqrt(self.correction_time_s / 2.0)
+
+    @property
+    def heading_std_rad(self) -> float:
+        """Stationary standard deviation of the heading error, radians."""
+        return self.drift_std_rad_per_sqrt_s * math.sqrt(self.correction_time_s / 2.0)
+
+
 class RobotType(SpecModel):
     """One kind of robot of the fleet. Heterogeneous fleets list several."""
 
@@ -148,20 +176,49 @@ class RobotType(SpecModel):
     computing: Computing | None = None
     laser: Laser
     odometry_noise: OdometryNoise = OdometryNoise()
-    #: Pose the robot maps at: the true pose (a perfect localiser, e.g. converged SLAM) or its
-    #: own dead-reckoned odometry, so that odometry drift shows in map quality.
-    localization: Literal["perfect", "dead_reckoning"] = "perfect"
+    #: Pose the robot maps at: the true pose (a perfect localiser), its own dead-reckoned
+    #: odometry, so that odometry drift shows in map quality, or a scan-matching estimate
+    #: whose error stays bounded (the ``scan_matching`` block, else its defaults).
+    localization: Literal["perfect", "dead_reckoning", "scan_matching"] = "perfect"
     #: Navigation factors of a real stack (all off when absent).
     navigation: Navigation | None = None
+    #: The error model of ``localization: scan_matching`` (only with it; absent: the defaults
+    #: of :class:`ScanMatching`).
+    scan_matching: ScanMatching | None = None
 
     @model_serializer(mode="wrap")
-    def _without_absent_navigation(self, handler: SerializerFunctionWrapHandler) -> Any:
-        # A robot type without navigation factors dumps as it did before the block existed,
-        # so that its canonical JSON, and the hash of every setup written before, is unchanged.
+    def _without_absent_blocks(self, handler: SerializerFunctionWrapHandler) -> Any:
+        # A robot type without navigation factors or a scan-matching block dumps as it did
+        # before those blocks existed, so that its canonical JSON, and the hash of every setup
+        # written before, is unchanged.
         data = handler(self)
-        if self.navigation is None and isinstance(data, dict):
-            data.pop("navigation", None)
+        if isinstance(data, dict):
+            if self.navigation is None:
+                data.pop("navigation", None)
+            if self.scan_matching is None:
+                data.pop("scan_matching", None)
         return data
+
+    @property
+    def scan_matching_model(self) -> ScanMatching | None:
+        """The scan-matching error model the simulator uses: the block, its defaults when the
+        block is absent, or None when the robot does not localise by scan matching."""
+        if self.localization != "scan_matching":
+            return None
+        return self.scan_matching if self.scan_matching is not None else ScanMatching()
+
+    @model_validator(mode="after")
+    def _scan_matching_needs_its_mode(self) -> RobotType:
+        if self.scan_matching is not None and self.localization != "scan_matching":
+            msg = (
+                f"used only with localization: scan_matching, and localization is "
+                f"{self.localization!r}; set localization: scan_matching, or leave "
+                "scan_matching out"
+            )
+            raise PydanticCustomError(
+                "scan_matching_unused", msg, {"field_path": "scan_matching", "field_value": None}
+            )
+        return self
 
     @model_validator(mode="after")
     def _navigation_consistent(self) -> RobotType:

@@ -68,6 +68,36 @@ def test_a_bad_navigation_value_exits_1_with_one_line_naming_it(world: Path) -> 
     ]
 
 
+def test_a_bad_scan_matching_value_exits_1_with_one_line_naming_it(world: Path) -> None:
+    doc = yaml.safe_load((world / "room.setup.yaml").read_text())
+    doc["robot_types"][0]["localization"] = "scan_matching"
+    doc["robot_types"][0]["scan_matching"] = {"correction_time_s": 0.0}
+    bad = world / "bad_scan_matching.yaml"
+    bad.write_text(yaml.safe_dump(doc))
+    result = runner.invoke(app, ["validate", str(bad)])
+    assert result.exit_code == 1
+    assert result.output.splitlines() == [
+        f"error: {bad}: robot_types.0.scan_matching.correction_time_s = 0.0: input should be "
+        "greater than 0; give a value above 0 seconds",
+        "1 file, 1 error, 0 warnings",
+    ]
+
+
+def test_a_scan_matching_block_without_its_mode_exits_1_with_one_line(world: Path) -> None:
+    doc = yaml.safe_load((world / "room.setup.yaml").read_text())
+    doc["robot_types"][0]["scan_matching"] = {"correction_time_s": 2.0}
+    bad = world / "unused_scan_matching.yaml"
+    bad.write_text(yaml.safe_dump(doc))
+    result = runner.invoke(app, ["validate", str(bad)])
+    assert result.exit_code == 1
+    assert result.output.splitlines() == [
+        f"error: {bad}: robot_types.0.scan_matching: used only with localization: "
+        "scan_matching, and localization is 'perfect'; set localization: scan_matching, or "
+        "leave scan_matching out",
+        "1 file, 1 error, 0 warnings",
+    ]
+
+
 def test_warnings_pass_unless_strict(world: Path) -> None:
     slow = _with(world, "slow.yaml", timeout_s=5)
     result = runner.invoke(app, ["validate", str(slow)])

@@ -74,7 +74,7 @@ def test_unknown_v0_key_is_carried_and_reported_not_dropped() -> None:
     assert (
         "old.yaml: robot_types.0.max_sped = 1.2: unknown field (after migrating from version 0); "
         "remove it; known fields here: computing, laser, localization, locomotion, model_name, "
-        "name, navigation, odometry_noise"
+        "name, navigation, odometry_noise, scan_matching"
     ) in lines
     assert any("locomotion.max_linear_speed_m_s: field required" in line for line in lines)
 
