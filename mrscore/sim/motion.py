@@ -8,9 +8,11 @@ distance to a wall or into another robot or moving obstacle, sliding along a wal
 axis of the step stays clear. A robot type with acceleration limits (its navigation factors)
 reaches the command only as fast as they allow from its velocity of the last step. Robots
 move one after the other, so a robot sees the positions its predecessors in the fleet order
-already took in this step. Then every robot's odometry
-reports the step with the spec's noise (see :mod:`mrscore.sim.odometry`) and dead reckoning
-composes it into the estimated pose.
+already took in this step. Then every robot's estimated pose follows: the true pose for a
+perfect localiser, the true pose plus its scan-matching error after one more step of that
+error's process for a robot localised by scan matching (see :mod:`mrscore.sim.scan_matching`),
+else its odometry reports the step with the spec's noise (see :mod:`mrscore.sim.odometry`) and
+dead reckoning composes it into the estimated pose.
 
 The motion stage keeps the events (collisions, bumps, blocked timers) in Python; this kernel
 reports who touched what.
@@ -27,6 +29,7 @@ import numpy.typing as npt
 from mrscore.sim.following import lookahead_index, velocity
 from mrscore.sim.odometry import compose_pose, frame_increment, reported_increment
 from mrscore.sim.raycast import _distance
+from mrscore.sim.scan_matching import ou_step
 
 #: Codes of ``touched`` in :func:`move_fleet`.
 NO_PATH = -1
@@ -101,6 +104,10 @@ def move_by_commands(
     pos_std: FloatArray,
     rot_std: FloatArray,
     noise: FloatArray,
+    matched: npt.NDArray[np.bool_],
+    match: FloatArray,
+    err: FloatArray,
+    match_noise: FloatArray,
     moving: FloatArray,
     edges: FloatArray,
     start: IntArray,
@@ -115,9 +122,9 @@ def move_by_commands(
     forward, lateral (m/s) and angular (rad/s) velocity in the robot frame, in place; the
     others stand still (:data:`NO_PATH`). Integration at the mid-step heading, the contact
     rule (a step into a wall slides along it when one axis stays clear, a step into a robot
-    or moving obstacle is refused, moving away from a contact is allowed), then odometry
-    noise and dead reckoning for every robot. The other arguments and the result are those
-    of :func:`move_fleet`."""
+    or moving obstacle is refused, moving away from a contact is allowed), then every
+    robot's estimated pose (scan-matching error, or odometry noise and dead reckoning). The
+    other arguments and the result are those of :func:`move_fleet`."""
     n = pose.shape[0]
     touched = np.zeros(n, dtype=np.int64)
     bump_dir = np.zeros(n)
@@ -182,6 +189,22 @@ def move_by_commands(
             est[i, 1] = pose[i, 1]
             est[i, 2] = pose[i, 2]
             continue
+        if matched[i]:
+            # The error of scan matching takes one step of its process (every step, moving
+            # or not); the estimate is the true pose displaced by it.
+            tau = match[i, 2]
+            err[i, 0] = ou_step(err[i, 0], dt, tau, match[i, 0], match_noise[0, i])
+            err[i, 1] = ou_step(err[i, 1], dt, tau, match[i, 0], match_noise[1, i])
+            err[i, 2] = ou_step(err[i, 2], dt, tau, match[i, 1], match_noise[2, i])
+            est[i, 0] = pose[i, 0] + err[i, 0]
+            est[i, 1] = pose[i, 1] + err[i, 1]
+            # Wrapped only when it leaves (-pi, pi], so that a zero error is the true pose
+            # bit for bit (atan2 of sin and cos may move an angle by a rounding).
+            yaw = pose[i, 2] + err[i, 2]
+            if yaw > math.pi or yaw <= -math.pi:
+                yaw = math.atan2(math.sin(yaw), math.cos(yaw))
+            est[i, 2] = yaw
+            continue
         # The true increment in the frame of the start pose, reported with noise.
         f, lat, dyaw = frame_increment(
             old[i, 0], old[i, 1], old[i, 2], pose[i, 0], pose[i, 1], pose[i, 2]
@@ -213,6 +236,10 @@ def move_fleet(
     pos_std: FloatArray,
     rot_std: FloatArray,
     noise: FloatArray,
+    matched: npt.NDArray[np.bool_],
+    match: FloatArray,
+    err: FloatArray,
+    match_noise: FloatArray,
     moving: FloatArray,
     edges: FloatArray,
     start: IntArray,
@@ -232,8 +259,8 @@ def move_fleet(
             ``path_start[i]:path_start[i + 1]`` (none: no goal, it stands still).
         path_index: (n,) index of the look-ahead waypoint within each path (updated).
         pose: (n, 3) true poses x, y, yaw (updated).
-        est: (n, 3) estimated poses (updated: dead reckoning, or the true pose when
-            ``perfect``).
+        est: (n, 3) estimated poses (updated: the true pose when ``perfect``, the true pose
+            plus the error when ``matched``, else dead reckoning).
         v_max, w_max, holonomic: the locomotion limits and model of every robot.
         a_max, alpha_max: largest change of the linear (each of forward and lateral, m/s²)
             and angular (rad/s²) velocity per second; ``inf``: the command is taken at once.
@@ -242,6 +269,13 @@ def move_fleet(
             without a path or whose step was refused).
         radii: footprint radii; ``keep``: distance every robot keeps from the walls.
         pos_std, rot_std: odometry noise of every robot; ``noise``: (3, n) standard normal draws.
+        matched: (n,) whether each robot localises by scan matching.
+        match: (n, 3) of every such robot its position and heading drift intensities
+            (m/sqrt(s), rad/sqrt(s)) and correction time (s).
+        err: (n, 3) every such robot's scan-matching error dx, dy (world frame, metres) and
+            dyaw (radians) (updated).
+        match_noise: (3, n') standard normal draws of the errors' step, read only for the
+            ``matched`` robots (n' = 0 when there are none).
         moving: (m, 3) moving obstacles as x, y, radius.
         edges ... cols: the wall outlines' :class:`~mrscore.sim.raycast.EdgeIndex`.
 
@@ -279,8 +313,8 @@ def move_fleet(
         command[i, 1] = vl
         command[i, 2] = w
     out = move_by_commands(
-        dt, command, active, pose, est, radii, keep, perfect, pos_std, rot_std, noise, moving,
-        edges, start, index, ox, oy, size, rows, cols,
+        dt, command, active, pose, est, radii, keep, perfect, pos_std, rot_std, noise,
+        matched, match, err, match_noise, moving, edges, start, index, ox, oy, size, rows, cols,
     )  # fmt: skip
     touched = out[0]
     for i in range(n):

@@ -1,10 +1,12 @@
 """The motion stage: every robot follows its path for one step, and contacts are recorded.
 
 The compiled kernel :func:`mrscore.sim.motion.move_fleet` moves the whole fleet (path
-following, contacts with walls, robots and moving obstacles, odometry noise and dead
-reckoning); this stage packs the fleet's state into its arrays, draws the step's odometry
-noise, and turns what it reports into events (a ``collision`` for every new contact), blocked
-timers and bumper marks in the robot's map (:meth:`mrscore.sim.stages.mapping.MappingStage.bump`).
+following, contacts with walls, robots and moving obstacles, the scan-matching errors, odometry
+noise and dead reckoning); this stage packs the fleet's state into its arrays, draws the step's
+odometry noise (and, when a robot localises by scan matching, its errors' draws from their own
+stream, :attr:`~mrscore.sim.stages.state.FleetState.match_rng`), and turns what it reports into
+events (a ``collision`` for every new contact), blocked timers and bumper marks in the robot's
+map (:meth:`mrscore.sim.stages.mapping.MappingStage.bump`).
 A robot's progress towards its goal is sampled here for the planning stage's progress rule.
 """
 
@@ -27,6 +29,8 @@ from mrscore.sim.stages.world import WorldStage
 CONTACT_MARGIN_M = 0.001
 
 _NO_MOVING = np.zeros((0, 3))
+#: The scan-matching draws of a step when no robot localises by scan matching (none are read).
+_NO_MATCH_NOISE = np.zeros((3, 0))
 
 
 class MotionArrays:
@@ -57,6 +61,13 @@ class MotionArrays:
         self.perfect = np.asarray([r.perfect for r in robots])
         self.pos_std = np.asarray([r.pos_std_m for r in robots], dtype=float)
         self.rot_std = np.asarray([r.rot_std_rad for r in robots], dtype=float)
+        # Scan matching: who, each one's drift intensities and correction time, its error.
+        self.matched = np.asarray([r.scan_matching is not None for r in robots], dtype=np.bool_)
+        self.any_matched = bool(self.matched.any())
+        self.match = np.asarray(
+            [r.scan_matching or (0.0, 0.0, 1.0) for r in robots], dtype=float
+        ).reshape(n, 3)
+        self.err = np.zeros((n, 3))
         self.paths = np.zeros((0, 2))
         self.path_start = np.zeros(n + 1, dtype=np.int64)
 
@@ -90,13 +101,15 @@ class MotionStage:
                 r.progress_xy = (r.x, r.y)
                 r.progress_t = fleet.t
         noise = fleet.rng.standard_normal((3, len(robots)))
+        match_noise = self._match_noise()
         moving = self._moving()
         ei = self.world.edge_index
         result = move_fleet(
             DT_S, m.paths, m.path_start, m.path_index, m.pose, m.est,
             m.v_max, m.w_max, m.holonomic, m.a_max, m.alpha_max, m.vel, m.radii, m.keep,
-            m.perfect, m.pos_std, m.rot_std, noise, moving, ei.edges, ei.start, ei.index,
-            ei.origin[0], ei.origin[1], BUCKET_M, ei.rows, ei.cols,
+            m.perfect, m.pos_std, m.rot_std, noise, m.matched, m.match, m.err, match_noise,
+            moving, ei.edges, ei.start, ei.index, ei.origin[0], ei.origin[1], BUCKET_M,
+            ei.rows, ei.cols,
         )  # fmt: skip
         self._unpack(m, *result)
 
@@ -109,7 +122,17 @@ class MotionStage:
         m = self._arrays
         m.pose[:] = [(r.x, r.y, r.yaw) for r in robots]
         m.est[:] = [(r.ex, r.ey, r.eyaw) for r in robots]
+        if m.any_matched:
+            m.err[:] = [r.match_error for r in robots]
         return m
+
+    def _match_noise(self) -> npt.NDArray[np.float64]:
+        """The step's standard normal draws of the scan-matching errors, (3, n), from their own
+        stream; none (and nothing drawn) when no robot localises by scan matching."""
+        rng = self.fleet.match_rng
+        if rng is None:
+            return _NO_MATCH_NOISE
+        return rng.standard_normal((3, len(self.fleet.robots)))
 
     def _moving(self) -> npt.NDArray[np.float64]:
         """The moving obstacles now, as rows x, y, radius."""
@@ -135,6 +158,7 @@ class MotionStage:
         codes = touched.tolist()
         poses = m.pose.tolist()
         ests = m.est.tolist()
+        errs = m.err.tolist() if m.any_matched else None
         indices = m.path_index.tolist()
         for i, r in enumerate(robots):
             code = codes[i]
@@ -158,6 +182,8 @@ class MotionStage:
                 r.contacts = hit
             r.x, r.y, r.yaw = poses[i]
             r.ex, r.ey, r.eyaw = ests[i]
+            if errs is not None:
+                r.match_error = (errs[i][0], errs[i][1], errs[i][2])
             r.path_index = indices[i]
 
 

@@ -2,7 +2,7 @@
 
 :class:`FleetState` holds the fleet (one :class:`RobotState` per robot, their log-odds maps as
 slices of one array), the explorable region E the coverage is counted on, the simulated clock,
-the random stream of every draw, the communication links of the last exchange and the events.
+the random streams of every draw, the communication links of the last exchange and the events.
 Each stage keeps its own state beside it and reads or writes this one.
 """
 
@@ -26,6 +26,7 @@ from mrscore.sim.planning import (
     disc_offsets,
     inflation_offsets,
 )
+from mrscore.sim.scan_matching import scan_matching_rng
 from mrscore.spec.setup import Locomotion, RobotType, Setup
 
 #: Simulation step, seconds. Lasers faster than 1 / DT_S scan once per step.
@@ -95,6 +96,13 @@ class RobotState:
     #: Reach of the wall inflation of its planning grid, metres (None: the footprint radius
     #: plus the planner's clearance).
     inflation_radius_m: float | None = None
+    #: Localisation by scan matching: the position and heading drift intensities
+    #: (m/sqrt(s), rad/sqrt(s)) and the correction time (s) of its error (None: the robot
+    #: does not localise by scan matching).
+    scan_matching: tuple[float, float, float] | None = None
+    #: The scan-matching error now, dx, dy (world frame, metres) and dyaw (radians): the
+    #: estimated pose is the true pose displaced by it (zero at the start).
+    match_error: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     @property
     def inflation_key(self) -> tuple[float, float]:
@@ -104,6 +112,22 @@ class RobotState:
         if self.inflation_radius_m is None:
             return (self.locomotion.footprint_radius_m, CLEARANCE_M)
         return (self.inflation_radius_m, 0.0)
+
+
+def localisation_factors(rtype: RobotType) -> dict[str, Any]:
+    """The :class:`RobotState` fields that robot type ``rtype``'s localisation sets: the error
+    model of scan matching (docs/simulator.md, "Localisation by scan matching"), nothing for
+    the other modes."""
+    model = rtype.scan_matching_model
+    if model is None:
+        return {}
+    return {
+        "scan_matching": (
+            model.drift_std_m_per_sqrt_s,
+            model.drift_std_rad_per_sqrt_s,
+            model.correction_time_s,
+        )
+    }
 
 
 def navigation_factors(rtype: RobotType) -> dict[str, Any]:
@@ -143,7 +167,9 @@ class FleetState:
         grid: the ground-truth grid at the protocol's scoring resolution (its frame is every
             map's frame).
         explorable: bool mask of E on that grid.
-        seed: seed of the random stream.
+        seed: seed of the random streams: :attr:`rng` for every draw of the simulator, and
+            :attr:`match_rng` for the scan-matching errors (see
+            :func:`~mrscore.sim.scan_matching.scan_matching_rng`).
 
     Raises:
         SimulationError: E does not match the grid or is empty, or the fleet has no start
@@ -191,6 +217,14 @@ class FleetState:
         self.steps = 0
         self.events: list[RunEvent] = []
         self._build_robots()
+        #: The stream of the scan-matching errors, only when a robot localises by scan
+        #: matching: apart from :attr:`rng`, so that a fleet without such a robot draws
+        #: exactly what it drew before the mode existed.
+        self.match_rng: np.random.Generator | None = (
+            scan_matching_rng(seed)
+            if any(r.scan_matching is not None for r in self.robots)
+            else None
+        )
         n = len(self.robots)
         #: Who could send maps to whom at the last exchange.
         self.links = np.zeros((n, n), dtype=bool)
@@ -230,6 +264,7 @@ class FleetState:
                     eyaw=pose.yaw_rad,
                     logodds=logodds,
                     first_known=first_known,
+                    **localisation_factors(rtype),
                     **navigation_factors(rtype),
                 )
             )
@@ -274,5 +309,6 @@ __all__ = [
     "FleetState",
     "Offsets",
     "RobotState",
+    "localisation_factors",
     "navigation_factors",
 ]
