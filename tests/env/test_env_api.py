@@ -3,6 +3,8 @@ environment, with goal and velocity actions."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from env_helpers import capped
@@ -90,3 +92,21 @@ def test_the_first_velocity_command_moves_the_robot() -> None:
     env.step({agent: np.array([1.0, 0.0], dtype=np.float32)})
     # 1 m/s forward for one 0.1 s step from the start pose (heading +x, nothing in the way).
     assert env._sim.fleet.robots[0].x - x0 == pytest.approx(0.1)
+
+
+def test_velocity_commands_move_a_scan_matching_robot_with_its_error() -> None:
+    setup = capped("paper2015/maze-n1-v1", 5.0)
+    robot = setup.robot_types[0].model_copy(update={"localization": "scan_matching"})
+    setup = setup.model_copy(update={"robot_types": (robot,)})
+    env = make_env(setup, seed=0, action="velocity")
+    obs, _ = env.reset(seed=0)
+    agent = env.agents[0]
+    for _ in range(20):
+        obs, *_ = env.step({agent: np.array([0.5, 0.0], dtype=np.float32)})
+    r = env._sim.fleet.robots[0]
+    assert env._sim.fleet.match_rng is not None
+    dx, dy, dyaw = r.match_error
+    # The estimate is the true pose displaced by the error, and the agent is shown it.
+    assert 0.0 < math.hypot(dx, dy) < 0.5 and dyaw != 0.0
+    assert (r.ex, r.ey) == pytest.approx((r.x + dx, r.y + dy), abs=1e-12)
+    assert obs[agent]["pose"][:2] == pytest.approx([r.ex, r.ey], abs=1e-5)

@@ -39,11 +39,12 @@ def build_setup(
     holonomic: bool = False,
     max_linear_speed_m_s: float = 1.2,
     navigation: dict[str, Any] | None = None,
+    scan_matching: dict[str, Any] | None = None,
     setup_id: str = "test/room-v1",
 ) -> Setup:
     """A setup of a closed ``width_m`` x ``height_m`` room with the origin at its lower-left
-    corner; ``starts`` are the robots' (x, y); ``navigation`` is the robot type's navigation
-    block (left out when None)."""
+    corner; ``starts`` are the robots' (x, y); ``navigation`` and ``scan_matching`` are the
+    robot type's blocks of those names (left out when None)."""
     t = 0.2
     outer = [
         (0.0, 0.0, width_m, t),
@@ -105,4 +106,6 @@ def build_setup(
     }
     if navigation is not None:
         data["robot_types"][0]["navigation"] = navigation
+    if scan_matching is not None:
+        data["robot_types"][0]["scan_matching"] = scan_matching
     return Setup.model_validate(data).with_base_dir(folder)
