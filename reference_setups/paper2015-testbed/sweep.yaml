@@ -1,7 +1,7 @@
 # The benchmark of Yan, Fabresse, Laval and Bouraqadi (IROS 2015) as its authors' testbed ran
 # it: the paper2015 setups with the testbed's navigation factors switched on (move_base with
 # costmaps that mark other robots, explore's 3 s progress timeout, the local planner's
-# acceleration limits). paper2015/ stays the idealised reference.
+# acceleration limits, a scan-matching pose estimate). paper2015/ stays the idealised reference.
 kind: sweep
 spec_version: 1
 id: paper2015-testbed/sweep-v1
@@ -14,8 +14,9 @@ description: >-
   files): robots see the teammates their laser sees within the costmap's 2.5 m obstacle range
   as obstacles and plan with a 0.55 m inflation radius; the local planner's acceleration
   limits are 2.5 m/s2 and 3.2 rad/s2; a goal without progress for 3 s is given up and
-  blacklisted. Localisation stays perfect (the testbed ran gmapping per robot; see
-  docs/reproduction.md). Everything else is paper2015/sweep-v1: Terrains: the four layouts of the paper's
+  blacklisted. Each robot maps at a scan-matching estimate of its pose (the testbed ran one
+  gmapping SLAM per robot), with the simulator's default bounded drift (about 0.05 m and 1
+  degree; docs/simulator.md). Everything else is paper2015/sweep-v1: Terrains: the four layouts of the paper's
   Fig. 2 (loop, cross, zigzag, maze) transcribed by hand into exact geometry on the paper's
   8 m lattice, 80 m x 80 m, x and y in [-40, 40] m, obstacles 2 m high. Assumptions of the
   transcription: the outer wall is 0.5 m thick and lines the inside of the extent; loop and
@@ -53,6 +54,7 @@ base:
         rate_hz: 10.0
         range_noise_std_m: 0.01
       odometry_noise: {position_std_m: 0.022, rotation_std_rad: 0.02}
+      localization: scan_matching
       navigation:
         progress_timeout_s: 3.0
         max_linear_accel_m_s2: 2.5

@@ -69,7 +69,11 @@ def test_testbed_family_is_the_paper_sweep_with_the_testbed_navigation() -> None
             assert (nav.max_angular_accel_rad_s2, nav.peers_as_obstacles) == (3.2, True)
             assert (nav.obstacle_range_m, nav.inflation_radius_m) == (2.5, 0.55)
             # Everything else is the idealised setup's: the same terrain, fleet and protocol.
-            bare = testbed.robot_types[0].model_copy(update={"navigation": None})
+            # The pose each robot maps at: a scan-matching estimate, as the testbed's gmapping.
+            assert testbed.robot_types[0].localization == "scan_matching"
+            bare = testbed.robot_types[0].model_copy(
+                update={"navigation": None, "localization": "perfect"}
+            )
             assert bare == ideal.robot_types[0]
             assert testbed.fleet == ideal.fleet and testbed.protocol == ideal.protocol
             assert (

@@ -26,9 +26,6 @@ CORPUS = Path(__file__).parent / "corpus" / "v1"
 #: second with ``localization: dead_reckoning``).
 HASHES_BEFORE_SCAN_MATCHING = {
     "paper2015/maze-n4-v1": "429a645a1e258c4d2785e8845b1c1648ba076d6947d168b659ed28d29c095365",
-    "paper2015-testbed/maze-n4-v1": (
-        "332d6c75b77e97ca3d6d285573a240f17da1c5cea0a38976088c70e8c1a46182"
-    ),
     "hetero/cross-2scout-2mapper-v1": (
         "c542de1b3e3fde586fe0720d309656c37ed9a78c5cdd8379de099191ccaeb3d7"
     ),
