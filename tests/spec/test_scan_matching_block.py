@@ -70,7 +70,8 @@ def test_no_reference_setup_dumps_a_scan_matching_key() -> None:
         setup = db.get(setup_id)
         for robot in setup.model_dump(mode="json")["robot_types"]:
             assert "scan_matching" not in robot, setup_id
-        assert '"scan_matching"' not in canonical_json(setup), setup_id
+        # The key, not the mode's name (paper2015-testbed uses the mode with its defaults).
+        assert '"scan_matching":' not in canonical_json(setup), setup_id
 
 
 def test_the_mode_without_the_block_uses_the_documented_defaults(tmp_path: Path) -> None:
