@@ -2,14 +2,14 @@
 switched on one at a time (docs/reproduction.md, "Ablation").
 
 For every variant (``ideal``: none; one factor each; ``testbed``: all of them, as
-``paper2015-testbed``) runs the reference explorer with the greedy merger on a subset of the
-paper's sweep (``--terrains``, ``--sizes``, ``--runs`` seeds from the protocol), scores every
-run as ``mrscore run`` does and prints, per variant and terrain, Spearman's rho between fleet
-size and exploration time and cost, the fleet size of minimum median time and cost, and the
-median time at every fleet size.
+``paper2015-testbed``) runs the reference explorer with the greedy merger (``--mergers``) on a
+subset of the paper's sweep (``--terrains``, ``--sizes``, ``--runs`` seeds from the protocol),
+scores every run as ``mrscore run`` does and prints, per variant and terrain, Spearman's rho
+between fleet size and exploration time and cost, the fleet size of minimum median time and
+cost, and the median time at every fleet size and the median map quality of every merger.
 
-Usage: ``python benchmarks/ablation.py [--terrains loop,maze] [--sizes 1,4,11,20,30]
-[--runs 3] [--workers 2] [--variants ideal,testbed]``.
+Usage: ``python benchmarks/ablation.py [--terrains loop,maze] [--sizes 1,4,11,20,30] [--runs 3]
+[--workers 2] [--variants ideal,testbed] [--mergers greedy,probabilistic]``.
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ FACTORS: Mapping[str, Mapping[str, Any]] = {
     "inflation 0.55 m": {"inflation_radius_m": 0.55},
     "acceleration limits": {"max_linear_accel_m_s2": 2.5, "max_angular_accel_rad_s2": 3.2},
     "progress timeout 3 s": {"progress_timeout_s": 3.0},
+    "scan-matching drift": {"localization": "scan_matching"},
 }
 
 
@@ -39,24 +40,30 @@ def variants() -> dict[str, dict[str, Any] | None]:
     return out
 
 
-def _run(job: tuple[str, str, int, int, dict[str, Any] | None]) -> tuple[Any, ...]:
+def _run(job: tuple[str, str, int, int, dict[str, Any] | None, str]) -> tuple[Any, ...]:
     from mrscore.scoring.score import score_run
     from mrscore.setups.registry import default_registry
     from mrscore.sim import simulate
     from mrscore.spec.setup import Navigation
 
-    variant, terrain, n, run_index, nav = job
+    variant, terrain, n, run_index, nav, merger = job
     setup = default_registry().get(f"paper2015/{terrain}-n{n}-v1")
     if nav is not None:
-        robot = setup.robot_types[0].model_copy(update={"navigation": Navigation(**nav)})
+        fields = dict(nav)
+        update: dict[str, Any] = {"localization": fields.pop("localization", "perfect")}
+        if fields:
+            update["navigation"] = Navigation(**fields)
+        robot = setup.robot_types[0].model_copy(update=update)
         setup = setup.model_copy(update={"robot_types": (robot,)})
     seeds = setup.protocol.seeds or [2015]
     t0 = time.process_time()
-    log = simulate(setup, merger="greedy", seed=seeds[run_index], run_index=run_index)
+    log = simulate(setup, merger=merger, seed=seeds[run_index], run_index=run_index)
     card = score_run(log, setup)
     cpu = time.process_time() - t0
-    values = {k: card.metrics[k].value for k in ("exploration_time", "exploration_cost")}
-    return variant, terrain, n, run_index, card.status, values, cpu
+    values = {
+        k: card.metrics[k].value for k in ("exploration_time", "exploration_cost", "map_quality")
+    }
+    return variant, terrain, n, run_index, card.status, values, cpu, merger
 
 
 def main() -> None:
@@ -66,6 +73,7 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--variants", default=None, help="comma list; default all")
+    parser.add_argument("--mergers", default="greedy", help="comma list of mergers")
     args = parser.parse_args()
     from scipy import stats
 
@@ -74,12 +82,14 @@ def main() -> None:
         chosen = {k: v for k, v in chosen.items() if k in args.variants.split(",")}
     terrains = args.terrains.split(",")
     sizes = [int(s) for s in args.sizes.split(",")]
+    mergers = args.mergers.split(",")
     jobs = [
-        (v, t, n, r, nav)
+        (v, t, n, r, nav, m)
         for v, nav in chosen.items()
         for t in terrains
         for n in sizes
         for r in range(args.runs)
+        for m in mergers
     ]
     results: list[tuple[Any, ...]] = []
     wall = time.perf_counter()
@@ -121,6 +131,21 @@ def main() -> None:
                     if r[0] == v and r[1] == t and r[2] == n and r[4] == "success"
                 ]
                 cells.append(f"{np.median(times):.0f}" if times else "failed")
+            print(f"| {v} | {t} | " + " | ".join(cells) + " |")
+    print()
+    print("| variant | terrain | " + " | ".join(f"quality {m}" for m in mergers) + " |")
+    print("|---|---|" + "---|" * len(mergers))
+    for v in chosen:
+        for t in terrains:
+            cells = []
+            for m in mergers:
+                q = [
+                    r[5]["map_quality"]
+                    for r in results
+                    if r[0] == v and r[1] == t and r[7] == m and r[4] == "success"
+                    and r[5]["map_quality"] is not None
+                ]  # fmt: skip
+                cells.append(f"{np.median(q):.4f}" if q else "-")
             print(f"| {v} | {t} | " + " | ".join(cells) + " |")
     print("CPU seconds per variant: " + ", ".join(f"{v} {c:.0f}" for v, c in cpu.items()))
 
