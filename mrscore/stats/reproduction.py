@@ -37,6 +37,8 @@ import pyarrow as pa
 PAPER_BEST_MAZE_FLEET = 11
 #: F1: greedy and probabilistic medians must agree within this relative difference.
 EQUIVALENCE_MARGIN = 0.10
+#: F4: map qualities closer than this (absolute, on a 0..1 score) are "the same" (equivalence).
+QUALITY_MARGIN = 0.001
 #: F5: the most productive robot "does most of the exploring" above this share of the area.
 MAJORITY_SHARE = 0.5
 #: Fewest paired fleet sizes for a signed-rank test (with 6 the smallest two-sided p is 1/32).
@@ -62,7 +64,10 @@ class Verdict:
         finding: ``F1`` .. ``F5``.
         claim: the paper's finding in one sentence.
         test: the test that decides it, named.
-        holds: True / False, or None when the results cannot test it (``statistic`` says why).
+        holds: True (the test shows the finding), False (it shows the contrary), or None:
+            inconclusive when ``tested`` (the results show neither), untested otherwise (the
+            results cannot test it; ``statistic`` says why).
+        tested: whether the results hold what the test needs.
         statistic: the deciding figures, one line.
         details: one line per terrain, metric or part.
     """
@@ -73,11 +78,14 @@ class Verdict:
     holds: bool | None
     statistic: str
     details: tuple[str, ...] = ()
+    tested: bool = True
 
     @property
     def label(self) -> str:
-        """``holds``, ``does not hold`` or ``untested``."""
-        return {True: "holds", False: "does not hold", None: "untested"}[self.holds]
+        """``holds``, ``does not hold``, ``inconclusive`` or ``untested``."""
+        if self.holds is None:
+            return "inconclusive" if self.tested else "untested"
+        return "holds" if self.holds else "does not hold"
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -85,6 +93,7 @@ class Verdict:
             "claim": self.claim,
             "test": self.test,
             "holds": self.holds,
+            "tested": self.tested,
             "verdict": self.label,
             "statistic": self.statistic,
             "details": list(self.details),
@@ -98,6 +107,10 @@ class _Run:
     merger: str
     success: bool
     values: dict[str, float] = field(default_factory=dict)
+
+
+def _untested(finding: str, claim: str, test: str, why: str) -> Verdict:
+    return Verdict(finding, claim, test, None, why, tested=False)
 
 
 def runs_of(table: pa.Table) -> dict[str, _Run]:
@@ -215,11 +228,10 @@ def check_f1(runs: Sequence[_Run], alpha: float) -> Verdict:
     )
     pair = _mergers(runs)
     if pair is None:
-        return Verdict("F1", claim, test, None, "needs runs of two mergers")
+        return _untested("F1", claim, test, "needs runs of two mergers")
     tests = [t for m in _COMPARED for t in _paired_mergers(runs, m, pair)]
     if not tests:
-        return Verdict(
-            "F1", claim, test, None, f"needs both mergers at {MIN_PAIRS} or more fleet sizes"
+        return _untested("F1", claim, test, f"needs both mergers at {MIN_PAIRS} or more fleet sizes"
         )
     margin = EQUIVALENCE_MARGIN
     equivalence = [
@@ -232,6 +244,11 @@ def check_f1(runs: Sequence[_Run], alpha: float) -> Verdict:
     eq_adjusted = holm(equivalence)
     diff_adjusted = holm([t.p for t in tests])
     equivalent = [p < alpha for p in eq_adjusted]
+    # Contrary evidence: a detected difference whose median exceeds the margin.
+    beyond = [
+        p < alpha and abs(float(np.median(t.rel))) > margin
+        for t, p in zip(tests, diff_adjusted, strict=True)
+    ]
     differ = sum(p < alpha for p in diff_adjusted)
     details = tuple(
         f"{t.terrain} {_SHORT[t.metric]}: median difference {float(np.median(t.rel)):+.1%} "
@@ -241,10 +258,11 @@ def check_f1(runs: Sequence[_Run], alpha: float) -> Verdict:
     )
     stat = (
         f"{sum(equivalent)} of {len(tests)} comparisons equivalent within ±{margin:.0%} at "
-        f"α = {alpha}; {differ} of {len(tests)} detectably different (a difference smaller "
-        "than the margin can be both)"
+        f"α = {alpha}; {differ} of {len(tests)} detectably different, {sum(beyond)} by more "
+        "than the margin"
     )
-    return Verdict("F1", claim, test, all(equivalent), stat, details)
+    holds = True if all(equivalent) else (False if any(beyond) else None)
+    return Verdict("F1", claim, test, holds, stat, details)
 
 
 def check_f2(runs: Sequence[_Run], alpha: float) -> Verdict:
@@ -260,8 +278,9 @@ def check_f2(runs: Sequence[_Run], alpha: float) -> Verdict:
     )
     terrains = [t for t in _GROWING_TERRAINS if any(r.terrain == t for r in runs)]
     if not terrains:
-        return Verdict("F2", claim, test, None, "needs runs on loop, cross or zigzag")
-    rows: list[tuple[str, str, float, float]] = []
+        return _untested("F2", claim, test, "needs runs on loop, cross or zigzag")
+    rows: list[tuple[str, str, float, float, float]] = []
+    opposite = {"greater": "less", "less": "greater"}
     for terrain in terrains:
         for metric, side in (
             ("exploration_time", "greater"),
@@ -275,22 +294,35 @@ def check_f2(runs: Sequence[_Run], alpha: float) -> Verdict:
             ]
             if len({n for n, _ in pts}) < 3:
                 continue
-            res = stats.spearmanr([n for n, _ in pts], [v for _, v in pts], alternative=side)
+            xs, ys = [n for n, _ in pts], [v for _, v in pts]
+            res = stats.spearmanr(xs, ys, alternative=side)
             rho = float(res.statistic)
-            rows.append((terrain, metric, rho, float(res.pvalue) if math.isfinite(rho) else 1.0))
+            if not math.isfinite(rho):
+                rows.append((terrain, metric, rho, 1.0, 1.0))
+                continue
+            p_other = float(stats.spearmanr(xs, ys, alternative=opposite[side]).pvalue)
+            rows.append((terrain, metric, rho, float(res.pvalue), p_other))
     if not rows:
-        return Verdict("F2", claim, test, None, "needs successful runs at 3 or more fleet sizes")
-    adjusted = holm([p for *_, p in rows])
+        return _untested("F2", claim, test, "needs successful runs at 3 or more fleet sizes")
+    adjusted = holm([r[3] for r in rows])
+    contrary = holm([r[4] for r in rows])
     ok = [p < alpha for p in adjusted]
+    against = [p < alpha for p in contrary]
     missing = [t for t in _GROWING_TERRAINS if t not in terrains]
     details = tuple(
-        f"{t} {_SHORT[m]}: ρ = {rho:+.2f}, p = {_fmt_p(p)} (Holm)" + ("" if good else " ✗")
-        for (t, m, rho, _), p, good in zip(rows, adjusted, ok, strict=True)
+        f"{t} {_SHORT[m]}: ρ = {rho:+.2f}, p = {_fmt_p(p)} (Holm)"
+        + ("" if good else " ✗ (significant the other way)" if bad else " ✗")
+        for (t, m, rho, *_), p, good, bad in zip(rows, adjusted, ok, against, strict=True)
     )
-    stat = f"{sum(ok)} of {len(rows)} trends significant in the paper's direction"
+    stat = (
+        f"{sum(ok)} of {len(rows)} trends significant in the paper's direction, "
+        f"{sum(against)} in the other"
+    )
     if missing:
         stat += f"; not tested on {', '.join(missing)} (no runs)"
-    return Verdict("F2", claim, test, all(ok) and len(rows) == 3 * len(terrains), stat, details)
+    complete = len(rows) == 3 * len(_GROWING_TERRAINS)
+    holds = False if any(against) else (True if all(ok) and complete else None)
+    return Verdict("F2", claim, test, holds, stat, details)
 
 
 def _best_size(groups: Mapping[int, npt.NDArray[np.float64]]) -> int:
@@ -312,7 +344,7 @@ def check_f3(runs: Sequence[_Run], alpha: float, seed: int = 0) -> Verdict:
     maze = [r for r in runs if r.terrain == "maze" and r.success]
     if len({r.n for r in maze}) < 3:
         need = "needs successful maze runs at 3 or more fleet sizes"
-        return Verdict("F3", claim, test, None, need)
+        return _untested("F3", claim, test, need)
     rng = np.random.default_rng(seed)
     details = []
     verdicts = []
@@ -348,7 +380,7 @@ def check_f3(runs: Sequence[_Run], alpha: float, seed: int = 0) -> Verdict:
             f"{level:.0%} interval [{lo}, {hi}]; {share:.0%} of resamples at "
             f"{PAPER_BEST_MAZE_FLEET}" + ("" if good else " ✗")
         )
-    stat = "; ".join(details)
+    stat = "; ".join(d.split(" (median")[0] + d[d.find(", "):d.find(";")] for d in details)
     return Verdict("F3", claim, test, all(verdicts), stat, tuple(details))
 
 
@@ -357,15 +389,15 @@ def check_f4(runs: Sequence[_Run], alpha: float) -> Verdict:
     test = (
         "per terrain, Wilcoxon signed-rank over fleet sizes of the difference of the two "
         "mergers' median map quality, Holm-corrected over terrains; holds when quality differs "
-        "on every terrain tested while time, cost and efficiency do not (F1)"
+        "on every terrain tested while time, cost and efficiency do not (F1); does not hold when "
+        f"F1 does not or the qualities are equivalent within ±{QUALITY_MARGIN} everywhere"
     )
     pair = _mergers(runs)
     if pair is None:
-        return Verdict("F4", claim, test, None, "needs runs of two mergers")
+        return _untested("F4", claim, test, "needs runs of two mergers")
     tests = _paired_mergers(runs, "map_quality", pair)
     if not tests:
-        return Verdict(
-            "F4", claim, test, None, f"needs both mergers at {MIN_PAIRS} or more fleet sizes"
+        return _untested("F4", claim, test, f"needs both mergers at {MIN_PAIRS} or more fleet sizes"
         )
     adjusted = holm([t.p for t in tests])
     differ = [p < alpha for p in adjusted]
@@ -376,12 +408,33 @@ def check_f4(runs: Sequence[_Run], alpha: float) -> Verdict:
         f"p = {_fmt_p(p)} (Holm)" + ("" if d else " ✗")
         for t, p, d in zip(tests, adjusted, differ, strict=True)
     )
-    others = {True: "do not differ", False: "differ too", None: "are untested"}[f1.holds]
+    others = {
+        "holds": "agree within the margin",
+        "does not hold": "differ beyond the margin",
+        "inconclusive": "are neither shown to agree nor to differ",
+        "untested": "are untested",
+    }[f1.label]
     stat = (
         f"quality differs on {sum(differ)} of {len(tests)} terrains; time, cost and "
         f"efficiency {others} (F1)"
     )
-    holds = all(differ) and f1.holds is True
+    # Contrary evidence: qualities shown equal within QUALITY_MARGIN on every terrain.
+    same = holm(
+        [
+            max(
+                _signed_rank([d + QUALITY_MARGIN for d in t.diffs], "greater"),
+                _signed_rank([d - QUALITY_MARGIN for d in t.diffs], "less"),
+            )
+            for t in tests
+        ]
+    )
+    holds: bool | None = None
+    if f1.holds is False or all(p < alpha for p in same):
+        holds = False
+    elif all(differ) and f1.holds is True:
+        holds = True
+    if all(p < alpha for p in same):
+        stat += f"; quality equal within ±{QUALITY_MARGIN} on every terrain"
     return Verdict("F4", claim, test, holds, stat, details)
 
 
@@ -395,7 +448,7 @@ def check_f5(runs: Mapping[str, _Run], alpha: float, shares: Mapping[str, float]
     )
     every = list(runs.values())
     if not any(r.terrain == "zigzag" for r in every):
-        return Verdict("F5", claim, test, None, "needs runs on zigzag")
+        return _untested("F5", claim, test, "needs runs on zigzag")
     med = _medians(every, "exploration_time", successful=False)
     rows = []
     for other in sorted({r.terrain for r in every} - {"zigzag"}):
@@ -413,7 +466,11 @@ def check_f5(runs: Mapping[str, _Run], alpha: float, shares: Mapping[str, float]
     worst_ok: bool | None = None
     if rows:
         adjusted = holm([p for *_, p in rows])
-        worst_ok = all(p < alpha for p in adjusted)
+        faster = holm([_signed_rank(diffs, "less") for _, diffs, _ in rows])
+        if all(p < alpha for p in adjusted):
+            worst_ok = True
+        elif any(p < alpha for p in faster):
+            worst_ok = False  # zigzag significantly faster than some terrain
         for (other, diffs, _), p in zip(rows, adjusted, strict=True):
             details.append(
                 f"(a) zigzag − {other} median time {float(np.median(diffs)):+.0f} s over "
@@ -435,7 +492,10 @@ def check_f5(runs: Mapping[str, _Run], alpha: float, shares: Mapping[str, float]
             details.append(f"(b) untested: needs {MIN_PAIRS} or more zigzag runs of 2+ robots")
         else:
             p = _signed_rank([v - MAJORITY_SHARE for v in z], "greater")
-            share_ok = p < alpha
+            if p < alpha:
+                share_ok = True
+            elif _signed_rank([v - MAJORITY_SHARE for v in z], "less") < alpha:
+                share_ok = False
             details.append(
                 f"(b) zigzag: median share of the most productive robot {np.median(z):.0%} "
                 f"over {len(z)} runs, p = {_fmt_p(p)}" + ("" if share_ok else " ✗")
@@ -448,8 +508,13 @@ def check_f5(runs: Mapping[str, _Run], alpha: float, shares: Mapping[str, float]
                     )
     parts = (worst_ok, share_ok)
     holds: bool | None = False if False in parts else (None if None in parts else True)
+    # Untested when a part lacks its data (another terrain, the maps), not merely unclear.
+    share_data = shares is not None and len(
+        [r for k, r in runs.items() if r.terrain == "zigzag" and r.n >= 2 and k in shares]
+    ) >= MIN_PAIRS
+    tested = holds is False or (bool(rows) and share_data)
     stat = "; ".join(d.strip() for d in details if d.startswith("(")) if details else ""
-    return Verdict("F5", claim, test, holds, stat, tuple(details))
+    return Verdict("F5", claim, test, holds, stat, tuple(details), tested)
 
 
 def contribution_shares(run_dir: Path) -> dict[str, float]:
@@ -577,6 +642,7 @@ __all__ = [
     "MAJORITY_SHARE",
     "MIN_PAIRS",
     "PAPER_BEST_MAZE_FLEET",
+    "QUALITY_MARGIN",
     "Verdict",
     "check_f1",
     "check_f2",

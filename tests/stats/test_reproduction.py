@@ -220,3 +220,17 @@ def test_a_failed_run_is_told_stalled_from_still_exploring() -> None:
     assert failure_cause(rising) == "timeout while exploring"
     assert failure_cause(stalled) == "no progress"
     assert failure_cause([]) == "no progress"
+
+
+def test_mergers_neither_equal_nor_different_leave_f1_and_f4_inconclusive() -> None:
+    def erratic(terrain: str, n: int, merger: str, run: int) -> dict[str, float]:
+        m = paper_like(terrain, n, merger, run)
+        if merger == "probabilistic":
+            # 15 % slower at one size, 15 % faster at the next: no direction, no equivalence.
+            m["exploration_time"] *= 1.15 if SIZES.index(n) % 2 else 1 / 1.15
+        return m
+
+    v = {x.finding: x for x in check_findings(table_of(erratic))}
+    assert v["F1"].label == "inconclusive"
+    assert v["F4"].label == "inconclusive"
+    assert v["F2"].label == "holds"
