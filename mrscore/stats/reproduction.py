@@ -513,7 +513,12 @@ def check_f5(runs: Mapping[str, _Run], alpha: float, shares: Mapping[str, float]
         [r for k, r in runs.items() if r.terrain == "zigzag" and r.n >= 2 and k in shares]
     ) >= MIN_PAIRS
     tested = holds is False or (bool(rows) and share_data)
-    stat = "; ".join(d.strip() for d in details if d.startswith("(")) if details else ""
+    part_a = {True: "zigzag slower than every other terrain", False: "zigzag not the slowest",
+              None: "zigzag's rank unclear"}[worst_ok]  # fmt: skip
+    if not rows:
+        part_a = "no other terrain to compare"
+    part_b = next((d[4:].split(", p =")[0] for d in details if d.startswith("(b) zigzag:")), "")
+    stat = f"(a) {part_a}; (b) " + (part_b or "untested")
     return Verdict("F5", claim, test, holds, stat, tuple(details), tested)
 
 
