@@ -175,6 +175,8 @@ def _signed_rank(diffs: Sequence[float], alternative: str = "two-sided") -> floa
 
 
 def _fmt_p(p: float) -> str:
+    if p <= 0.0:
+        return "< 1e-300"  # below double precision
     return f"{p:.2g}" if p >= 1e-3 else f"{p:.1e}"
 
 
