@@ -386,7 +386,8 @@ def check_f3(runs: Sequence[_Run], alpha: float, seed: int = 0) -> Verdict:
     return Verdict("F3", claim, test, all(verdicts), stat, tuple(details))
 
 
-def check_f4(runs: Sequence[_Run], alpha: float) -> Verdict:
+def check_f4(runs: Sequence[_Run], alpha: float, f1: Verdict | None = None) -> Verdict:
+    """F4; ``f1`` is :func:`check_f1`'s verdict on the same runs, computed when not given."""
     claim = "the mergers differ mainly in map quality"
     test = (
         "per terrain, Wilcoxon signed-rank over fleet sizes of the difference of the two "
@@ -403,7 +404,8 @@ def check_f4(runs: Sequence[_Run], alpha: float) -> Verdict:
         )
     adjusted = holm([t.p for t in tests])
     differ = [p < alpha for p in adjusted]
-    f1 = check_f1(runs, alpha)
+    if f1 is None:
+        f1 = check_f1(runs, alpha)
     details = tuple(
         f"{t.terrain}: {pair[0]} − {pair[1]} median quality difference "
         f"{float(np.median(t.diffs)):+.4f} over {len(t.sizes)} fleet sizes, "
@@ -635,11 +637,12 @@ def check_findings(
             if r.n >= 2 and (r.terrain == "zigzag" or r.n % 5 == 0)
         ]
         shares = top_shares(Path(runs_dir), wanted, progress)
+    f1 = check_f1(every, alpha)
     return [
-        check_f1(every, alpha),
+        f1,
         check_f2(every, alpha),
         check_f3(every, alpha, seed),
-        check_f4(every, alpha),
+        check_f4(every, alpha, f1),
         check_f5(runs, alpha, shares),
     ]
 

@@ -28,6 +28,20 @@ class PeerInfo:
     goal_xy_m: tuple[float, float] | None
 
 
+def block_index(
+    xy_m: tuple[float, float],
+    origin_xy_m: tuple[float, float],
+    block_m: float,
+    shape: tuple[int, ...],
+) -> int:
+    """Flat index of the planning block containing a world point, on a grid of ``shape``
+    blocks of ``block_m`` from ``origin_xy_m`` (clipped to the grid)."""
+    nr, nc = int(shape[0]), int(shape[1])
+    c = min(nc - 1, max(0, math.floor((xy_m[0] - origin_xy_m[0]) / block_m)))
+    r = min(nr - 1, max(0, math.floor((xy_m[1] - origin_xy_m[1]) / block_m)))
+    return r * nc + c
+
+
 class FrontierView:
     """What an explorer sees when ``robot`` needs a goal: the frontier targets of its map and
     path distances to them on its inflated planning grid.
@@ -101,10 +115,7 @@ class FrontierView:
 
     def block_of(self, xy_m: tuple[float, float]) -> int:
         """Flat index of the planning block containing a world point (clipped to the grid)."""
-        nr, nc = int(self._trav.shape[0]), int(self._trav.shape[1])
-        c = min(nc - 1, max(0, math.floor((xy_m[0] - self._origin[0]) / self._block_m)))
-        r = min(nr - 1, max(0, math.floor((xy_m[1] - self._origin[1]) / self._block_m)))
-        return r * nc + c
+        return block_index(xy_m, self._origin, self._block_m, self._trav.shape)
 
     def __len__(self) -> int:
         return int(self._blocks.size)
@@ -178,4 +189,4 @@ class FrontierView:
         )
 
 
-__all__ = ["FloatArray", "FrontierView", "PeerInfo"]
+__all__ = ["FloatArray", "FrontierView", "PeerInfo", "block_index"]

@@ -21,6 +21,7 @@ import numpy.typing as npt
 from mrscore.errors import SimulationError, problem
 from mrscore.sim.comms import walls_crossed
 from mrscore.sim.explorers import Explorer, FrontierView, PeerInfo
+from mrscore.sim.explorers.view import block_index
 from mrscore.sim.frontiers import MIN_FRONTIER_CELLS, block_is_frontier
 from mrscore.sim.planning import CLOSED, PlanningState, path_blocked, start_exits
 from mrscore.sim.stages.state import (
@@ -293,11 +294,7 @@ class PlanningStage:
             )
             for j in np.flatnonzero(fleet.links[i])
         }
-        start = math.floor((r.ey - origin[1]) / fleet.block_m), math.floor(
-            (r.ex - origin[0]) / fleet.block_m
-        )
-        nr, nc = trav.shape
-        start_block = min(nr - 1, max(0, start[0])) * nc + min(nc - 1, max(0, start[1]))
+        start_block = block_index((r.ex, r.ey), (origin[0], origin[1]), fleet.block_m, trav.shape)
         exits = start_exits(
             r.logodds, trav, anchors_m, start_block, r.ex, r.ey, origin[0], origin[1], fleet.res
         )
