@@ -4,8 +4,8 @@
 and the contact rule of :mod:`mrscore.sim.stages.motion` describe: advance the
 look-ahead waypoint, compute the command, integrate it over one step at the true heading, and
 refuse a step that would bring the body (or the laser's ray starts) closer than the keep-out
-distance to a wall or into another robot or moving obstacle, sliding along a wall when one
-axis of the step stays clear. A robot type with acceleration limits (its navigation factors)
+distance to a wall or into another robot or moving obstacle, sliding along the wall, robot
+or obstacle when one axis of the step stays clear of everything. A robot type with acceleration limits (its navigation factors)
 reaches the command only as fast as they allow from its velocity of the last step. Robots
 move one after the other, so a robot sees the positions its predecessors in the fleet order
 already took in this step. Then every robot's estimated pose follows: the true pose for a
@@ -39,6 +39,10 @@ OTHER = 2
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
+
+
+#: The least share of a refused step's length that the axis kept by a slide must have.
+SLIDE_MIN_SHARE = 0.5
 
 
 @numba.njit(cache=True)
@@ -151,18 +155,22 @@ def move_by_commands(
         nx = x + (v * math.cos(mid) - vl * math.sin(mid)) * dt
         ny = y + (v * math.sin(mid) + vl * math.cos(mid)) * dt
         nyaw = math.atan2(math.sin(yaw + w * dt), math.cos(yaw + w * dt))
-        # What the step touches is recorded now; a wall-only contact records no robot or
-        # obstacle, so a successful slide below leaves nothing to undo.
+        # What the step touches is recorded now (and forgotten if a slide below succeeds).
         hit = _touches(
             i, x, y, nx, ny, keep[i], xy, radii, moving, edges, start, index,
             ox, oy, size, rows, cols, robot_hits, moving_hits, True,
         )  # fmt: skip
-        if hit == WALL:
-            # Slide along the wall: keep the axis of the step that stays clear of it.
+        if hit != FREE:
+            # Slide along the wall, robot or obstacle: keep the axis of the step that stays
+            # clear of everything (two robots that touch while each steps a little towards
+            # the other slide apart instead of holding each other for good). Only an axis
+            # that keeps at least SLIDE_MIN_SHARE of the step slides: a robot driving nearly
+            # straight into a wall is stopped by it (and bumps it), not left creeping along.
+            least = SLIDE_MIN_SHARE * math.hypot(nx - x, ny - y)
             for s in range(2):
                 sx = nx if s == 0 else x
                 sy = y if s == 0 else ny
-                if sx == x and sy == y:
+                if (sx == x and sy == y) or abs(sx - x) + abs(sy - y) < least:
                     continue
                 slide = _touches(
                     i, x, y, sx, sy, keep[i], xy, radii, moving, edges, start, index,
@@ -172,6 +180,8 @@ def move_by_commands(
                     nx = sx
                     ny = sy
                     hit = FREE
+                    robot_hits[i, :] = False
+                    moving_hits[i, :] = False
                     break
         if hit != FREE:
             bump_dir[i] = math.atan2(ny - y, nx - x) - yaw
@@ -325,4 +335,4 @@ def move_fleet(
     return out
 
 
-__all__ = ["FREE", "NO_PATH", "OTHER", "WALL", "move_by_commands", "move_fleet"]
+__all__ = ["FREE", "NO_PATH", "OTHER", "SLIDE_MIN_SHARE", "WALL", "move_by_commands", "move_fleet"]

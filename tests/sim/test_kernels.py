@@ -19,7 +19,7 @@ from mrscore.sim.mapping import (
     merge_group,
 )
 from mrscore.sim.mergers import create_merger
-from mrscore.sim.motion import FREE, NO_PATH, OTHER, WALL, move_fleet
+from mrscore.sim.motion import FREE, NO_PATH, OTHER, SLIDE_MIN_SHARE, WALL, move_fleet
 from mrscore.sim.odometry import compose, noisy_increment, robot_frame_increment
 from mrscore.sim.planning import (
     PlanningState,
@@ -154,6 +154,7 @@ def _fleet_step(
     walls: EdgeIndex,
     holonomic: bool = False,
     moving: np.ndarray | None = None,
+    radius: float = 0.25,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     n = len(poses)
     pose = np.asarray(poses, dtype=np.float64)
@@ -174,7 +175,7 @@ def _fleet_step(
         np.full(n, np.inf),
         np.full(n, np.inf),
         np.zeros((n, 3)),
-        np.full(n, 0.25),
+        np.full(n, radius),
         np.full(n, 0.3),
         np.ones(n, dtype=bool),
         np.zeros(n),
@@ -255,6 +256,37 @@ def test_fleet_motion_slides_along_a_wall() -> None:
     pose, _, _, touched, _, _, _ = _fleet_step([(4.69, 5.0, math.pi / 4)], [path], _walls())
     assert touched.tolist() == [FREE]
     assert pose[0, 0] == 4.69 and pose[0, 1] > 5.0
+
+
+def test_fleet_motion_stops_a_robot_driving_nearly_straight_into_a_wall() -> None:
+    # 0.1 rad off the wall's normal the step's y part is a tenth of it, below
+    # SLIDE_MIN_SHARE: the robot is stopped and bumps the wall instead of creeping along it
+    # (zigzag-n4, probabilistic merger, seed 2016: a robot whose laser did not see the thin
+    # wall it touched crept along it for minutes, planning through it, never bumping).
+    path = np.array([[4.69, 5.0], [9.0, 5.0 + 4.31 * math.tan(0.1)]])
+    pose, _, _, touched, bump, _, _ = _fleet_step([(4.69, 5.0, 0.1)], [path], _walls())
+    assert SLIDE_MIN_SHARE > math.sin(0.1)
+    assert touched.tolist() == [WALL]
+    assert pose[0, :2].tolist() == [4.69, 5.0]
+    assert bump[0] == pytest.approx(0.0, abs=0.05)
+
+
+def test_fleet_motion_slides_two_touching_robots_apart() -> None:
+    # maze-n3, probabilistic merger, run 2 (seed 2017): two robots touching (0.525 m apart,
+    # radii 0.265 m), each heading past the other with a small part of its step towards it,
+    # held each other from t = 860 s to the timeout. The axis of the step that leads away
+    # survives, as along a wall; nothing touched is reported. (Their poses and paths, moved
+    # by (-20, 12) into the test's walls.)
+    a = np.array([[3.75, 2.88], [3.3, 3.3], [3.3, 3.7]])
+    b = np.array([[4.02, 3.33], [4.5, 2.9], [4.5, 2.5]])
+    pose, _, _, touched, _, robots, _ = _fleet_step(
+        [(3.75, 2.88, 2.39), (4.02, 3.33, -0.73)], [a, b], _walls(), radius=0.265
+    )
+    assert touched.tolist() == [FREE, FREE]
+    assert not robots.any()
+    assert pose[0, 0] < 3.75 and pose[1, 0] > 4.02
+    gap = math.hypot(pose[1, 0] - pose[0, 0], pose[1, 1] - pose[0, 1])
+    assert gap > 0.525
 
 
 def test_odometry_array_helpers_match_the_scalar_model() -> None:

@@ -86,6 +86,27 @@ def test_line_of_sight_fleet_explores_the_maze_without_idling() -> None:
     assert not [e for e in sim.fleet.events if e.kind == "idle"]
 
 
+def test_a_robot_driving_in_a_cycle_gives_its_goal_up() -> None:
+    # maze-n3, probabilistic merger, run 3 (seed 2018): from t = 320 s robot_0 drove a 15 s
+    # cycle over 1.4 m, re-planning to the goal (15.8, 16.6) every 2.5 s; counting distance
+    # driven as progress, the give-up rule never fired and the run stopped at 86.0 %. Its
+    # path to the goal gets no shorter, so the goal is now given up and the fleet finishes.
+    sim = _simulation("paper2015/maze-n3-v1", "probabilistic", 2018)
+    _run_until(sim, 600.0)
+    assert sim.status == "completed"
+    assert _most_repeated_goal(sim) < 20  # 118 by 700 s with the livelock
+
+
+def test_two_touching_robots_do_not_hold_each_other() -> None:
+    # maze-n3, probabilistic merger, run 2 (seed 2017): robot_0 and robot_1 touched at
+    # (23.8, -9.1) from t = 860 s, each stepping a little towards the other, and re-planned
+    # every 2 s until the timeout (97.9 %): a step into a robot now slides as along a wall.
+    sim = _simulation("paper2015/maze-n3-v1", "probabilistic", 2017)
+    _run_until(sim, 700.0)
+    assert sim.status == "completed"
+    assert _most_repeated_goal(sim) < 20
+
+
 def _wall_map() -> np.ndarray:
     # 8 x 8 cells of 1 m, all FREE but for a one-cell wall along column 3.
     lo = np.full((8, 8), -5.0, dtype=np.float32)

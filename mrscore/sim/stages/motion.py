@@ -21,7 +21,7 @@ import numpy.typing as npt
 from mrscore.sim.motion import FREE, NO_PATH, WALL, move_fleet
 from mrscore.sim.raycast import BUCKET_M
 from mrscore.sim.stages.mapping import MappingStage
-from mrscore.sim.stages.planning import PROGRESS_DISTANCE_M
+from mrscore.sim.stages.planning import PROGRESS_DISTANCE_M, path_left
 from mrscore.sim.stages.state import DT_S, FleetState, RobotState
 from mrscore.sim.stages.world import WorldStage
 
@@ -95,11 +95,11 @@ class MotionStage:
             m.set_paths([r.path for r in robots])
         m.path_index[:] = [r.path_index for r in robots]
         for r in robots:
-            if r.path.shape[0] and (
-                math.hypot(r.x - r.progress_xy[0], r.y - r.progress_xy[1]) > PROGRESS_DISTANCE_M
-            ):
-                r.progress_xy = (r.x, r.y)
-                r.progress_t = fleet.t
+            if r.path.shape[0]:
+                left = path_left(r)
+                if left < r.progress_left_m - PROGRESS_DISTANCE_M:
+                    r.progress_left_m = left
+                    r.progress_t = fleet.t
         noise = fleet.rng.standard_normal((3, len(robots)))
         match_noise = self._match_noise()
         moving = self._moving()

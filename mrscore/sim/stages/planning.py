@@ -3,8 +3,9 @@
 Replanning is event-driven: a robot plans when it has no goal, reaches it, its goal block and
 the blocks around it are no longer frontiers (checked after each map change), an obstacle
 appears on the next stretch of its path, it has been blocked for :data:`BLOCKED_REPLAN_S`, or
-it did not move :data:`PROGRESS_DISTANCE_M` in :data:`PROGRESS_TIMEOUT_S` (the goal is then
-avoided for :data:`BLACKLIST_S`, as is a goal reached while still a frontier); a robot type's
+the path left to its goal did not get :data:`PROGRESS_DISTANCE_M` shorter in
+:data:`PROGRESS_TIMEOUT_S` (the goal is then avoided for :data:`BLACKLIST_S`, as is a goal
+reached while still a frontier; :func:`path_left`); a robot type's
 navigation factors replace these two times and :data:`BLACKLIST_RADIUS_M` (the resolved values
 are on :class:`~mrscore.sim.stages.state.RobotState`). A plan updates the robot's planning grid
 (:class:`mrscore.sim.planning.PlanningState`), builds the
@@ -38,12 +39,30 @@ GOAL_TOLERANCE_M = 0.6
 #: Replan after being blocked by a contact this long, seconds.
 BLOCKED_REPLAN_S = 2.0
 #: Progress that resets the give-up timer (PROGRESS_TIMEOUT_S, or the robot type's
-#: ``navigation.progress_timeout_s``), metres.
+#: ``navigation.progress_timeout_s``): the path left to the goal got this much shorter than
+#: at the last progress, metres.
 PROGRESS_DISTANCE_M = 0.5
 #: A robot without a reachable frontier asks its explorer again after this long, seconds.
 IDLE_RETRY_S = 1.0
 #: How many upcoming waypoints are checked for newly seen obstacles.
 PATH_CHECK_WAYPOINTS = 10
+
+
+def path_left(r: RobotState) -> float:
+    """The length of robot ``r``'s path left to its goal, metres: from its estimated pose to
+    the next waypoint, then along the path.
+
+    The give-up rule measures progress with it, not with the distance driven: a robot that
+    drives in circles, re-planning to the same goal every few seconds, moves but gets no
+    closer, and gives the goal up; a detour that the map reveals does not count against a
+    robot while it follows it. The lengths along the path are kept on the robot
+    (:attr:`~mrscore.sim.stages.state.RobotState.path_left_m`), computed again for a path set
+    without them."""
+    if r.path_left_m.shape[0] != r.path.shape[0]:
+        steps = np.hypot(*np.diff(r.path, axis=0).T)
+        r.path_left_m = np.concatenate([np.cumsum(steps[::-1])[::-1], [0.0]])
+    i = min(r.path_index, r.path.shape[0] - 1)
+    return math.hypot(r.path[i, 0] - r.ex, r.path[i, 1] - r.ey) + float(r.path_left_m[i])
 
 
 def close_discs(
@@ -103,6 +122,9 @@ class PlanningStage:
                     r.force_scan = True
                     return False
                 r.replan = True
+                # Reaching a goal is progress; the next goal's path is measured afresh.
+                r.progress_t = t
+                r.progress_left_m = math.inf
                 if r.goal_block is not None and block_is_frontier(
                     r.logodds, k, r.goal_block // nc, r.goal_block % nc
                 ):
@@ -120,6 +142,7 @@ class PlanningStage:
                 r.replan = True
             if r.goal_xy is not None and t - r.progress_t > r.progress_timeout_s:
                 r.progress_t = t
+                r.progress_left_m = math.inf
                 r.blacklist.append((r.goal_xy[0], r.goal_xy[1], t + r.blacklist_s))
                 fleet.event("goal_abandoned", r.rid, x_m=r.goal_xy[0], y_m=r.goal_xy[1])
                 r.replan = True
@@ -326,18 +349,30 @@ class PlanningStage:
             r.goal_xy = None
             r.goal_block = None
             r.path = np.zeros((0, 2))
+            r.path_left_m = np.zeros(0)
             fleet.paths_changed = True
             r.idle_until = fleet.t + IDLE_RETRY_S
             return
+        previous = r.goal_xy
         r.goal_block = view.block(choice)
         gx, gy = view.frontier_xy_m[choice]
         r.goal_xy = (float(gx), float(gy))
         r.path = view.path_to(choice)
+        r.path_left_m = np.zeros(0)  # computed by path_left below
         fleet.paths_changed = True
         r.path_index = 0
-        if not had_goal:
-            r.progress_xy = (r.x, r.y)
+        left = path_left(r)
+        if previous is None:
             r.progress_t = fleet.t
+        if previous is None or (
+            math.hypot(previous[0] - gx, previous[1] - gy) > r.blacklist_radius_m
+        ):
+            r.progress_left_m = left
+        else:
+            # The same goal again (or one beside it), re-planned on the way: progress is still
+            # measured against the shortest path it had, so re-planning in a cycle does not
+            # reset the rule (a goal reached or given up has reset it to infinity).
+            r.progress_left_m = min(r.progress_left_m, left)
         fleet.event("goal", r.rid, x_m=round(float(gx), 3), y_m=round(float(gy), 3))
 
 
@@ -350,6 +385,7 @@ __all__ = [
     "PATH_CHECK_WAYPOINTS",
     "PROGRESS_DISTANCE_M",
     "PROGRESS_TIMEOUT_S",
+    "path_left",
     "PlanningStage",
     "close_discs",
 ]

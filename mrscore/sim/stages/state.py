@@ -32,8 +32,8 @@ from mrscore.spec.setup import Locomotion, RobotType, Setup
 #: Simulation step, seconds. Lasers faster than 1 / DT_S scan once per step.
 DT_S = 0.1
 
-#: Give up a goal after this long without moving the planning stage's progress distance,
-#: seconds (a robot type's ``navigation.progress_timeout_s`` replaces it).
+#: Give up a goal after this long without its path getting the planning stage's progress
+#: distance shorter, seconds (a robot type's ``navigation.progress_timeout_s`` replaces it).
 PROGRESS_TIMEOUT_S = 10.0
 #: A given-up goal (and targets within BLACKLIST_RADIUS_M of it) is avoided this long, seconds
 #: (``navigation.blacklist_s`` and ``navigation.blacklist_radius_m`` replace them).
@@ -70,7 +70,11 @@ class RobotState:
     goal_xy: tuple[float, float] | None = None
     path: npt.NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
     path_index: int = 0
-    progress_xy: tuple[float, float] = (0.0, 0.0)
+    #: Length of the path from each waypoint to its end, metres (the path's suffix sums).
+    path_left_m: npt.NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    #: The give-up rule's state: the length of path left to the goal at the last progress,
+    #: metres, and when that was, seconds.
+    progress_left_m: float = math.inf
     progress_t: float = 0.0
     blocked_since: float | None = None
     contacts: set[str] = field(default_factory=set)
