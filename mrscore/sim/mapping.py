@@ -34,6 +34,22 @@ L_OCC_MIN = math.log(OCCUPIED_THRESHOLD / (1.0 - OCCUPIED_THRESHOLD))
 
 LogOdds = npt.NDArray[np.float32]
 
+#: Capacity of a robot's change log, cells (see :func:`new_change_log`).
+CHANGE_LOG_CELLS = 1 << 16
+
+
+def new_change_log(robots: int) -> tuple[npt.NDArray[np.int32], npt.NDArray[np.int64]]:
+    """The change logs of ``robots`` maps: for each robot the flat indices of the cells its
+    map's writers changed since its group's last exchange (:func:`merge_group`), and how many
+    were logged; a count beyond :data:`CHANGE_LOG_CELLS` means the log overflowed (and the
+    next exchange merges the whole maps). The counts start overflowed: nothing is known to
+    agree yet. What a writer logs depends on the merger: a change between known and unknown
+    (greedy), or any change of value (probabilistic)."""
+    return (
+        np.zeros((robots, CHANGE_LOG_CELLS), dtype=np.int32),
+        np.full(robots, CHANGE_LOG_CELLS + 1, dtype=np.int64),
+    )
+
 
 def new_map(shape: tuple[int, int]) -> tuple[LogOdds, npt.NDArray[np.float32]]:
     """An empty map: log-odds 0 (unknown) and first-known times NaN, both of ``shape``."""
@@ -43,6 +59,18 @@ def new_map(shape: tuple[int, int]) -> tuple[LogOdds, npt.NDArray[np.float32]]:
 def known_mask(logodds: LogOdds) -> npt.NDArray[np.bool_]:
     """True where a cell is FREE or OCCUPIED."""
     return (logodds <= L_FREE_MAX) | (logodds >= L_OCC_MIN)
+
+
+@numba.njit(cache=True)
+def note_change(
+    log: npt.NDArray[np.int32], count: npt.NDArray[np.int64], i: int, cell: int
+) -> None:
+    """Append flat cell index ``cell`` to robot ``i``'s change log (see :func:`new_change_log`);
+    past the log's capacity only the count grows (the log has overflowed)."""
+    k = count[i]
+    if k < log.shape[1]:
+        log[i, k] = cell
+    count[i] = k + 1
 
 
 @numba.njit(cache=True)
@@ -60,10 +88,16 @@ def _walk(
     t_s: float,
     stamp: npt.NDArray[np.int32],
     scan_id: int,
+    log: npt.NDArray[np.int32],
+    count: npt.NDArray[np.int64],
+    who: int,
+    log_values: bool,
 ) -> int:
     """Add ``delta`` to the cells of the segment (grid coordinates) and ``last_delta`` to the
     cell it ends in (Amanatides-Woo traversal); returns the change in the number of known
-    explorable cells (a cell can also fall back to unknown on conflicting evidence).
+    explorable cells (a cell can also fall back to unknown on conflicting evidence). Cells
+    that become known or unknown (with ``log_values``, every cell whose value changes) are
+    logged in robot ``who``'s change log (``log``, ``count``: :func:`new_change_log`).
 
     A negative (free-space) update is applied to a cell at most once per scan: near the robot
     many beams cross the same cell, and one scan is one observation of it. ``stamp`` holds
@@ -101,6 +135,8 @@ def _walk(
                 logodds[cy, cx] = v
                 was = 1 if (old <= free_max or old >= occ_min) else 0
                 now = 1 if (v <= free_max or v >= occ_min) else 0
+                if now != was or (log_values and v != old):
+                    note_change(log, count, who, cy * cols + cx)
                 if now != was:
                     change += (now - was) * int(explorable[cy, cx])
                     if now == 1 and math.isnan(first_known[cy, cx]):
@@ -129,6 +165,10 @@ def integrate_scan(
     t_s: float,
     stamp: npt.NDArray[np.int32],
     scan_id: int,
+    log: npt.NDArray[np.int32],
+    count: npt.NDArray[np.int64],
+    who: int,
+    log_values: bool,
 ) -> int:
     """Update a map with one scan, in place; returns the change in the number of known cells
     of the explorable region (cells can also fall back to unknown on conflicting evidence).
@@ -142,7 +182,8 @@ def integrate_scan(
     would leave the wall's far half unknown forever, a frontier no robot can clear.
     ``t_s`` is stored in ``first_known`` for newly known cells. ``stamp`` (int32, map shape,
     kept between scans) and a ``scan_id`` that differs from every earlier one let each cell
-    take at most one :data:`L_MISS` per scan.
+    take at most one :data:`L_MISS` per scan. The map is robot ``who``'s: the cells it
+    changes are logged as :func:`_walk` says.
     """
     newly = 0
     for i in range(end_x.shape[0]):
@@ -152,7 +193,7 @@ def integrate_scan(
         end_delta = L_HIT if hit[i] else L_MISS
         newly += _walk(
             logodds, first_known, explorable, x0, y0, x1, y1,
-            L_MISS, end_delta, False, t_s, stamp, scan_id,
+            L_MISS, end_delta, False, t_s, stamp, scan_id, log, count, who, log_values,
         )  # fmt: skip
         length = math.hypot(x1 - x0, y1 - y0)
         if hit[i] and length > 0:
@@ -161,7 +202,7 @@ def integrate_scan(
             y2 = y1 + f * (y1 - y0)
             newly += _walk(
                 logodds, first_known, explorable, x1, y1, x2, y2,
-                L_HIT, L_HIT, True, t_s, stamp, scan_id,
+                L_HIT, L_HIT, True, t_s, stamp, scan_id, log, count, who, log_values,
             )  # fmt: skip
     return newly
 
@@ -176,21 +217,28 @@ def clear_disc(
     off_r: npt.NDArray[np.int64],
     off_c: npt.NDArray[np.int64],
     t_s: float,
+    log: npt.NDArray[np.int32],
+    count: npt.NDArray[np.int64],
+    who: int,
+    log_values: bool,
 ) -> int:
     """Mark the cells under a robot's footprint (offsets around the cell of grid point
     (x0, y0)) firmly FREE: the robot stands there, whatever others saw of its body. Returns
-    the change in known explorable cells."""
+    the change in known explorable cells; changed cells are logged as :func:`_walk` says."""
     rows, cols = logodds.shape
     r0 = math.floor(y0)
     c0 = math.floor(x0)
     change = 0
+    lo = np.float32(-L_CLAMP)
     for j in range(off_r.shape[0]):
         r = r0 + off_r[j]
         c = c0 + off_c[j]
         if 0 <= r < rows and 0 <= c < cols:
             old = logodds[r, c]
             was = 1 if (old <= L_FREE_MAX or old >= L_OCC_MIN) else 0
-            logodds[r, c] = -L_CLAMP
+            logodds[r, c] = lo
+            if was == 0 or (log_values and old != lo):
+                note_change(log, count, who, r * cols + c)
             change += (1 - was) * int(explorable[r, c])
             if math.isnan(first_known[r, c]):
                 first_known[r, c] = t_s
@@ -221,6 +269,9 @@ def map_scans(
     footprint_c: npt.NDArray[np.int64],
     footprint_start: npt.NDArray[np.int64],
     t_s: float,
+    log: npt.NDArray[np.int32],
+    count: npt.NDArray[np.int64],
+    log_values: bool,
 ) -> npt.NDArray[np.int64]:
     """Several robots' scans mapped at once, in place: for scan ``q`` of robot
     ``robots[q]`` (beams ``beam_start[q]:beam_start[q + 1]``), the measured ranges from the
@@ -229,8 +280,9 @@ def map_scans(
     return nothing and stop half a cell short of it; then :func:`integrate_scan` from the
     grid point (``x0``, ``y0``) along the mapping directions (``cos_a``, ``sin_a``: the
     robot's estimated heading plus the beam angles) with scan ids from ``scan_id + 1``, and
-    :func:`clear_disc` of the robot's footprint (offsets ``footprint_start[q]:...[q + 1]``).
-    Returns every scan's change in known explorable cells."""
+    :func:`clear_disc` of the robot's footprint (offsets ``footprint_start[q]:...[q + 1]``),
+    logging changed cells in the robots' change logs (``log``, ``count``, ``log_values``: see
+    :func:`_walk`). Returns every scan's change in known explorable cells."""
     k = robots.shape[0]
     out = np.zeros(k, dtype=np.int64)
     for q in range(k):
@@ -257,13 +309,15 @@ def map_scans(
         own = maps[i]
         fk = first_known[i]
         out[q] += integrate_scan(
-            own, fk, explorable, x0[q], y0[q], end_x, end_y, hit, t_s, stamp, scan_id + q + 1
-        )
+            own, fk, explorable, x0[q], y0[q], end_x, end_y, hit, t_s, stamp, scan_id + q + 1,
+            log, count, i, log_values,
+        )  # fmt: skip
         c = footprint_start[q]
         d = footprint_start[q + 1]
         out[q] += clear_disc(
-            own, fk, explorable, x0[q], y0[q], footprint_r[c:d], footprint_c[c:d], t_s
-        )
+            own, fk, explorable, x0[q], y0[q], footprint_r[c:d], footprint_c[c:d], t_s,
+            log, count, i, log_values,
+        )  # fmt: skip
     return out
 
 
@@ -347,16 +401,29 @@ def merge_group(
     members: npt.NDArray[np.int64],
     t_s: float,
     additive: bool,
+    log: npt.NDArray[np.int32],
+    count: npt.NDArray[np.int64],
+    since_last: bool,
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
     """A whole group of robots that all reach each other exchanges maps at once, in place:
     the same result as every member receiving the combination of the others' maps with a
-    built-in merger and :func:`adopt_merge` (bit for bit), in one pass over the maps.
+    built-in merger and :func:`adopt_merge` (bit for bit).
 
     ``maps`` and ``first_known`` are (robots, rows, cols); ``members`` the robots of the group
     in fleet order. Greedy (``additive`` False): the combination is, cell by cell, the first
     known value in member order, and a member's unknown cells take it (its known cells come
     back unchanged). Probabilistic: the float32 sum of the members' log-odds in member order;
     a member receives the sum minus its own map and adds it, clamped.
+
+    ``log`` and ``count`` are the fleet's change logs (:func:`new_change_log`). With
+    ``since_last`` (this group, the same members in the same order, exchanged here last time)
+    and no member's log overflowed, only the logged cells are merged: every other cell is
+    as the last exchange left it, and that is a fixed point. A greedy exchange leaves every
+    cell known to all members or to none, and only a cell becoming known or unknown breaks
+    that (greedy writers log those); a probabilistic exchange changes a cell again only if
+    it changed it last time or a writer changed its value since (probabilistic writers log
+    every change of value, and the exchange logs the cells it changed). Otherwise the whole
+    maps are merged, in one pass of chunks. The members' logs are emptied either way.
 
     Returns, per member, the change in known explorable cells and the number of cells known
     for the first time.
@@ -374,75 +441,151 @@ def merge_group(
     lo = np.float32(-L_CLAMP)
     hi = np.float32(L_CLAMP)
     t32 = np.float32(t_s)
-    # Chunks small enough for the combination to stay in cache. The combination and the
-    # check of each run of SUB cells are written without branches and with fixed trip counts,
-    # so that they compile to vector instructions; only runs where some cell changes are
-    # updated cell by cell (few, once the maps agree).
-    chunk = 4096
-    sub = 64
-    comb = np.empty(chunk, dtype=np.float32)
-    for a in range(0, cells, chunk):
-        b = min(cells, a + chunk)
-        size = b - a
-        c = comb[:size]
-        c[:] = flat[members[0], a:b]
-        for q in range(1, m):
-            src = flat[members[q], a:b]
-            if additive:
-                for p in range(size):
-                    c[p] = c[p] + src[p]
-            else:
-                for p in range(size):
-                    v = c[p]
-                    w = src[p]
-                    take = (v > free_max) & (v < occ_min) & ((w <= free_max) | (w >= occ_min))
-                    c[p] = w if take else v
-        ex = expl[a:b]
+    cap = log.shape[1]
+    # The cells a probabilistic exchange changed (logged for the next one).
+    changed = np.empty(cap if additive else 0, dtype=np.int64)
+    n_changed = 0
+    total = 0
+    use_log = since_last
+    for q in range(m):
+        logged = int(count[members[q]])
+        if logged > cap:
+            use_log = False
+        total += logged
+    if use_log:
+        todo = np.empty(total, dtype=np.int64)
+        j = 0
         for q in range(m):
-            own = flat[members[q], a:b]
-            fk = flat_fk[members[q], a:b]
-            if additive:
-                # Nearly every known cell takes new evidence: update all, without branches.
-                d = np.int64(0)
-                f_count = np.int64(0)
-                for p in range(size):
-                    old = own[p]
-                    v = min(hi, max(lo, old + (c[p] - old)))
-                    own[p] = v
-                    was = (old <= free_max) | (old >= occ_min)
-                    now = (v <= free_max) | (v >= occ_min)
-                    newly = now & (not was)
-                    d += (np.int64(newly) - np.int64(was & (not now))) * np.int64(ex[p])
-                    f = fk[p]
-                    stamp_it = newly & (f != f)
-                    fk[p] = t32 if stamp_it else f
-                    f_count += np.int64(stamp_it)
-                delta[q] += d
-                first[q] += f_count
+            i = members[q]
+            for k in range(count[i]):
+                todo[j] = log[i, k]
+                j += 1
+        todo.sort()
+        last = -1
+        for idx in range(total):
+            cell = int(todo[idx])
+            if cell == last:
                 continue
-            for s0 in range(0, size, sub):
-                if s0 + sub <= size:
-                    o = own[s0 : s0 + sub]
-                    w_run = c[s0 : s0 + sub]
-                    need = np.int32(0)
-                    for p in range(sub):
-                        old = o[p]
-                        w = w_run[p]
-                        unknown = (old > free_max) & (old < occ_min)
-                        need += np.int32(unknown & ((w <= free_max) | (w >= occ_min)))
-                    if need == 0:
-                        continue
-                # Greedy: the unknown cells take the combination's known value.
-                for p in range(s0, min(size, s0 + sub)):
-                    old = own[p]
-                    w = c[p]
-                    if (old <= free_max or old >= occ_min) or not (w <= free_max or w >= occ_min):
-                        continue
-                    own[p] = w
-                    delta[q] += ex[p]
-                    if math.isnan(fk[p]):
-                        fk[p] = t32
+            last = cell
+            v = flat[members[0], cell]
+            for q in range(1, m):
+                w = flat[members[q], cell]
+                if additive:
+                    v = v + w
+                elif (v > free_max) and (v < occ_min) and ((w <= free_max) or (w >= occ_min)):
+                    v = w
+            moved = False
+            for q in range(m):
+                i = members[q]
+                old = flat[i, cell]
+                if additive:
+                    nv = min(hi, max(lo, old + (v - old)))
+                elif (old <= free_max or old >= occ_min) or not (v <= free_max or v >= occ_min):
+                    continue
+                else:
+                    nv = v
+                if nv == old:
+                    continue
+                moved = True
+                flat[i, cell] = nv
+                was = old <= free_max or old >= occ_min
+                now = nv <= free_max or nv >= occ_min
+                if now and not was:
+                    delta[q] += expl[cell]
+                    if math.isnan(flat_fk[i, cell]):
+                        flat_fk[i, cell] = t32
                         first[q] += 1
+                elif was and not now:
+                    delta[q] -= expl[cell]
+            if moved and additive:
+                if n_changed < cap:
+                    changed[n_changed] = cell
+                n_changed += 1
+    else:
+        # Chunks small enough for the combination to stay in cache. The combination and the
+        # check of each run of SUB cells are written without branches and with fixed trip
+        # counts, so that they compile to vector instructions; only runs where some cell
+        # changes are updated cell by cell (few, once the maps agree).
+        chunk = 4096
+        sub = 64
+        comb = np.empty(chunk, dtype=np.float32)
+        seen = np.zeros(chunk, dtype=np.uint8)
+        for a in range(0, cells, chunk):
+            b = min(cells, a + chunk)
+            size = b - a
+            c = comb[:size]
+            c[:] = flat[members[0], a:b]
+            if additive:
+                seen[:] = 0
+            for q in range(1, m):
+                src = flat[members[q], a:b]
+                if additive:
+                    for p in range(size):
+                        c[p] = c[p] + src[p]
+                else:
+                    for p in range(size):
+                        v = c[p]
+                        w = src[p]
+                        take = (v > free_max) & (v < occ_min) & ((w <= free_max) | (w >= occ_min))
+                        c[p] = w if take else v
+            ex = expl[a:b]
+            for q in range(m):
+                own = flat[members[q], a:b]
+                fk = flat_fk[members[q], a:b]
+                for s0 in range(0, size, sub):
+                    if s0 + sub <= size:
+                        o = own[s0 : s0 + sub]
+                        w_run = c[s0 : s0 + sub]
+                        need = np.int32(0)
+                        if additive:
+                            for p in range(sub):
+                                old = o[p]
+                                need += np.int32(min(hi, max(lo, old + (w_run[p] - old))) != old)
+                        else:
+                            for p in range(sub):
+                                old = o[p]
+                                w = w_run[p]
+                                unknown = (old > free_max) & (old < occ_min)
+                                need += np.int32(unknown & ((w <= free_max) | (w >= occ_min)))
+                        if need == 0:
+                            continue
+                    for p in range(s0, min(size, s0 + sub)):
+                        old = own[p]
+                        w = c[p]
+                        if additive:
+                            v = min(hi, max(lo, old + (w - old)))
+                            if v == old:
+                                continue
+                            if not seen[p]:
+                                seen[p] = 1
+                                if n_changed < cap:
+                                    changed[n_changed] = a + p
+                                n_changed += 1
+                        elif (old <= free_max or old >= occ_min) or not (
+                            w <= free_max or w >= occ_min
+                        ):
+                            continue
+                        else:
+                            # Greedy: the unknown cells take the combination's known value.
+                            v = w
+                        own[p] = v
+                        was = old <= free_max or old >= occ_min
+                        now = v <= free_max or v >= occ_min
+                        if now and not was:
+                            delta[q] += ex[p]
+                            if math.isnan(fk[p]):
+                                fk[p] = t32
+                                first[q] += 1
+                        elif was and not now:
+                            delta[q] -= ex[p]
+    for q in range(m):
+        count[members[q]] = 0
+    if additive:
+        # Logged on the first member (duplicates across members are merged once).
+        i = members[0]
+        for k in range(min(n_changed, cap)):
+            log[i, k] = changed[k]
+        count[i] = n_changed
     return delta, first
 
 
@@ -463,6 +606,7 @@ def to_occupancy_grid(
 
 
 __all__ = [
+    "CHANGE_LOG_CELLS",
     "HIT_DEPTH_CELLS",
     "L_CLAMP",
     "L_FREE_MAX",
@@ -477,6 +621,8 @@ __all__ = [
     "known_mask",
     "map_scans",
     "merge_group",
+    "new_change_log",
     "new_map",
+    "note_change",
     "to_occupancy_grid",
 ]

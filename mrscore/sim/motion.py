@@ -5,8 +5,9 @@ and the contact rule of :mod:`mrscore.sim.stages.motion` describe: advance the
 look-ahead waypoint, compute the command, integrate it over one step at the true heading, and
 refuse a step that would bring the body (or the laser's ray starts) closer than the keep-out
 distance to a wall or into another robot or moving obstacle, sliding along the wall, robot
-or obstacle when one axis of the step stays clear of everything. A robot type with acceleration limits (its navigation factors)
-reaches the command only as fast as they allow from its velocity of the last step. Robots
+or obstacle when one axis of the step stays clear of everything. A robot type with
+acceleration limits (its navigation factors) reaches the command only as fast as they allow
+from its velocity of the last step. Robots
 move one after the other, so a robot sees the positions its predecessors in the fleet order
 already took in this step. Then every robot's estimated pose follows: the true pose for a
 perfect localiser, the true pose plus its scan-matching error after one more step of that

@@ -11,12 +11,14 @@ from mrscore.sim.following import advance, command
 from mrscore.sim.frontiers import frontier_counts
 from mrscore.sim.lidar import LaserModel
 from mrscore.sim.mapping import (
+    CHANGE_LOG_CELLS,
     adopt_merge,
     clear_disc,
     integrate_scan,
     known_mask,
     map_scans,
     merge_group,
+    new_change_log,
 )
 from mrscore.sim.mergers import create_merger
 from mrscore.sim.motion import FREE, NO_PATH, OTHER, SLIDE_MIN_SHARE, WALL, move_fleet
@@ -75,7 +77,9 @@ def test_group_merge_equals_every_member_adopting_the_others(name: str) -> None:
         adopt_merge(want_maps[i], want_first[i], region, payload, 7.0, additive)
         for i, payload in zip(members, payloads, strict=True)
     ]
-    deltas, firsts = merge_group(maps, first, region, members, 7.0, additive)
+    deltas, firsts = merge_group(
+        maps, first, region, members, 7.0, additive, *new_change_log(n), False
+    )
     assert [(int(d), int(f)) for d, f in zip(deltas, firsts, strict=True)] == want
     assert np.array_equal(maps, want_maps)
     assert np.array_equal(first, want_first, equal_nan=True)
@@ -102,6 +106,7 @@ def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
     first = np.full((3, *shape), np.nan, dtype=np.float32)
     want_maps, want_first = maps.copy(), first.copy()
     stamp, want_stamp = np.zeros(shape, np.int32), np.zeros(shape, np.int32)
+    log, want_log = _empty_logs(3), _empty_logs(3)
     robots = np.array([2, 0], dtype=np.int64)
     want = []
     for q, (i, (x, y, yaw)) in enumerate(zip(robots, poses, strict=True)):
@@ -113,9 +118,12 @@ def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
         x0, y0 = x / 0.2, y / 0.2
         ex, ey = x0 + ranges * np.cos(ang) / 0.2, y0 + ranges * np.sin(ang) / 0.2
         d = integrate_scan(
-            want_maps[i], want_first[i], region, x0, y0, ex, ey, hit, 1.5, want_stamp, 11 + q
+            want_maps[i], want_first[i], region, x0, y0, ex, ey, hit, 1.5, want_stamp, 11 + q,
+            *want_log, i, True,
+        )  # fmt: skip
+        d += clear_disc(
+            want_maps[i], want_first[i], region, x0, y0, fp_r, fp_c, 1.5, *want_log, i, True
         )
-        d += clear_disc(want_maps[i], want_first[i], region, x0, y0, fp_r, fp_c, 1.5)
         want.append(d)
     ang = np.concatenate([yaw + laser.angles_rad for _, _, yaw in poses])
     got = map_scans(
@@ -141,11 +149,71 @@ def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
         np.concatenate([fp_c, fp_c]),
         np.array([0, fp_r.shape[0], 2 * fp_r.shape[0]], dtype=np.int64),
         1.5,
+        *log,
+        True,
     )
     assert got.tolist() == want
     assert np.array_equal(maps, want_maps) and np.array_equal(stamp, want_stamp)
     assert np.array_equal(first, want_first, equal_nan=True)
     assert maps[0].any() and maps[2].any() and not maps[1].any()
+    assert log[1].tolist() == want_log[1].tolist() and log[1][1] == 0
+    for i in (0, 2):  # the changed cells logged, and only those (some more than once)
+        changed = np.flatnonzero(maps[i].ravel() != 0)
+        assert np.unique(log[0][i, : log[1][i]]).tolist() == changed.tolist()
+
+
+def _empty_logs(robots: int) -> tuple[np.ndarray, np.ndarray]:
+    log, count = new_change_log(robots)
+    count[:] = 0
+    return log, count
+
+
+@pytest.mark.parametrize("name", ["greedy", "probabilistic"])
+def test_group_merge_of_the_logged_cells_equals_the_full_pass(name: str) -> None:
+    # A group exchanging every second while its members scan between exchanges (through the
+    # real writers, which log what they change): merging only the logged cells gives the
+    # maps, first-known times and counts of merging the whole maps, bit for bit.
+    rng = np.random.default_rng(12)
+    n, shape = 4, (80, 110)  # more than one chunk of the full pass
+    additive = name == "probabilistic"
+    maps = np.zeros((n, *shape), dtype=np.float32)
+    first = np.full((n, *shape), np.nan, dtype=np.float32)
+    region = rng.integers(0, 2, size=shape).astype(np.uint8)
+    stamps = np.zeros((2, *shape), dtype=np.int32)
+    log, count = new_change_log(n)
+    members = np.array([0, 1, 3], dtype=np.int64)
+    full_maps, full_first = maps.copy(), first.copy()
+    fp_r, fp_c = disc_offsets(1.5)
+    scan_id = 0
+    logged_passes = 0
+    for step in range(15):
+        for i in range(n):
+            x0, y0 = rng.uniform(5, 100), rng.uniform(5, 75)
+            ang = rng.uniform(-np.pi, np.pi, 25)
+            reach = rng.uniform(3, 40, 25)
+            ex, ey = x0 + reach * np.cos(ang), y0 + reach * np.sin(ang)
+            hit = rng.random(25) < 0.6
+            scan_id += 1
+            copies = ((maps, first, (log, count)), (full_maps, full_first, _empty_logs(n)))
+            for k, (m, f, lg) in enumerate(copies):
+                integrate_scan(
+                    m[i], f[i], region, x0, y0, ex, ey, hit, float(step), stamps[k], scan_id,
+                    *lg, i, additive,
+                )  # fmt: skip
+                clear_disc(m[i], f[i], region, x0, y0, fp_r, fp_c, float(step), *lg, i, additive)
+        # The logged pass needs every member's log within its capacity.
+        logged_passes += int(step > 0 and count[members].max() <= CHANGE_LOG_CELLS)
+        got = merge_group(maps, first, region, members, float(step), additive, log, count, step > 0)
+        want = merge_group(
+            full_maps, full_first, region, members, float(step), additive, *new_change_log(n),
+            False,
+        )  # fmt: skip
+        assert [a.tolist() for a in got] == [b.tolist() for b in want], step
+        assert np.array_equal(maps, full_maps), step
+        assert np.array_equal(first, full_first, equal_nan=True), step
+        assert (count[members[1:]] == 0).all()
+    assert logged_passes == 14
+    assert maps[members].any() and not np.array_equal(maps[0], maps[2])
 
 
 def _fleet_step(
@@ -265,7 +333,7 @@ def test_fleet_motion_stops_a_robot_driving_nearly_straight_into_a_wall() -> Non
     # wall it touched crept along it for minutes, planning through it, never bumping).
     path = np.array([[4.69, 5.0], [9.0, 5.0 + 4.31 * math.tan(0.1)]])
     pose, _, _, touched, bump, _, _ = _fleet_step([(4.69, 5.0, 0.1)], [path], _walls())
-    assert SLIDE_MIN_SHARE > math.sin(0.1)
+    assert math.sin(0.1) < SLIDE_MIN_SHARE
     assert touched.tolist() == [WALL]
     assert pose[0, :2].tolist() == [4.69, 5.0]
     assert bump[0] == pytest.approx(0.0, abs=0.05)

@@ -15,6 +15,7 @@ from mrscore.sim.mapping import (
     L_MISS,
     integrate_scan,
     known_mask,
+    new_change_log,
     new_map,
     to_occupancy_grid,
 )
@@ -36,21 +37,22 @@ def test_scan_marks_free_cells_and_the_hit_with_depth() -> None:
     # One beam along row 2 from x = 0.5 to a return at x = 6.5 cells.
     args = (np.array([6.5]), np.array([2.5]), np.array([True]))
     stamp = np.zeros((5, 10), dtype=np.int32)
-    delta = integrate_scan(lo, first, region, 0.5, 2.5, *args, 3.0, stamp, 1)
+    log = (*new_change_log(1), 0, False)
+    delta = integrate_scan(lo, first, region, 0.5, 2.5, *args, 3.0, stamp, 1, *log)
     assert np.allclose(lo[2, :6], L_MISS) and lo[2, 6] == pytest.approx(L_HIT)
     assert lo[2, 7] == pytest.approx(L_HIT)  # one cell of depth behind the surface
     assert not lo[2, 8:].any() and not lo[[0, 1, 3, 4]].any()
     # One pass is enough for FREE, one hit for OCCUPIED.
     assert delta == 8 and first[2, 6] == 3.0 and first[2, 0] == 3.0 and np.isnan(first[0, 0])
-    delta = integrate_scan(lo, first, region, 0.5, 2.5, *args, 4.0, stamp, 2)
+    delta = integrate_scan(lo, first, region, 0.5, 2.5, *args, 4.0, stamp, 2, *log)
     assert delta == 0 and first[2, 0] == 3.0
     for i in range(20):
-        integrate_scan(lo, first, region, 0.5, 2.5, *args, 5.0, stamp, 3 + i)
+        integrate_scan(lo, first, region, 0.5, 2.5, *args, 5.0, stamp, 3 + i, *log)
     assert lo.max() == L_CLAMP and lo.min() == -L_CLAMP
     # Two beams crossing the same cells in one scan give one free-space update each.
     lo2, first2 = new_map((5, 10))
     two = (np.array([6.5, 6.5]), np.array([2.5, 2.6]), np.array([False, False]))
-    integrate_scan(lo2, first2, region, 0.5, 2.5, *two, 1.0, stamp, 100)
+    integrate_scan(lo2, first2, region, 0.5, 2.5, *two, 1.0, stamp, 100, *log)
     assert np.allclose(lo2[2, :7], L_MISS)
 
 

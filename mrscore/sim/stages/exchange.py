@@ -18,10 +18,10 @@ import numpy as np
 import numpy.typing as npt
 
 from mrscore.sim.comms import link_matrix, transfer_delay_s
-from mrscore.sim.mapping import adopt, adopt_merge, clear_disc, merge_group
+from mrscore.sim.mapping import CHANGE_LOG_CELLS, adopt, adopt_merge, clear_disc, merge_group
 from mrscore.sim.mergers import GreedyMerger, Merger, ProbabilisticMerger
 from mrscore.sim.mergers.base import is_idempotent, others_combiner
-from mrscore.sim.stages.state import FleetState, RobotState
+from mrscore.sim.stages.state import FleetState
 
 #: Period of map exchanges between linked robots, seconds.
 EXCHANGE_PERIOD_S = 1.0
@@ -96,6 +96,11 @@ class ExchangeStage:
         # The built-in mergers have compiled passes fused with the adoption.
         self._builtin = type(merger) in (GreedyMerger, ProbabilisticMerger)
         self._probabilistic = type(merger) is ProbabilisticMerger
+        # What the maps' writers log for the group exchange (see merge_group).
+        fleet.log_values = self._probabilistic
+        # The groups merged in one compiled pass at the last exchange (their members in
+        # fleet order): the same group's next pass merges only the logged cells.
+        self._merged: set[tuple[int, ...]] = set()
 
     def step(self, occupied: npt.NDArray[np.uint8]) -> None:
         """Deliver the maps whose transfer ended and, when an exchange is due, send maps
@@ -122,6 +127,7 @@ class ExchangeStage:
         links = fleet.links
         ncomp, labels = components(links)
         cells = fleet.shape[0] * fleet.shape[1]
+        merged_before, self._merged = self._merged, set()
         for comp in range(ncomp):
             members = [int(i) for i in np.flatnonzero(labels == comp)]
             if len(members) < 2:
@@ -131,6 +137,7 @@ class ExchangeStage:
             if bool(sub.sum() == len(members) * (len(members) - 1)):
                 if self._builtin and transfer_delay_s(comm, len(members) - 1, cells) <= 1e-9:
                     # Everyone hears everyone at once: the built-in mergers in one pass.
+                    group = tuple(members)
                     deltas, firsts = merge_group(
                         fleet.maps,
                         fleet.first_known,
@@ -138,10 +145,14 @@ class ExchangeStage:
                         np.asarray(members, dtype=np.int64),
                         t,
                         self._probabilistic,
+                        fleet.change_log,
+                        fleet.change_count,
+                        group in merged_before,
                     )
+                    self._merged.add(group)
                     for q, i in enumerate(members):
                         src = tuple(robots[j].rid for j in members if j != i)
-                        self._adopted(robots[i], int(deltas[q]), int(firsts[q]), src, t)
+                        self._adopted(i, int(deltas[q]), int(firsts[q]), src, t)
                     continue
                 combine_others = others_combiner(self.merger)
                 if is_idempotent(self.merger):
@@ -186,13 +197,17 @@ class ExchangeStage:
             delta_e, newly_all = adopt(
                 r.logodds, r.first_known, fleet.explorable, fused.astype(np.float32), fleet.t
             )
-        self._adopted(r, delta_e, newly_all, p.senders, p.sent_s)
+        # Any cell may have changed: the robot's next group exchange merges whole maps.
+        fleet.change_count[p.robot] = CHANGE_LOG_CELLS + 1
+        self._adopted(p.robot, delta_e, newly_all, p.senders, p.sent_s)
 
     def _adopted(
-        self, r: RobotState, delta_e: int, newly_all: int, senders: tuple[str, ...], sent_s: float
+        self, i: int, delta_e: int, newly_all: int, senders: tuple[str, ...], sent_s: float
     ) -> None:
-        """What follows the adoption of a received map: counts, the footprint, the event."""
+        """What follows robot ``i``'s adoption of a received map: counts, the footprint, the
+        event."""
         fleet = self.fleet
+        r = fleet.robots[i]
         r.known_e += delta_e
         ox, oy = fleet.origin[0], fleet.origin[1]
         r.known_e += clear_disc(
@@ -203,6 +218,10 @@ class ExchangeStage:
             (r.ey - oy) / fleet.res,
             *fleet.footprints[r.locomotion.footprint_radius_m],
             fleet.t,
+            fleet.change_log,
+            fleet.change_count,
+            i,
+            fleet.log_values,
         )
         r.map_changed = True
         if newly_all:

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from mrscore.sim.mapping import L_CLAMP, L_FREE_MAX, L_OCC_MIN, map_scans
+from mrscore.sim.mapping import L_CLAMP, L_FREE_MAX, L_OCC_MIN, map_scans, note_change
 from mrscore.sim.stages.sensing import ScanConstants, Scans
 from mrscore.sim.stages.state import FleetState, RobotState
 
@@ -64,6 +64,9 @@ class MappingStage:
             fp_c,
             fp_start,
             fleet.t,
+            fleet.change_log,
+            fleet.change_count,
+            fleet.log_values,
         )
         self.scan_id += len(due)
         for q, i in enumerate(due):
@@ -81,17 +84,24 @@ class MappingStage:
         (at its estimated pose): a map that shows a way through a wall it has only seen at a
         grazing angle is corrected where the robot actually touched it."""
         fleet = self.fleet
+        who = next(i for i, o in enumerate(fleet.robots) if o is r)
         reach = r.locomotion.footprint_radius_m + 0.5 * fleet.res
         for da in (-0.5, 0.0, 0.5):
             a = r.eyaw + rel_dir_rad + da
             row, col = fleet.cell(r.ex + reach * math.cos(a), r.ey + reach * math.sin(a))
             if 0 <= row < fleet.shape[0] and 0 <= col < fleet.shape[1]:
-                if r.logodds[row, col] < L_OCC_MIN:
-                    if r.logodds[row, col] > L_FREE_MAX:
+                old = r.logodds[row, col]
+                if old < L_OCC_MIN:
+                    if old > L_FREE_MAX:
                         r.known_e += int(fleet.explorable[row, col])
                     if math.isnan(r.first_known[row, col]):
                         r.first_known[row, col] = fleet.t
                 r.logodds[row, col] = L_CLAMP
+                if L_FREE_MAX < old < L_OCC_MIN or (fleet.log_values and old != L_CLAMP):
+                    # For the group exchange: a cell made known (a FREE cell made OCCUPIED
+                    # stays known), or with log_values any change of value.
+                    cell = row * fleet.shape[1] + col
+                    note_change(fleet.change_log, fleet.change_count, who, cell)
         r.map_changed = True
 
 

@@ -12,7 +12,6 @@ A robot's progress towards its goal is sampled here for the planning stage's pro
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np

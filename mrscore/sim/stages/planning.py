@@ -342,7 +342,6 @@ class PlanningStage:
         """Give robot ``r`` goal ``choice`` (an index of ``view``'s targets) and its path, or
         none (None: it waits and asks again after :data:`IDLE_RETRY_S`)."""
         fleet = self.fleet
-        had_goal = r.goal_xy is not None
         if choice is None:
             if r.goal_xy is not None:
                 fleet.event("idle", r.rid)
@@ -385,7 +384,7 @@ __all__ = [
     "PATH_CHECK_WAYPOINTS",
     "PROGRESS_DISTANCE_M",
     "PROGRESS_TIMEOUT_S",
-    "path_left",
     "PlanningStage",
     "close_discs",
+    "path_left",
 ]

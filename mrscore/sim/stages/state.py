@@ -19,6 +19,7 @@ from mrscore.errors import SimulationError, problem
 from mrscore.maps.grid import OccupancyGrid
 from mrscore.runlog.model import RunEvent
 from mrscore.sim.lidar import LaserModel
+from mrscore.sim.mapping import new_change_log
 from mrscore.sim.planning import (
     CLEARANCE_M,
     PlanningState,
@@ -250,6 +251,11 @@ class FleetState:
         n = len(starts)
         self.maps = np.zeros((n, *self.shape), dtype=np.float32)
         self.first_known = np.full((n, *self.shape), np.nan, dtype=np.float32)
+        #: Every robot's change log (:func:`mrscore.sim.mapping.new_change_log`): the cells
+        #: of its map changed since its group's last exchange; every writer of a map logs
+        #: them, changes of value too when :attr:`log_values` (the probabilistic merger).
+        self.change_log, self.change_count = new_change_log(n)
+        self.log_values = False
         for i, ((rid, rtype), pose) in enumerate(zip(self.setup.robots(), starts, strict=True)):
             logodds, first_known = self.maps[i], self.first_known[i]
             self.robots.append(
