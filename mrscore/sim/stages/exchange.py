@@ -4,8 +4,9 @@ Every :data:`EXCHANGE_PERIOD_S` the links are taken from the setup's communicati
 (:func:`mrscore.sim.comms.link_matrix`); within every connected group, each member receives the
 combination of the maps of the members it hears (all the others when everyone hears everyone),
 after the model's transfer delay. The built-in mergers of a group that hears itself at once
-are applied in one compiled pass (:func:`mrscore.sim.mapping.merge_group`). A robot that adopts
-a received map clears its own footprint in it and the exchange is recorded as an event.
+are applied in one compiled pass (:func:`mrscore.sim.mapping.merge_group`), which merges only
+the cells the maps' writers logged when the same group exchanged last time. A robot that
+adopts a received map clears its own footprint in it and the exchange is recorded as an event.
 """
 
 from __future__ import annotations
