@@ -263,13 +263,17 @@ class World:
         height. Cylinders are symmetric, so yaw is irrelevant to ray tests. The pybullet
         bodies follow when pybullet is next asked (:meth:`cast_pybullet`)."""
         slot = self._slots()
-        for body, (x, y) in zip(bodies, xy_m, strict=True):
-            pos = (float(x), float(y), self._body_z[body])
-            k = slot[body]
-            self._mirror_pos[k] = pos
-            self._unsynced.add(body)
-            if self._arrays is not None:
-                self._arrays.pos[k] = pos
+        ks = [slot[body] for body in bodies]
+        zs = [self._body_z[body] for body in bodies]
+        xs, ys = xy_m[:, 0].tolist(), xy_m[:, 1].tolist()
+        for k, x, y, z in zip(ks, xs, ys, zs, strict=True):
+            self._mirror_pos[k] = (x, y, z)
+        self._unsynced.update(bodies)
+        if self._arrays is not None:
+            pos = self._arrays.pos
+            pos[ks, 0] = xs
+            pos[ks, 1] = ys
+            pos[ks, 2] = zs
 
     def _forget_arrays(self) -> None:
         """The mirror changed: its arrays and slots are built again when next needed."""
