@@ -27,13 +27,8 @@ import cProfile
 import pstats
 import time
 
-import numpy as np
-
-from mrscore.adapters.ground_truth import load_ground_truth
-from mrscore.maps.ground_truth import scoring_doors, start_cells
-from mrscore.maps.regions import explorable_region
 from mrscore.setups.registry import load_setup
-from mrscore.sim import FleetSimulation, SimOptions, create_explorer, create_merger
+from mrscore.sim import FleetSimulation, SimOptions, build_simulation
 
 #: (part, substrings of "file:function" that belong to it), first match wins.
 PARTS: tuple[tuple[str, tuple[str, ...]], ...] = (
@@ -47,20 +42,7 @@ PARTS: tuple[tuple[str, tuple[str, ...]], ...] = (
 
 def _simulation(ref: str, merger: str) -> FleetSimulation:
     setup = load_setup(ref)
-    gt = load_ground_truth(setup)
-    grid = gt.grid(setup.protocol.scoring_resolution_m, scoring_doors(setup, gt))
-    region = explorable_region(
-        grid.trinary(), start_cells(setup, grid), basis=setup.protocol.area_basis
-    )
-    options = SimOptions(merger=merger, seed=setup.protocol.seeds[0])
-    return FleetSimulation(
-        setup,
-        gt,
-        np.asarray(region, dtype=bool),
-        create_explorer("nearest_frontier"),
-        create_merger(merger),
-        options,
-    )
+    return build_simulation(setup, SimOptions(merger=merger, seed=setup.protocol.seeds[0]))
 
 
 def _run(sim: FleetSimulation, sim_s: float) -> float:

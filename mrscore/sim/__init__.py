@@ -22,6 +22,7 @@ from mrscore.sim.fleet import (
     EXCHANGE_PERIOD_S,
     FleetSimulation,
     LaserBackend,
+    build_simulation,
     simulate,
     simulate_options,
 )
@@ -48,6 +49,7 @@ __all__ = [
     "PeerInfo",
     "ProbabilisticMerger",
     "SimOptions",
+    "build_simulation",
     "create_explorer",
     "create_merger",
     "explorers",

@@ -178,6 +178,39 @@ class FleetSimulation:
         return self.recording.runlog(self.options, self.merger, self.setup_hash, end)
 
 
+def build_simulation(setup: Setup, options: SimOptions) -> FleetSimulation:
+    """The reference simulator ready to run ``setup`` with ``options``: its ground truth
+    loaded, the scorer's explorable region E (the doors the schedule opens within the
+    protocol's time open), the explorer and merger the options name. :func:`simulate_options`
+    runs it; stepping it by hand (:meth:`FleetSimulation.step`) shows a run as it goes.
+
+    Raises:
+        SimulationError: unknown explorer or merger, or a setup the simulator cannot run.
+        GroundTruthError: the ground truth cannot be loaded.
+    """
+    from mrscore.adapters.ground_truth import load_ground_truth
+    from mrscore.maps.ground_truth import scoring_doors, start_cells
+    from mrscore.maps.regions import explorable_region
+    from mrscore.spec.hashing import setup_hash
+
+    exp = create_explorer(options.explorer)
+    mer = create_merger(options.merger)
+    gt = load_ground_truth(setup)
+    grid = gt.grid(setup.protocol.scoring_resolution_m, scoring_doors(setup, gt))
+    region = explorable_region(
+        grid.trinary(), start_cells(setup, grid), basis=setup.protocol.area_basis
+    )
+    return FleetSimulation(
+        setup,
+        gt,
+        np.asarray(region, dtype=bool),
+        exp,
+        mer,
+        options,
+        setup_hash=setup_hash(setup),
+    )
+
+
 def simulate_options(setup: Setup, options: SimOptions) -> RunLog:
     """Run the reference simulator on ``setup`` with ``options`` and return the run's RunLog.
 
@@ -190,31 +223,10 @@ def simulate_options(setup: Setup, options: SimOptions) -> RunLog:
         SimulationError: unknown explorer or merger, or a setup the simulator cannot run.
         GroundTruthError: the ground truth cannot be loaded.
     """
-    from mrscore.adapters.ground_truth import load_ground_truth
-    from mrscore.maps.ground_truth import scoring_doors, start_cells
-    from mrscore.maps.regions import explorable_region
     from mrscore.sim.kernels import announce_compilation
-    from mrscore.spec.hashing import setup_hash
 
     announce_compilation()
-    exp = create_explorer(options.explorer)
-    mer = create_merger(options.merger)
-    gt = load_ground_truth(setup)
-    # The scorer's E: the doors the schedule opens within the protocol's time open.
-    grid = gt.grid(setup.protocol.scoring_resolution_m, scoring_doors(setup, gt))
-    region = explorable_region(
-        grid.trinary(), start_cells(setup, grid), basis=setup.protocol.area_basis
-    )
-    sim = FleetSimulation(
-        setup,
-        gt,
-        np.asarray(region, dtype=bool),
-        exp,
-        mer,
-        options,
-        setup_hash=setup_hash(setup),
-    )
-    return sim.run()
+    return build_simulation(setup, options).run()
 
 
 def simulate(
@@ -265,6 +277,7 @@ __all__ = [
     "FleetSimulation",
     "GroundTruthLike",
     "LaserBackend",
+    "build_simulation",
     "simulate",
     "simulate_options",
 ]

@@ -224,7 +224,9 @@ def clear_disc(
 ) -> int:
     """Mark the cells under a robot's footprint (offsets around the cell of grid point
     (x0, y0)) firmly FREE: the robot stands there, whatever others saw of its body. Returns
-    the change in known explorable cells; changed cells are logged as :func:`_walk` says."""
+    the change in known explorable cells; every cell it changes is logged in robot ``who``'s
+    change log (more than :func:`_walk` logs; a cell logged without need is merged to the
+    same value)."""
     rows, cols = logodds.shape
     r0 = math.floor(y0)
     c0 = math.floor(x0)
@@ -237,7 +239,7 @@ def clear_disc(
             old = logodds[r, c]
             was = 1 if (old <= L_FREE_MAX or old >= L_OCC_MIN) else 0
             logodds[r, c] = lo
-            if was == 0 or (log_values and old != lo):
+            if old != lo:
                 note_change(log, count, who, r * cols + c)
             change += (1 - was) * int(explorable[r, c])
             if math.isnan(first_known[r, c]):
@@ -394,6 +396,35 @@ def adopt_merge(
 
 
 @numba.njit(cache=True)
+def _set_cell(
+    own: LogOdds,
+    fk: npt.NDArray[np.float32],
+    p: int,
+    old: np.float32,
+    v: np.float32,
+    explorable: int,
+    t32: np.float32,
+) -> tuple[np.int64, int]:
+    """Write ``v`` over ``old`` in cell ``p`` of a flat map and its first-known times (``t32``
+    for a cell known for the first time); returns the change in known explorable cells
+    (``explorable`` is the cell's 0/1) and whether the cell was known for the first time."""
+    own[p] = v
+    e = np.int64(explorable)  # a uint8 from the region: negated below
+    free_max = np.float32(L_FREE_MAX)
+    occ_min = np.float32(L_OCC_MIN)
+    was = old <= free_max or old >= occ_min
+    now = v <= free_max or v >= occ_min
+    if now and not was:
+        if math.isnan(fk[p]):
+            fk[p] = t32
+            return e, 1
+        return e, 0
+    if was and not now:
+        return -e, 0
+    return np.int64(0), 0
+
+
+@numba.njit(cache=True)
 def merge_group(
     maps: npt.NDArray[np.float32],
     first_known: npt.NDArray[np.float32],
@@ -487,16 +518,9 @@ def merge_group(
                 if nv == old:
                     continue
                 moved = True
-                flat[i, cell] = nv
-                was = old <= free_max or old >= occ_min
-                now = nv <= free_max or nv >= occ_min
-                if now and not was:
-                    delta[q] += expl[cell]
-                    if math.isnan(flat_fk[i, cell]):
-                        flat_fk[i, cell] = t32
-                        first[q] += 1
-                elif was and not now:
-                    delta[q] -= expl[cell]
+                d, f = _set_cell(flat[i], flat_fk[i], cell, old, nv, expl[cell], t32)
+                delta[q] += d
+                first[q] += f
             if moved and additive:
                 if n_changed < cap:
                     changed[n_changed] = cell
@@ -568,16 +592,9 @@ def merge_group(
                         else:
                             # Greedy: the unknown cells take the combination's known value.
                             v = w
-                        own[p] = v
-                        was = old <= free_max or old >= occ_min
-                        now = v <= free_max or v >= occ_min
-                        if now and not was:
-                            delta[q] += ex[p]
-                            if math.isnan(fk[p]):
-                                fk[p] = t32
-                                first[q] += 1
-                        elif was and not now:
-                            delta[q] -= ex[p]
+                        d, f = _set_cell(own, fk, p, old, v, ex[p], t32)
+                        delta[q] += d
+                        first[q] += f
     for q in range(m):
         count[members[q]] = 0
     if additive:

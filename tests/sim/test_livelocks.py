@@ -12,31 +12,14 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from mrscore.adapters.ground_truth import load_ground_truth
-from mrscore.maps.ground_truth import scoring_doors, start_cells
-from mrscore.maps.regions import explorable_region
 from mrscore.setups.registry import load_setup
-from mrscore.sim import FleetSimulation, SimOptions, create_explorer, create_merger
+from mrscore.sim import FleetSimulation, SimOptions, build_simulation
 from mrscore.sim.paths import ALL_EXITS, OPEN, dijkstra, exit_bit
 from mrscore.sim.planning import segment_hits_occupied, start_exits
 
 
 def _simulation(ref: str, merger: str, seed: int) -> FleetSimulation:
-    setup = load_setup(ref)
-    gt = load_ground_truth(setup)
-    grid = gt.grid(setup.protocol.scoring_resolution_m, scoring_doors(setup, gt))
-    region = explorable_region(
-        grid.trinary(), start_cells(setup, grid), basis=setup.protocol.area_basis
-    )
-    options = SimOptions(merger=merger, seed=seed)
-    return FleetSimulation(
-        setup,
-        gt,
-        np.asarray(region, dtype=bool),
-        create_explorer("nearest_frontier"),
-        create_merger(merger),
-        options,
-    )
+    return build_simulation(load_setup(ref), SimOptions(merger=merger, seed=seed))
 
 
 def _run_until(sim: FleetSimulation, t_s: float) -> None:

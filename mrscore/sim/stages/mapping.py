@@ -14,7 +14,7 @@ import numpy as np
 
 from mrscore.sim.mapping import L_CLAMP, L_FREE_MAX, L_OCC_MIN, map_scans, note_change
 from mrscore.sim.stages.sensing import ScanConstants, Scans
-from mrscore.sim.stages.state import FleetState, RobotState
+from mrscore.sim.stages.state import FleetState
 
 
 class MappingStage:
@@ -79,12 +79,12 @@ class MappingStage:
             r.scan_pose = here
             r.scan_t = fleet.t
 
-    def bump(self, r: RobotState, rel_dir_rad: float) -> None:
+    def bump(self, i: int, rel_dir_rad: float) -> None:
         """A wall contact marks the cells in front of the bumper OCCUPIED in the robot's map
         (at its estimated pose): a map that shows a way through a wall it has only seen at a
         grazing angle is corrected where the robot actually touched it."""
         fleet = self.fleet
-        who = next(i for i, o in enumerate(fleet.robots) if o is r)
+        r = fleet.robots[i]
         reach = r.locomotion.footprint_radius_m + 0.5 * fleet.res
         for da in (-0.5, 0.0, 0.5):
             a = r.eyaw + rel_dir_rad + da
@@ -97,11 +97,9 @@ class MappingStage:
                     if math.isnan(r.first_known[row, col]):
                         r.first_known[row, col] = fleet.t
                 r.logodds[row, col] = L_CLAMP
-                if L_FREE_MAX < old < L_OCC_MIN or (fleet.log_values and old != L_CLAMP):
-                    # For the group exchange: a cell made known (a FREE cell made OCCUPIED
-                    # stays known), or with log_values any change of value.
+                if old != L_CLAMP:  # logged for the group exchange (see clear_disc)
                     cell = row * fleet.shape[1] + col
-                    note_change(fleet.change_log, fleet.change_count, who, cell)
+                    note_change(fleet.change_log, fleet.change_count, i, cell)
         r.map_changed = True
 
 

@@ -177,7 +177,7 @@ class MotionStage:
                 for what in sorted(hit - r.contacts):
                     fleet.event("collision", r.rid, **{"with": what})
                 if code & WALL:
-                    self.mapping.bump(r, float(bump_dir[i]))
+                    self.mapping.bump(i, float(bump_dir[i]))
                 r.contacts = hit
             r.x, r.y, r.yaw = poses[i]
             r.ex, r.ey, r.eyaw = ests[i]
