@@ -1,17 +1,22 @@
 """RunLog on disk: a directory of four files, written atomically, read lazily.
 
-Layout 2, written (see ``spec/v1/runlog.md``)::
+Layout 3, written (see ``spec/v1/runlog.md``)::
 
-    runlog.json            RunMeta (kind "runlog", spec_version 1, layout_version 2)
-    trajectories.parquet   long form: robot, source, t_s, x_m, y_m, yaw_rad; a robot whose
-                           estimate is its ground truth stored once (ground_truth+estimate)
+    runlog.json            RunMeta (kind "runlog", spec_version 1, layout_version 3)
+    trajectories.parquet   long form: robot, source, t_s, x_mm, y_mm, yaw_urad (positions and
+                           headings as whole millimetres and microradians, delta-encoded),
+                           x_rest_m, y_rest_m, yaw_rest_rad (what the steps leave over: the
+                           poses read back bit for bit); a robot whose estimate is its ground
+                           truth stored once (ground_truth+estimate)
     maps.parquet           one row per snapshot: t_s, robot, resolution_m, origin_x_m,
                            origin_y_m, origin_yaw_rad, rows, cols, encoding, data,
                            first_known_times, first_known (raw rasters, the file compressed)
     events.jsonl.zst       one JSON object per line (t_s, kind, robot, data), zstd-compressed
 
-Layout 1, read: the same files with ``events.jsonl`` plain and every raster compressed alone
-(``encoding`` ``zstd``), first-known times as a float32 raster.
+Layout 2, read and written on request: the same, with the poses as float64 metres and radians
+(x_m, y_m, yaw_rad). Layout 1, read and written on request: as layout 2 with ``events.jsonl``
+plain and every raster compressed alone (``encoding`` ``zstd``), first-known times as a
+float32 raster.
 
 A RunLog is written into a hidden sibling directory, every file fsynced, then renamed into
 place, so a reader sees either no RunLog or a complete one. Maps are read on demand: reading
@@ -46,7 +51,14 @@ from mrscore.runlog.rasters import (
     time_table,
 )
 from mrscore.spec.runlog import RUNLOG_LAYOUT, RunLogLayout, RunMeta
-from mrscore.trajectories.trajectory import PoseSource, Trajectory
+from mrscore.trajectories.trajectory import (
+    POSITION_STEPS_PER_M,
+    YAW_STEPS_PER_RAD,
+    PoseSource,
+    Trajectory,
+    join_steps,
+    split_steps,
+)
 
 META_FILE = "runlog.json"
 TRAJECTORIES_FILE = "trajectories.parquet"
@@ -58,14 +70,17 @@ EVENTS_FILE_ZST = "events.jsonl.zst"
 LAYOUT_FILES: dict[int, tuple[str, ...]] = {
     1: (META_FILE, TRAJECTORIES_FILE, MAPS_FILE, EVENTS_FILE),
     2: (META_FILE, TRAJECTORIES_FILE, MAPS_FILE, EVENTS_FILE_ZST),
+    3: (META_FILE, TRAJECTORIES_FILE, MAPS_FILE, EVENTS_FILE_ZST),
 }
+#: The layout of ``maps.parquet`` in each RunLog layout (layout 3 changed only the poses).
+MAPS_LAYOUT: dict[int, int] = {1: 1, 2: 2, 3: 2}
 FILES = LAYOUT_FILES[RUNLOG_LAYOUT]
 
 #: Raster codec of layout 1's maps.parquet (data and first_known columns, each compressed).
 MAP_ENCODING = "zstd"
 #: Raster codec of layout 2: the raster's bytes as they are; the Parquet file is compressed.
 RAW_ENCODING = "raw"
-#: The pose source of layout 2 for a robot whose estimate is its ground truth, stored once.
+#: The pose source of layouts 2 and 3 for a robot whose estimate is its ground truth, stored once.
 BOTH_SOURCES = "ground_truth+estimate"
 #: zstd level of layout 2's files: close to the best ratio at a few ms per 100 kB.
 ZSTD_LEVEL = 9
@@ -79,6 +94,29 @@ TRAJECTORY_SCHEMA = pa.schema(
         ("y_m", pa.float64()),
         ("yaw_rad", pa.float64()),
     ]
+)
+
+#: Layout 3's poses: whole millimetres and microradians (``trajectories.POSITION_STEPS_PER_M``,
+#: ``YAW_STEPS_PER_RAD``) and what each step leaves over (0 for a pose at that precision, as the
+#: simulator records them); times as float64 seconds.
+TRAJECTORY_SCHEMA_V3 = pa.schema(
+    [
+        ("robot", pa.string()),
+        ("source", pa.string()),
+        ("t_s", pa.float64()),
+        ("x_mm", pa.int64()),
+        ("y_mm", pa.int64()),
+        ("yaw_urad", pa.int64()),
+        ("x_rest_m", pa.float64()),
+        ("y_rest_m", pa.float64()),
+        ("yaw_rest_rad", pa.float64()),
+    ]
+)
+#: Layout 3's columns of a pose value: its steps, its rest, the value's name, steps per unit.
+_STEP_COLUMNS = (
+    ("x_mm", "x_rest_m", "x_m", POSITION_STEPS_PER_M),
+    ("y_mm", "y_rest_m", "y_m", POSITION_STEPS_PER_M),
+    ("yaw_urad", "yaw_rest_rad", "yaw_rad", YAW_STEPS_PER_RAD),
 )
 
 MAP_SCHEMA = pa.schema(
@@ -208,16 +246,32 @@ class RunLogWriter:
             )
             self._events: Any = (self._tmp / EVENTS_FILE).open("w", encoding="utf-8")
             return
-        # Layout 2: floats split into byte streams (their exponents compress), names as
-        # dictionaries, everything zstd-compressed.
-        self._traj_writer = pq.ParquetWriter(
-            self._tmp / TRAJECTORIES_FILE,
-            TRAJECTORY_SCHEMA,
-            compression="zstd",
-            compression_level=ZSTD_LEVEL,
-            use_dictionary=["robot", "source"],
-            use_byte_stream_split=["t_s", "x_m", "y_m", "yaw_rad"],
-        )
+        if self.layout == 2:
+            # Layout 2: floats split into byte streams (their exponents compress), names as
+            # dictionaries, everything zstd-compressed.
+            self._traj_writer = pq.ParquetWriter(
+                self._tmp / TRAJECTORIES_FILE,
+                TRAJECTORY_SCHEMA,
+                compression="zstd",
+                compression_level=ZSTD_LEVEL,
+                use_dictionary=["robot", "source"],
+                use_byte_stream_split=["t_s", "x_m", "y_m", "yaw_rad"],
+            )
+        else:
+            # Layout 3: poses as whole steps, each stored as its difference from the one
+            # before (a robot moves a few centimetres a sample: a byte or two a value).
+            self._traj_writer = pq.ParquetWriter(
+                self._tmp / TRAJECTORIES_FILE,
+                TRAJECTORY_SCHEMA_V3,
+                compression="zstd",
+                compression_level=ZSTD_LEVEL,
+                use_dictionary=["robot", "source"],
+                column_encoding={
+                    "t_s": "BYTE_STREAM_SPLIT",
+                    **{steps: "DELTA_BINARY_PACKED" for steps, _, _, _ in _STEP_COLUMNS},
+                    **{rest: "BYTE_STREAM_SPLIT" for _, rest, _, _ in _STEP_COLUMNS},
+                },
+            )
         # Raw rasters in pages as large as a row group: the compressor sees the rasters of
         # a group together and stores once what the robots' maps share.
         self._map_writer = pq.ParquetWriter(
@@ -291,7 +345,7 @@ class RunLogWriter:
                 f"{snap.first_known_s.shape}, the grid {data.shape}"
             )
             raise ValueError(msg)
-        if self.layout == 2:
+        if self.layout >= 2:
             self._raw_snaps.append(snap)
             self._map_bytes += data.nbytes * (5 if snap.first_known_s is not None else 1)
             if (
@@ -356,10 +410,12 @@ class RunLogWriter:
         if self._pose_tables:
             table = pa.concat_tables(self._pose_tables)
             self._pose_tables, self._pose_table_rows = [], 0
+            if self.layout == 3:
+                table = _in_steps(table)
             self._writer("traj").write_table(table, row_group_size=table.num_rows)
 
     def _flush_maps(self) -> None:
-        if self.layout == 2:
+        if self.layout >= 2:
             self._flush_raw_maps()
             return
         if self._maps["t_s"]:
@@ -403,6 +459,19 @@ class RunLogWriter:
         RunLog directory."""
         if self._done:
             return self.directory
+        try:
+            self._finish_files()
+        except BaseException:
+            # Whatever failed at the end (a pose that cannot be stored, a full disk): nothing
+            # is published and nothing is left behind.
+            self.abort()
+            raise
+        # At every instant the name points at a complete RunLog or at nothing.
+        replace_directory(self._tmp, self.directory)
+        self._done = True
+        return self.directory
+
+    def _finish_files(self) -> None:
         self._flush_poses()
         self._flush_pose_tables()
         self._flush_maps()
@@ -415,10 +484,6 @@ class RunLogWriter:
         for name in LAYOUT_FILES[self.layout]:
             fsync_file(self._tmp / name)
         fsync_dir(self._tmp)
-        # At every instant the name points at a complete RunLog or at nothing.
-        replace_directory(self._tmp, self.directory)
-        self._done = True
-        return self.directory
 
     def abort(self) -> None:
         """Discard everything written; ``directory`` is left as it was."""
@@ -439,6 +504,22 @@ class RunLogWriter:
             self.close()
         else:
             self.abort()
+
+
+def _in_steps(table: pa.Table) -> pa.Table:
+    """A table of :data:`TRAJECTORY_SCHEMA` as :data:`TRAJECTORY_SCHEMA_V3`: each pose value
+    as whole steps and their rest, which give it back bit for bit.
+
+    Raises:
+        ValueError: a pose is not finite or too far out to be stored in steps.
+    """
+    columns: dict[str, Any] = {c: table.column(c) for c in ("robot", "source", "t_s")}
+    for steps, rest, name, per_unit in _STEP_COLUMNS:
+        try:
+            columns[steps], columns[rest] = split_steps(table.column(name).to_numpy(), per_unit)
+        except ValueError as exc:
+            raise ValueError(f"{name}: {exc}") from None
+    return pa.table(columns, schema=TRAJECTORY_SCHEMA_V3)
 
 
 def _append_index(m: dict[str, list[Any]], snap: MapSnapshot) -> None:
@@ -479,7 +560,7 @@ def write_runlog(
         for robot, by_source in runlog.trajectories.items():
             truth, estimate = by_source.get("ground_truth"), by_source.get("estimate")
             if (
-                layout == 2
+                layout >= 2
                 and truth is not None
                 and estimate is not None
                 and _same_trajectory(truth, estimate)
@@ -686,7 +767,7 @@ def _read_trajectories(
         raise SpecError(
             problem(path, None, None, "is not a readable Parquet file", "rewrite the RunLog")
         ) from None
-    _check_schema(path, table.schema, TRAJECTORY_SCHEMA)
+    _check_schema(path, table.schema, TRAJECTORY_SCHEMA_V3 if layout == 3 else TRAJECTORY_SCHEMA)
     out: dict[str, dict[PoseSource, Trajectory]] = {}
     if table.num_rows == 0:
         return out
@@ -694,7 +775,7 @@ def _read_trajectories(
     source_codes = table.column("source").combine_chunks().dictionary_encode()
     robot_names = robot_codes.dictionary.to_pylist()
     source_names = source_codes.dictionary.to_pylist()
-    known_sources = {*_POSE_SOURCES, BOTH_SOURCES} if layout == 2 else set(_POSE_SOURCES)
+    known_sources = {*_POSE_SOURCES, BOTH_SOURCES} if layout >= 2 else set(_POSE_SOURCES)
     bad_source = set(source_names) - known_sources
     if bad_source:
         raise SpecError(
@@ -704,12 +785,25 @@ def _read_trajectories(
                 sorted(str(b) for b in bad_source)[0],
                 "unknown pose source",
                 "use 'ground_truth' or 'estimate'"
-                + (f" (or {BOTH_SOURCES!r})" if layout == 2 else ""),
+                + (f" (or {BOTH_SOURCES!r})" if layout >= 2 else ""),
             )
         )
     if None in robot_names:
         raise SpecError(problem(path, "robot", None, "is null", "name the robot of every pose"))
-    cols = {c: table.column(c).to_numpy() for c in ("t_s", "x_m", "y_m", "yaw_rad")}
+    if layout == 3:
+        cols = {"t_s": table.column("t_s").to_numpy()}
+        for steps, rest, name, per_unit in _STEP_COLUMNS:
+            a, b = table.column(steps), table.column(rest)
+            if a.null_count == 0:
+                cols[name] = join_steps(a.to_numpy(), b.to_numpy(), per_unit)
+            else:
+                # A null reads as NaN (as a null rest does): refused below as a non-finite pose.
+                whole = a.to_numpy()
+                known = np.nan_to_num(whole).astype(np.int64)
+                cols[name] = join_steps(known, b.to_numpy(), per_unit)
+                cols[name][np.isnan(whole)] = np.nan
+    else:
+        cols = {c: table.column(c).to_numpy() for c in ("t_s", "x_m", "y_m", "yaw_rad")}
     key = robot_codes.indices.to_numpy().astype(np.int64) * len(source_names)
     key += source_codes.indices.to_numpy().astype(np.int64)
     # One sort by (robot/source, time) groups every trajectory into a contiguous run.
@@ -850,7 +944,7 @@ def read_runlog(directory: Path) -> RunLog:
                 )
             )
     maps = ParquetMaps(directory / MAPS_FILE)
-    if maps.layout != layout:
+    if maps.layout != MAPS_LAYOUT[layout]:
         raise SpecError(
             problem(
                 directory / MAPS_FILE,

@@ -109,3 +109,14 @@ class RunLog:
     trajectories: dict[str, dict[PoseSource, Trajectory]]
     maps: MapSource
     events: list[RunEvent] = field(default_factory=list)
+
+    def at_stored_precision(self) -> RunLog:
+        """The same run with every pose at the precision a RunLog stores it
+        (:meth:`Trajectory.at_stored_precision`): what writing it and reading it back gives.
+        The simulator and the adapters make their RunLogs so, so that a run scores the same in
+        memory and from disk."""
+        trajectories = {
+            robot: {src: tr.at_stored_precision() for src, tr in by_source.items()}
+            for robot, by_source in self.trajectories.items()
+        }
+        return RunLog(meta=self.meta, trajectories=trajectories, maps=self.maps, events=self.events)

@@ -17,10 +17,11 @@ PoseSource = Literal["ground_truth", "estimate"]
 
 RunStatus = Literal["completed", "timeout", "failed", "foreign"]
 #: The RunLog folder layouts (``spec/v1/runlog.md``): 1, the first (events as plain JSON lines,
-#: every raster compressed alone); 2, the compact one written since mrscore 0.3.
-RunLogLayout = Literal[1, 2]
+#: every raster compressed alone); 2, the compact one (float64 poses); 3, poses as whole
+#: millimetres and microradians.
+RunLogLayout = Literal[1, 2, 3]
 #: The layout that writers write.
-RUNLOG_LAYOUT: RunLogLayout = 2
+RUNLOG_LAYOUT: RunLogLayout = 3
 ClockSource = Literal["simulation", "header", "record", "wall", "file"]
 
 

@@ -1,5 +1,6 @@
-"""RunLogs on disk: round trips in both layouts, laziness, atomic writes and one-line errors
-for broken files (those of layout 1's files here; layout 2's own in test_runlog_layout2.py)."""
+"""RunLogs on disk: round trips in the three layouts, laziness, atomic writes and one-line
+errors for broken files (those of layout 1's files here; layout 2's and 3's own in
+test_runlog_layout2.py and test_runlog_layout3.py)."""
 
 from __future__ import annotations
 
@@ -100,8 +101,8 @@ def assert_same(a: RunLog, b: RunLog) -> None:
     assert a.events == b.events
 
 
-@pytest.mark.parametrize("layout", [1, 2])
-def test_round_trip_is_exact_and_lazy(tmp_path: Path, layout: Literal[1, 2]) -> None:
+@pytest.mark.parametrize("layout", [1, 2, 3])
+def test_round_trip_is_exact_and_lazy(tmp_path: Path, layout: Literal[1, 2, 3]) -> None:
     original = sample_runlog()
     out = write_runlog(original, tmp_path / "run", layout=layout)
     assert sorted(p.name for p in out.iterdir()) == sorted(runlog_io.LAYOUT_FILES[layout])
@@ -117,9 +118,9 @@ def test_round_trip_is_exact_and_lazy(tmp_path: Path, layout: Literal[1, 2]) -> 
     assert [p.name for p in tmp_path.iterdir()] == ["run"]
 
 
-@pytest.mark.parametrize("layout", [1, 2])
+@pytest.mark.parametrize("layout", [1, 2, 3])
 def test_incremental_writer_flushes_in_chunks(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, layout: Literal[1, 2]
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, layout: Literal[1, 2, 3]
 ) -> None:
     monkeypatch.setattr(runlog_io, "_POSE_ROWS_PER_GROUP", 3)
     monkeypatch.setattr(runlog_io, "_MAP_ROWS_PER_GROUP", 2)

@@ -1,4 +1,5 @@
-"""RunLog layout 2 (the compact one) against layout 1: the same runs, the same scores.
+"""RunLog layout 2 (float64 poses, compact maps and events) against layout 1: the same runs,
+the same scores.
 
 ``data/two-rooms-layout1`` is a RunLog of layout 1 with its scorecard, both written by mrscore
 before layout 2 existed (the two-rooms example setup, seed 1, its timeout cut to 30 s): it must
@@ -72,7 +73,7 @@ def test_a_simulated_run_reads_back_bit_for_bit_and_scores_the_same(
     tmp_path: Path, simulated: tuple[Setup, RunLog, ScoreCard]
 ) -> None:
     setup, log, card = simulated
-    out = write_runlog(log, tmp_path / "run")
+    out = write_runlog(log, tmp_path / "run", layout=2)
     assert sorted(p.name for p in out.iterdir()) == sorted(runlog_io.LAYOUT_FILES[2])
     back = read_runlog(out)
     assert back.meta.layout_version == 2
@@ -97,7 +98,7 @@ def test_a_layout1_runlog_still_reads_and_scores_as_it_was_scored(tmp_path: Path
     stored = read_scorecard(OLD_RUN / "scorecard.json")
     assert card_json(score_run(old, setup)) == card_json(stored)
     # Rewritten in layout 2 it holds the same and scores the same.
-    new = read_runlog(write_runlog(old, tmp_path / "new"))
+    new = read_runlog(write_runlog(old, tmp_path / "new", layout=2))
     assert new.meta.layout_version == 2
     assert list(content(new)) == list(content(old))
     assert card_json(score_run(new, setup)) == card_json(stored)
@@ -107,7 +108,7 @@ def test_a_layout1_runlog_still_reads_and_scores_as_it_was_scored(tmp_path: Path
 
 @pytest.fixture
 def written(tmp_path: Path) -> Path:
-    return write_runlog(read_runlog(OLD_RUN), tmp_path / "run")
+    return write_runlog(read_runlog(OLD_RUN), tmp_path / "run", layout=2)
 
 
 def test_broken_compressed_events_are_one_line(written: Path) -> None:

@@ -92,9 +92,12 @@ class RecordingStage:
         for i, r in enumerate(robots):
             gt = self.sample_true[i, :k]
             es = self.sample_est[i, :k]
+            # Poses at the precision a RunLog stores them: the run in memory is the run on disk.
+            truth = Trajectory(t, gt[:, :2].copy(), gt[:, 2].copy(), "ground_truth")
+            estimate = Trajectory(t.copy(), es[:, :2].copy(), es[:, 2].copy(), "estimate")
             trajectories[r.rid] = {
-                "ground_truth": Trajectory(t, gt[:, :2].copy(), gt[:, 2].copy(), "ground_truth"),
-                "estimate": Trajectory(t.copy(), es[:, :2].copy(), es[:, 2].copy(), "estimate"),
+                "ground_truth": truth.at_stored_precision(),
+                "estimate": estimate.at_stored_precision(),
             }
         snaps = [
             MapSnapshot(
