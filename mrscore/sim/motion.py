@@ -164,10 +164,13 @@ def move_by_commands(
         if hit != FREE:
             # Slide along the wall, robot or obstacle: keep the axis of the step that stays
             # clear of everything (two robots that touch while each steps a little towards
-            # the other slide apart instead of holding each other for good). Only an axis
-            # that keeps at least SLIDE_MIN_SHARE of the step slides: a robot driving nearly
-            # straight into a wall is stopped by it (and bumps it), not left creeping along.
-            least = SLIDE_MIN_SHARE * math.hypot(nx - x, ny - y)
+            # the other slide apart instead of holding each other for good). Along a wall,
+            # only an axis that keeps at least SLIDE_MIN_SHARE of the step slides: a robot
+            # driving nearly straight into a wall is stopped by it (and bumps it), not left
+            # creeping along. A robot or obstacle slides on any clear axis: two robots
+            # passing each other with a small sideways part of their steps would otherwise
+            # hold each other for good.
+            least = SLIDE_MIN_SHARE * math.hypot(nx - x, ny - y) if hit == WALL else 0.0
             for s in range(2):
                 sx = nx if s == 0 else x
                 sy = y if s == 0 else ny

@@ -90,6 +90,18 @@ def test_two_touching_robots_do_not_hold_each_other() -> None:
     assert _most_repeated_goal(sim) < 20
 
 
+def test_two_robots_passing_each_other_do_not_hold_each_other() -> None:
+    # zigzag-n2, probabilistic merger, run 0 (seed 2015): from t = 192 s the two robots stood
+    # touching at (-31.2, 32.5), each driving past the other with a small sideways part of its
+    # step; the slide was refused because the clear axis held less than half the step (the
+    # rule for walls), and the run ended at the timeout with 14.7 % explored.
+    sim = _simulation("paper2015/zigzag-n2-v1", "probabilistic", 2015)
+    _run_until(sim, 500.0)
+    assert sim.coverage() > 0.3  # 0.147 from 192 s on with the deadlock
+    a, b = sim.robots
+    assert max(abs(a.x + 31.2), abs(a.y - 32.5), abs(b.x + 31.2), abs(b.y - 32.5)) > 2.0
+
+
 def _wall_map() -> np.ndarray:
     # 8 x 8 cells of 1 m, all FREE but for a one-cell wall along column 3.
     lo = np.full((8, 8), -5.0, dtype=np.float32)
