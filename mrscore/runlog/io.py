@@ -96,27 +96,21 @@ TRAJECTORY_SCHEMA = pa.schema(
     ]
 )
 
-#: Layout 3's poses: whole millimetres and microradians (``trajectories.POSITION_STEPS_PER_M``,
-#: ``YAW_STEPS_PER_RAD``) and what each step leaves over (0 for a pose at that precision, as the
-#: simulator records them); times as float64 seconds.
-TRAJECTORY_SCHEMA_V3 = pa.schema(
-    [
-        ("robot", pa.string()),
-        ("source", pa.string()),
-        ("t_s", pa.float64()),
-        ("x_mm", pa.int64()),
-        ("y_mm", pa.int64()),
-        ("yaw_urad", pa.int64()),
-        ("x_rest_m", pa.float64()),
-        ("y_rest_m", pa.float64()),
-        ("yaw_rest_rad", pa.float64()),
-    ]
-)
 #: Layout 3's columns of a pose value: its steps, its rest, the value's name, steps per unit.
 _STEP_COLUMNS = (
     ("x_mm", "x_rest_m", "x_m", POSITION_STEPS_PER_M),
     ("y_mm", "y_rest_m", "y_m", POSITION_STEPS_PER_M),
     ("yaw_urad", "yaw_rest_rad", "yaw_rad", YAW_STEPS_PER_RAD),
+)
+#: Layout 3's poses: layout 2's names and times, then each pose value as whole millimetres or
+#: microradians (``trajectories.POSITION_STEPS_PER_M``, ``YAW_STEPS_PER_RAD``) and what each
+#: step leaves over (0 for a pose at that precision, as the simulator records them).
+TRAJECTORY_SCHEMA_V3 = pa.schema(
+    [
+        *(f for f in TRAJECTORY_SCHEMA if f.name in ("robot", "source", "t_s")),
+        *((steps, pa.int64()) for steps, _, _, _ in _STEP_COLUMNS),
+        *((rest, pa.float64()) for _, rest, _, _ in _STEP_COLUMNS),
+    ]
 )
 
 MAP_SCHEMA = pa.schema(

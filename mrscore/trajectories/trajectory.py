@@ -20,6 +20,11 @@ YAW_STEPS_PER_RAD = 1_000_000.0
 _MAX_STEPS = float(2**53)
 
 
+def _whole_steps(values: npt.NDArray[np.float64], per_unit: float) -> npt.NDArray[np.float64]:
+    """``values`` in whole steps of ``1 / per_unit``, rounded half to even (as floats)."""
+    return np.rint(values * per_unit)
+
+
 def split_steps(
     values: npt.NDArray[np.float64], per_unit: float
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64]]:
@@ -31,7 +36,7 @@ def split_steps(
         ValueError: a value is not finite or too large for exact steps (beyond 2**53).
     """
     values = np.asarray(values, dtype=np.float64)
-    scaled = np.rint(values * per_unit)
+    scaled = _whole_steps(values, per_unit)
     if scaled.size and not (np.abs(scaled) < _MAX_STEPS).all():
         bad = float(values.ravel()[~(np.abs(scaled.ravel()) < _MAX_STEPS)][0])
         msg = f"{bad:g} is not finite or too large to store in steps of {1 / per_unit:g}"
@@ -84,10 +89,11 @@ class Trajectory:
         :data:`YAW_STEPS_PER_RAD`), which layout 3 stores without a rest. Idempotent;
         non-finite values are kept as they are."""
         # + 0.0: a value rounded to -0 is the step 0, +0.
+        p, y = POSITION_STEPS_PER_M, YAW_STEPS_PER_RAD
         return Trajectory(
             t_s=self.t_s,
-            xy_m=np.rint(self.xy_m * POSITION_STEPS_PER_M) / POSITION_STEPS_PER_M + 0.0,
-            yaw_rad=np.rint(self.yaw_rad * YAW_STEPS_PER_RAD) / YAW_STEPS_PER_RAD + 0.0,
+            xy_m=_whole_steps(self.xy_m, p) / p + 0.0,
+            yaw_rad=_whole_steps(self.yaw_rad, y) / y + 0.0,
             source=self.source,
         )
 

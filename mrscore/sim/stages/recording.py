@@ -92,9 +92,10 @@ class RecordingStage:
         for i, r in enumerate(robots):
             gt = self.sample_true[i, :k]
             es = self.sample_est[i, :k]
-            # Poses at the precision a RunLog stores them: the run in memory is the run on disk.
-            truth = Trajectory(t, gt[:, :2].copy(), gt[:, 2].copy(), "ground_truth")
-            estimate = Trajectory(t.copy(), es[:, :2].copy(), es[:, 2].copy(), "estimate")
+            # Poses to the millimetre and the microradian, which RunLog layout 3 stores in
+            # whole steps without a rest (at_stored_precision makes new arrays: no copies).
+            truth = Trajectory(t, gt[:, :2], gt[:, 2], "ground_truth")
+            estimate = Trajectory(t.copy(), es[:, :2], es[:, 2], "estimate")
             trajectories[r.rid] = {
                 "ground_truth": truth.at_stored_precision(),
                 "estimate": estimate.at_stored_precision(),
