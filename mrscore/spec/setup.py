@@ -147,14 +147,16 @@ class ScanMatching(SpecModel):
     ``correction_time_s``, as registering scans against the map corrects it, so it stays
     bounded with a stationary standard deviation of ``drift_std * sqrt(correction_time_s / 2)``.
     The defaults give 0.05 m per axis and 0.0175 rad (about 1 degree) of heading: a quarter of
-    a 0.2 m map cell, so that two robots' maps are misaligned slightly but not grossly."""
+    a 0.2 m map cell, so that two robots' maps are misaligned slightly but not grossly; with a
+    correction time of 32 s the error is a slowly varying offset that a robot's consecutive
+    scans share, as they do when each is registered against its own map."""
 
     #: Random-walk intensity of the position error, per axis, metres per sqrt(second).
-    drift_std_m_per_sqrt_s: NonNegativeFloat = 0.05
+    drift_std_m_per_sqrt_s: NonNegativeFloat = 0.0125
     #: Random-walk intensity of the heading error, radians per sqrt(second).
-    drift_std_rad_per_sqrt_s: NonNegativeFloat = 0.0175
+    drift_std_rad_per_sqrt_s: NonNegativeFloat = 0.004375
     #: Time constant with which the error is pulled back toward zero, seconds.
-    correction_time_s: PositiveFloat = 2.0
+    correction_time_s: PositiveFloat = 32.0
 
     @property
     def position_std_m(self) -> float:

@@ -16,7 +16,7 @@ description: >-
   limits are 2.5 m/s2 and 3.2 rad/s2; a goal without progress for 3 s is given up and
   blacklisted. Each robot maps at a scan-matching estimate of its pose (the testbed ran one
   gmapping SLAM per robot), with the simulator's default bounded drift (about 0.05 m and 1
-  degree; docs/simulator.md). Everything else is paper2015/sweep-v1: Terrains: the four layouts of the paper's
+  degree, correlated over 32 s; docs/simulator.md). Everything else is paper2015/sweep-v1: Terrains: the four layouts of the paper's
   Fig. 2 (loop, cross, zigzag, maze) transcribed by hand into exact geometry on the paper's
   8 m lattice, 80 m x 80 m, x and y in [-40, 40] m, obstacles 2 m high. Assumptions of the
   transcription: the outer wall is 0.5 m thick and lines the inside of the extent; loop and
@@ -55,6 +55,10 @@ base:
         range_noise_std_m: 0.01
       odometry_noise: {position_std_m: 0.022, rotation_std_rad: 0.02}
       localization: scan_matching
+      scan_matching:
+        drift_std_m_per_sqrt_s: 0.0125
+        drift_std_rad_per_sqrt_s: 0.004375
+        correction_time_s: 32.0
       navigation:
         progress_timeout_s: 3.0
         max_linear_accel_m_s2: 2.5

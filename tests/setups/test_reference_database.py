@@ -55,6 +55,7 @@ def test_database_is_small_on_disk() -> None:
 def test_testbed_family_is_the_paper_sweep_with_the_testbed_navigation() -> None:
     from mrscore.resources import resolve_setup_path
     from mrscore.spec.hashing import setup_hash
+    from mrscore.spec.setup import ScanMatching
 
     sweep = registry().sweep("paper2015-testbed/sweep-v1")
     assert sweep.size == 120
@@ -71,8 +72,10 @@ def test_testbed_family_is_the_paper_sweep_with_the_testbed_navigation() -> None
             # Everything else is the idealised setup's: the same terrain, fleet and protocol.
             # The pose each robot maps at: a scan-matching estimate, as the testbed's gmapping.
             assert testbed.robot_types[0].localization == "scan_matching"
+            # Its drift is written out, the documented defaults (docs/simulator.md).
+            assert testbed.robot_types[0].scan_matching == ScanMatching()
             bare = testbed.robot_types[0].model_copy(
-                update={"navigation": None, "localization": "perfect"}
+                update={"navigation": None, "localization": "perfect", "scan_matching": None}
             )
             assert bare == ideal.robot_types[0]
             assert testbed.fleet == ideal.fleet and testbed.protocol == ideal.protocol

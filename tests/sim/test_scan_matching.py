@@ -173,7 +173,7 @@ def test_the_stream_is_the_first_child_of_the_seed_and_exists_only_with_the_mode
     try:
         assert plain.fleet.match_rng is None
         assert plain.robots[0].scan_matching is None
-        assert matched.robots[0].scan_matching == (0.05, 0.0175, 2.0)  # the defaults
+        assert matched.robots[0].scan_matching == (0.0125, 0.004375, 32.0)  # the defaults
         assert matched.robots[0].perfect is False
         rng = matched.fleet.match_rng
         assert rng is not None

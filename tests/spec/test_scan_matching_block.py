@@ -62,16 +62,24 @@ def test_a_setup_of_the_older_modes_keeps_its_hash(tmp_path: Path, localization:
     assert "scan_matching" not in setup.model_dump(mode="json")["robot_types"][0]
 
 
-def test_no_reference_setup_dumps_a_scan_matching_key() -> None:
+def test_only_the_testbed_family_dumps_a_scan_matching_key() -> None:
+    # Every other reference setup keeps the hash it had before the block existed;
+    # paper2015-testbed writes its drift out (docs/simulator.md, "The defaults and why").
     db = default_registry()
+    testbed = 0
     for setup_id in db.ids():
         if setup_id in db.sweep_ids():
             continue
         setup = db.get(setup_id)
-        for robot in setup.model_dump(mode="json")["robot_types"]:
+        dumped = setup.model_dump(mode="json")["robot_types"]
+        if setup_id.startswith("paper2015-testbed/"):
+            testbed += 1
+            assert [r["scan_matching"] for r in dumped] == [ScanMatching().model_dump()]
+            continue
+        for robot in dumped:
             assert "scan_matching" not in robot, setup_id
-        # The key, not the mode's name (paper2015-testbed uses the mode with its defaults).
         assert '"scan_matching":' not in canonical_json(setup), setup_id
+    assert testbed == 120
 
 
 def test_the_mode_without_the_block_uses_the_documented_defaults(tmp_path: Path) -> None:
@@ -81,9 +89,9 @@ def test_the_mode_without_the_block_uses_the_documented_defaults(tmp_path: Path)
     assert robot.scan_matching_model == ScanMatching()
     assert "scan_matching" not in setup.model_dump(mode="json")["robot_types"][0]
     defaults = ScanMatching()
-    assert defaults.drift_std_m_per_sqrt_s == 0.05
-    assert defaults.drift_std_rad_per_sqrt_s == 0.0175
-    assert defaults.correction_time_s == 2.0
+    assert defaults.drift_std_m_per_sqrt_s == 0.0125
+    assert defaults.drift_std_rad_per_sqrt_s == 0.004375
+    assert defaults.correction_time_s == 32.0
     # docs/simulator.md: a stationary error of 5 cm per axis and about a degree of heading.
     assert defaults.position_std_m == pytest.approx(0.05)
     assert math.degrees(defaults.heading_std_rad) == pytest.approx(1.0, abs=0.01)
@@ -102,7 +110,7 @@ def test_the_block_is_dumped_and_hashed_when_given(tmp_path: Path) -> None:
     dumped = given.model_dump(mode="json")["robot_types"][0]["scan_matching"]
     assert dumped == {
         "drift_std_m_per_sqrt_s": 0.02,
-        "drift_std_rad_per_sqrt_s": 0.0175,
+        "drift_std_rad_per_sqrt_s": 0.004375,
         "correction_time_s": 8.0,
     }
     assert Setup.model_validate(given.model_dump(mode="json")) == given.with_base_dir(None)
