@@ -453,6 +453,57 @@ def start_exits(
     return exits
 
 
+#: How far (in planning blocks) a robot boxed in by the inflation looks for a block to leave
+#: it by (:func:`escape_block`).
+ESCAPE_RADIUS_BLOCKS = 3
+
+
+def escape_block(
+    logodds: LogOdds,
+    codes: npt.NDArray[np.uint8],
+    anchors_m: npt.NDArray[np.float64],
+    start: int,
+    x_m: float,
+    y_m: float,
+    ox: float,
+    oy: float,
+    resolution_m: float,
+) -> int | None:
+    """The block a robot at (``x_m``, ``y_m``) in block ``start`` leaves by when no path can
+    leave ``start`` (none of its four side neighbours is OPEN, so no diagonal either: see
+    :func:`~mrscore.sim.paths.dijkstra`), else None.
+
+    A robot can end up inside the inflation of a wall it has only just seen, typically at a
+    goal by a corner: its block and its neighbours close, and no path leaves it, although the
+    robot stands on free space. Its paths then start at the OPEN block within
+    :data:`ESCAPE_RADIUS_BLOCKS` whose anchor is nearest and reachable in a straight line
+    without crossing a cell the map holds OCCUPIED (None when there is none: it waits)."""
+    nr, nc = codes.shape
+    sr = start // nc
+    sc = start - sr * nc
+    for dr, dc in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+        vr, vc = sr + dr, sc + dc
+        if 0 <= vr < nr and 0 <= vc < nc and codes[vr, vc] == OPEN:
+            return None
+    gx = (x_m - ox) / resolution_m
+    gy = (y_m - oy) / resolution_m
+    best: tuple[float, int] | None = None
+    reach = ESCAPE_RADIUS_BLOCKS
+    for vr in range(max(0, sr - reach), min(nr, sr + reach + 1)):
+        for vc in range(max(0, sc - reach), min(nc, sc + reach + 1)):
+            if codes[vr, vc] != OPEN:
+                continue
+            v = vr * nc + vc
+            d = math.hypot(anchors_m[v, 0] - x_m, anchors_m[v, 1] - y_m)
+            if best is not None and d >= best[0]:
+                continue
+            ax = (anchors_m[v, 0] - ox) / resolution_m
+            ay = (anchors_m[v, 1] - oy) / resolution_m
+            if not segment_hits_occupied(logodds, gx, gy, ax, ay):
+                best = (d, v)
+    return None if best is None else best[1]
+
+
 def traversable_blocks(
     logodds: LogOdds, k: int, off_r: npt.NDArray[np.int64], off_c: npt.NDArray[np.int64]
 ) -> npt.NDArray[np.uint8]:
@@ -463,6 +514,7 @@ def traversable_blocks(
 __all__ = [
     "CLEARANCE_M",
     "CLOSED",
+    "ESCAPE_RADIUS_BLOCKS",
     "OPEN",
     "PLANNING_CELL_M",
     "REACHABLE",
@@ -470,6 +522,7 @@ __all__ = [
     "block_size",
     "dijkstra",
     "disc_offsets",
+    "escape_block",
     "extract_path",
     "inflation_offsets",
     "path_blocked",

@@ -14,8 +14,8 @@ import pytest
 
 from mrscore.setups.registry import load_setup
 from mrscore.sim import FleetSimulation, SimOptions, build_simulation
-from mrscore.sim.paths import ALL_EXITS, OPEN, dijkstra, exit_bit
-from mrscore.sim.planning import segment_hits_occupied, start_exits
+from mrscore.sim.paths import ALL_EXITS, CLOSED, OPEN, REACHABLE, dijkstra, exit_bit
+from mrscore.sim.planning import escape_block, segment_hits_occupied, start_exits
 
 
 def _simulation(ref: str, merger: str, seed: int) -> FleetSimulation:
@@ -100,6 +100,59 @@ def test_two_robots_passing_each_other_do_not_hold_each_other() -> None:
     assert sim.coverage() > 0.3  # 0.147 from 192 s on with the deadlock
     a, b = sim.robots
     assert max(abs(a.x + 31.2), abs(a.y - 32.5), abs(b.x + 31.2), abs(b.y - 32.5)) > 2.0
+
+
+def test_a_robot_boxed_in_by_the_inflation_leaves_by_the_nearest_open_block() -> None:
+    # maze-n1, run 3 (seed 2018; with one robot the mergers are the same run): at 1,222 s the
+    # robot stood at (16.3, -7.7), the goal it had just reached by a wall corner, in a block
+    # whose side neighbours the inflation of that corner had all closed; with no path out it
+    # went idle beside 220 frontier targets, and the run ended at the timeout with 96.8 %.
+    sim = _simulation("paper2015/maze-n1-v1", "greedy", 2018)
+    _run_until(sim, 1300.0)
+    assert sim.status == "completed"  # at 841 s
+    assert not [e for e in sim.fleet.events if e.kind == "idle"]
+
+
+def _boxed_codes() -> np.ndarray:
+    # 7 x 7 blocks, all OPEN but the robot's block (3, 3) and its side neighbours: CLOSED,
+    # or (3, 4) REACHABLE, a goal a path may end in but not pass.
+    codes = np.full((7, 7), OPEN, dtype=np.uint8)
+    codes[2:5, 2:5] = CLOSED
+    codes[3, 4] = REACHABLE
+    return codes
+
+
+def _anchors(n: int) -> np.ndarray:
+    # Blocks of 1 m on cells of 1 m: block b's anchor is its centre.
+    return np.asarray([((b % n) + 0.5, (b // n) + 0.5) for b in range(n * n)])
+
+
+def test_escape_block_is_the_nearest_open_block_in_a_straight_line() -> None:
+    codes = _boxed_codes()
+    lo = np.full((7, 7), -5.0, dtype=np.float32)
+    start = 3 * 7 + 3
+    # Without it no path leaves the start (side neighbours not OPEN, so no diagonal either).
+    goals = (codes == OPEN).astype(np.uint8)
+    assert dijkstra(codes, start, goals, True, ALL_EXITS)[2] == -1
+    # The robot at (3.2, 3.5), nearer the west: it leaves by (3, 1), 1.7 m away.
+    assert escape_block(lo, codes, _anchors(7), start, 3.2, 3.5, 0.0, 0.0, 1.0) == 3 * 7 + 1
+    # A wall cell between it and (3, 1): the next nearest, (1, 3) or (5, 3), through no wall.
+    lo[3, 2] = 5.0
+    got = escape_block(lo, codes, _anchors(7), start, 3.2, 3.5, 0.0, 0.0, 1.0)
+    assert got is not None and got != 3 * 7 + 1
+    ax, ay = _anchors(7)[got]
+    assert not segment_hits_occupied(lo, 3.2, 3.5, float(ax), float(ay))
+    assert np.hypot(ax - 3.2, ay - 3.5) == pytest.approx(np.hypot(0.3, 2.0))
+
+
+def test_escape_block_is_none_when_a_path_can_leave_or_nothing_is_near() -> None:
+    lo = np.full((7, 7), -5.0, dtype=np.float32)
+    start = 3 * 7 + 3
+    codes = _boxed_codes()
+    codes[2, 3] = OPEN  # a side neighbour open: paths leave as usual
+    assert escape_block(lo, codes, _anchors(7), start, 3.5, 3.5, 0.0, 0.0, 1.0) is None
+    closed = np.full((7, 7), CLOSED, dtype=np.uint8)  # nothing open within reach
+    assert escape_block(lo, closed, _anchors(7), start, 3.5, 3.5, 0.0, 0.0, 1.0) is None
 
 
 def _wall_map() -> np.ndarray:

@@ -62,7 +62,9 @@ class FrontierView:
     (the policies of :mod:`mrscore.env`); None outside the simulator.
 
     ``start_exits`` are the neighbours of the robot's block that its paths may step into
-    directly (see :func:`mrscore.sim.planning.start_exits`; default all).
+    directly (see :func:`mrscore.sim.planning.start_exits`; default all). ``start_block``, when
+    given, is the block its paths start from instead of the one it stands in (a robot boxed in
+    by the inflation leaves by another: :func:`mrscore.sim.planning.escape_block`).
     """
 
     def __init__(
@@ -80,6 +82,7 @@ class FrontierView:
         fleet: FleetState | None = None,
         robot_index: int | None = None,
         start_exits: int = ALL_EXITS,
+        start_block: int | None = None,
     ) -> None:
         self.robot = robot
         self.start_exits = start_exits
@@ -108,7 +111,7 @@ class FrontierView:
         )
         self._goal_mask = np.zeros(traversable.shape, dtype=np.uint8)
         self._goal_mask.ravel()[goal_blocks] = 1
-        self._start = self.block_of(xy_m)
+        self._start = self.block_of(xy_m) if start_block is None else start_block
         self._full: tuple[FloatArray, npt.NDArray[np.int64]] | None = None
         self._early: tuple[FloatArray, npt.NDArray[np.int64], int] | None = None
         self._clusters: npt.NDArray[np.int64] | None = None

@@ -24,7 +24,14 @@ from mrscore.sim.comms import walls_crossed
 from mrscore.sim.explorers import Explorer, FrontierView, PeerInfo
 from mrscore.sim.explorers.view import block_index
 from mrscore.sim.frontiers import MIN_FRONTIER_CELLS, block_is_frontier
-from mrscore.sim.planning import CLOSED, PlanningState, path_blocked, start_exits
+from mrscore.sim.planning import (
+    CLOSED,
+    OPEN,
+    PlanningState,
+    escape_block,
+    path_blocked,
+    start_exits,
+)
 from mrscore.sim.stages.state import (
     BLACKLIST_RADIUS_M,
     BLACKLIST_S,
@@ -318,6 +325,12 @@ class PlanningStage:
             for j in np.flatnonzero(fleet.links[i])
         }
         start_block = block_index((r.ex, r.ey), (origin[0], origin[1]), fleet.block_m, trav.shape)
+        escape = escape_block(
+            r.logodds, codes, anchors_m, start_block, r.ex, r.ey, origin[0], origin[1], fleet.res
+        )
+        if escape is not None and trav.ravel()[escape] == OPEN:
+            # Boxed in by the inflation: leave by the nearest open block (escape_block).
+            start_block = escape
         exits = start_exits(
             r.logodds, trav, anchors_m, start_block, r.ex, r.ey, origin[0], origin[1], fleet.res
         )
@@ -335,6 +348,7 @@ class PlanningStage:
             fleet=fleet,
             robot_index=i,
             start_exits=exits,
+            start_block=start_block,
         )
         return view
 
