@@ -24,6 +24,11 @@ class Merger(Protocol):
     A merger may set ``idempotent = True`` when ``fuse(own, combine([..., own, ...]))`` equals
     ``fuse(own, combine([...]))`` (receiving one's own map back changes nothing); the simulator
     then sends one combination to a whole group instead of one per member.
+
+    A merger that adds evidence sets ``own_evidence = True``: a robot's map must then not take
+    its own evidence back, nor a teammate's twice. The simulator keeps, beside every robot's
+    map, a map of its own scans only, sends that, and gives a robot ``fuse(its own scans,
+    combine(the last map received from each teammate))`` (docs/simulator.md, "Map merging").
     """
 
     def combine(self, maps: Sequence[LogOdds]) -> LogOdds:
@@ -66,6 +71,11 @@ def is_idempotent(merger: Merger) -> bool:
     return bool(getattr(merger, "idempotent", False))
 
 
+def uses_own_evidence(merger: Merger) -> bool:
+    """Whether ``merger`` declares ``own_evidence = True`` (optional, as ``idempotent``)."""
+    return bool(getattr(merger, "own_evidence", False))
+
+
 def others_combiner(merger: Merger) -> Callable[[Sequence[LogOdds]], list[LogOdds]] | None:
     """The merger's optional ``combine_others`` method, or None when it has none."""
     method = getattr(merger, "combine_others", None)
@@ -80,4 +90,5 @@ __all__ = [
     "others_combiner",
     "register_merger",
     "unregister_merger",
+    "uses_own_evidence",
 ]

@@ -14,8 +14,12 @@ from mrscore.sim.mergers.base import register_merger
 class ProbabilisticMerger:
     """Log-odds fusion: the occupancy evidence of the maps is added cell by cell and clamped to
     ±:data:`~mrscore.sim.mapping.L_CLAMP` (Burgard et al. 2005, the paper's second merger).
-    A conflict (FREE here, OCCUPIED there) is decided by the stronger evidence. Evidence that
-    comes back in later exchanges is counted again; the clamp bounds the over-confidence."""
+    A conflict (FREE here, OCCUPIED there) is decided by the stronger evidence. Every robot's
+    evidence is counted once (``own_evidence``): the maps combined are the robots' own scans,
+    not maps that already hold the others' evidence, which summed again at every exchange
+    would multiply it by the group's size until no robot's own scans could change a cell."""
+
+    own_evidence = True
 
     def combine(self, maps: Sequence[LogOdds]) -> LogOdds:
         out = maps[0].copy()

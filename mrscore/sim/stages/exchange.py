@@ -3,10 +3,16 @@
 Every :data:`EXCHANGE_PERIOD_S` the links are taken from the setup's communication model
 (:func:`mrscore.sim.comms.link_matrix`); within every connected group, each member receives the
 combination of the maps of the members it hears (all the others when everyone hears everyone),
-after the model's transfer delay. The built-in mergers of a group that hears itself at once
-are applied in one compiled pass (:func:`mrscore.sim.mapping.merge_group`), which merges only
-the cells the maps' writers logged when the same group exchanged last time. A robot that
-adopts a received map clears its own footprint in it and the exchange is recorded as an event.
+after the model's transfer delay. The greedy merger of a group that hears itself at once is
+applied in one compiled pass (:func:`mrscore.sim.mapping.merge_group`), which merges only the
+cells the maps' writers logged when the same group exchanged last time.
+
+A merger that adds evidence (``own_evidence``, the probabilistic one) is sent every robot's
+map of its own evidence instead (:attr:`FleetState.own_maps`), as it was at the exchange; a
+robot keeps the last one it received from each teammate, and its map becomes ``fuse(its own
+evidence, combine(those))``. Each robot's evidence is so counted once however often the maps
+go round. A robot that adopts a received map clears its own footprint in it and the exchange
+is recorded as an event.
 """
 
 from __future__ import annotations
@@ -20,8 +26,8 @@ import numpy.typing as npt
 
 from mrscore.sim.comms import link_matrix, transfer_delay_s
 from mrscore.sim.mapping import CHANGE_LOG_CELLS, adopt, adopt_merge, clear_disc, merge_group
-from mrscore.sim.mergers import GreedyMerger, Merger, ProbabilisticMerger
-from mrscore.sim.mergers.base import is_idempotent, others_combiner
+from mrscore.sim.mergers import GreedyMerger, Merger
+from mrscore.sim.mergers.base import is_idempotent, others_combiner, uses_own_evidence
 from mrscore.sim.stages.state import FleetState
 
 #: Period of map exchanges between linked robots, seconds.
@@ -37,6 +43,9 @@ class Pending:
     robot: int
     payload: npt.NDArray[np.float32]
     senders: tuple[str, ...]
+    #: With an ``own_evidence`` merger: the senders' own-evidence maps by fleet index (the
+    #: payload is then unused).
+    evidence: dict[int, npt.NDArray[np.float32]] | None = None
 
 
 @numba.njit(cache=True)
@@ -94,11 +103,17 @@ class ExchangeStage:
         self.merger = merger
         self.pending: list[Pending] = []
         self.next_exchange_s = 0.0
-        # The built-in mergers have compiled passes fused with the adoption.
-        self._builtin = type(merger) in (GreedyMerger, ProbabilisticMerger)
-        self._probabilistic = type(merger) is ProbabilisticMerger
-        # What the maps' writers log for the group exchange (see merge_group).
-        fleet.log_values = self._probabilistic
+        # The greedy merger has compiled passes fused with the adoption.
+        self._builtin = type(merger) is GreedyMerger
+        # A merger that adds evidence is sent the robots' own evidence; every robot keeps the
+        # last own-evidence map it received from each teammate, by fleet index.
+        self._own_evidence = uses_own_evidence(merger)
+        self.heard: list[dict[int, npt.NDArray[np.float32]]] = [{} for _ in fleet.robots]
+        if self._own_evidence:
+            fleet.own_maps = np.zeros_like(fleet.maps)
+        # What the maps' writers log for the group exchange (see merge_group): the greedy
+        # merger needs only the cells that become known or unknown.
+        fleet.log_values = False
         # The groups merged in one compiled pass at the last exchange (their members in
         # fleet order): the same group's next pass merges only the logged cells.
         self._merged: set[tuple[int, ...]] = set()
@@ -133,6 +148,9 @@ class ExchangeStage:
             members = [int(i) for i in np.flatnonzero(labels == comp)]
             if len(members) < 2:
                 continue
+            if self._own_evidence:
+                self._send_evidence(members, links, cells, t)
+                continue
             sub = links[np.ix_(members, members)]
             maps = [robots[i].logodds for i in members]
             if bool(sub.sum() == len(members) * (len(members) - 1)):
@@ -145,7 +163,7 @@ class ExchangeStage:
                         fleet.explorable,
                         np.asarray(members, dtype=np.int64),
                         t,
-                        self._probabilistic,
+                        False,
                         fleet.change_log,
                         fleet.change_count,
                         group in merged_before,
@@ -180,10 +198,61 @@ class ExchangeStage:
                 else:
                     self.pending.append(p)
 
-    def _apply(self, p: Pending) -> None:
+    def _send_evidence(
+        self, members: list[int], links: npt.NDArray[np.bool_], cells: int, t: float
+    ) -> None:
+        """Send the group's own-evidence maps as they are now to every member that hears
+        their robots (one copy per robot, shared by its receivers)."""
+        fleet = self.fleet
+        own = fleet.own_maps
+        assert own is not None
+        comm = fleet.setup.fleet.communication
+        robots = fleet.robots
+        snapshots = {j: own[j].copy() for j in members}
+        m = len(members)
+        combine_others = others_combiner(self.merger)
+        everyone = bool(links[np.ix_(members, members)].sum() == m * (m - 1))
+        if everyone and combine_others is not None and transfer_delay_s(comm, m - 1, cells) <= 1e-9:
+            # Everyone hears everyone at once: every member's combination of the others from
+            # one pass (a member that still remembers a robot outside the group combines
+            # that in too).
+            others = combine_others([snapshots[j] for j in members])
+            for q, i in enumerate(members):
+                src = tuple(robots[j].rid for j in members if j != i)
+                evidence = {j: snapshots[j] for j in members if j != i}
+                alone = set(self.heard[i]) <= set(evidence)
+                p = Pending(t, t, i, others[q], src, evidence)
+                self._apply(p, others[q] if alone else None)
+            return
+        for i in members:
+            nb = [j for j in members if j != i and links[i, j]]
+            if not nb:
+                continue
+            src = tuple(robots[j].rid for j in nb)
+            delay = transfer_delay_s(comm, len(src), cells)
+            p = Pending(t + delay, t, i, snapshots[nb[0]], src, {j: snapshots[j] for j in nb})
+            if delay <= 1e-9:
+                self._apply(p)
+            else:
+                self.pending.append(p)
+
+    def _apply(self, p: Pending, received: npt.NDArray[np.float32] | None = None) -> None:
+        """Deliver ``p``; with an own-evidence payload, ``received`` is the combination of
+        every map the robot then remembers when the caller has it already."""
         fleet = self.fleet
         r = fleet.robots[p.robot]
-        if self._builtin:
+        if p.evidence is not None:
+            assert fleet.own_maps is not None
+            heard = self.heard[p.robot]
+            heard.update(p.evidence)
+            if received is None:
+                maps = list(heard.values())
+                received = maps[0] if len(maps) == 1 else self.merger.combine(maps)
+            fused = self.merger.fuse(fleet.own_maps[p.robot], received)
+            delta_e, newly_all = adopt(
+                r.logodds, r.first_known, fleet.explorable, fused.astype(np.float32), fleet.t
+            )
+        elif self._builtin:
             # The built-in mergers, fused with the adoption in one compiled pass.
             delta_e, newly_all = adopt_merge(
                 r.logodds,
@@ -191,7 +260,7 @@ class ExchangeStage:
                 fleet.explorable,
                 p.payload,
                 fleet.t,
-                self._probabilistic,
+                False,
             )
         else:
             fused = self.merger.fuse(r.logodds, p.payload)

@@ -3,7 +3,9 @@
 Scans are mapped at the robot's *estimated* pose, so odometry drift shows in its map, with the
 compiled kernel :func:`mrscore.sim.mapping.map_scans` (all the step's scans in one pass); a wall
 contact marks the cells in front of the bumper OCCUPIED (:meth:`MappingStage.bump`). Every cell
-of E a robot comes to know counts towards its coverage and gets its first-known time.
+of E a robot comes to know counts towards its coverage and gets its first-known time. With a
+merger that adds evidence (``own_evidence``) the scans and contacts also go into the robot's
+map of its own evidence (:attr:`FleetState.own_maps`), which is what it sends.
 """
 
 from __future__ import annotations
@@ -11,8 +13,16 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 
-from mrscore.sim.mapping import L_CLAMP, L_FREE_MAX, L_OCC_MIN, map_scans, note_change
+from mrscore.sim.mapping import (
+    L_CLAMP,
+    L_FREE_MAX,
+    L_OCC_MIN,
+    map_scans,
+    new_change_log,
+    note_change,
+)
 from mrscore.sim.stages.sensing import ScanConstants, Scans
 from mrscore.sim.stages.state import FleetState
 
@@ -26,6 +36,17 @@ class MappingStage:
         # Scan stamps shared by all robots: scan ids are unique across the fleet.
         self.stamp = np.zeros(fleet.shape, dtype=np.int32)
         self.scan_id = 0
+        # The own-evidence maps' first-known times, scan stamps and change log: kept apart
+        # from the robots' maps', which they must not touch (allocated on first use).
+        self._own_aux: (
+            tuple[
+                npt.NDArray[np.float32],
+                npt.NDArray[np.int32],
+                npt.NDArray[np.int32],
+                npt.NDArray[np.int64],
+            ]
+            | None
+        ) = None
 
     def integrate(self, scans: Scans) -> None:
         """Map ``scans`` at the scanning robots' estimated poses and note the processed scan
@@ -68,6 +89,23 @@ class MappingStage:
             fleet.change_count,
             fleet.log_values,
         )
+        own = fleet.own_maps
+        if own is not None:
+            if self._own_aux is None:
+                self._own_aux = (
+                    np.full(own.shape, np.nan, dtype=np.float32),
+                    np.zeros(fleet.shape, dtype=np.int32),
+                    *new_change_log(own.shape[0]),
+                )
+            own_first, own_stamp, own_log, own_count = self._own_aux
+            map_scans(
+                own, own_first, fleet.explorable, own_stamp, self.scan_id, d,
+                scans.beam_start, (est[:, 0] - ox) / fleet.res, (est[:, 1] - oy) / fleet.res,
+                np.cos(ea), np.sin(ea), scans.fractions, scans.noise, scans.teammate,
+                sc.start_m[d], sc.min_m[d], sc.max_m[d], fleet.res, fp_r, fp_c, fp_start,
+                fleet.t, own_log, own_count, False,
+            )  # fmt: skip
+            own_count[:] = 0  # nobody reads this log
         self.scan_id += len(due)
         for q, i in enumerate(due):
             r = robots[i]
@@ -97,6 +135,8 @@ class MappingStage:
                     if math.isnan(r.first_known[row, col]):
                         r.first_known[row, col] = fleet.t
                 r.logodds[row, col] = L_CLAMP
+                if fleet.own_maps is not None:
+                    fleet.own_maps[i, row, col] = L_CLAMP
                 if old != L_CLAMP:  # logged for the group exchange (see clear_disc)
                     cell = row * fleet.shape[1] + col
                     note_change(fleet.change_log, fleet.change_count, i, cell)

@@ -256,6 +256,9 @@ class FleetState:
         #: them, changes of value too when :attr:`log_values` (the probabilistic merger).
         self.change_log, self.change_count = new_change_log(n)
         self.log_values = False
+        #: Every robot's own evidence, its scans and bumps only, for a merger with
+        #: ``own_evidence`` (None otherwise; the exchange stage allocates it).
+        self.own_maps: npt.NDArray[np.float32] | None = None
         for i, ((rid, rtype), pose) in enumerate(zip(self.setup.robots(), starts, strict=True)):
             logodds, first_known = self.maps[i], self.first_known[i]
             self.robots.append(
