@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 
@@ -160,3 +161,64 @@ def test_leave_one_out_shortcut_equals_prefix_suffix() -> None:
         assert np.allclose(a, b, atol=1e-5)
     greedy = leave_one_out(GreedyMerger(), maps)
     assert np.array_equal(greedy[0], GreedyMerger().combine(maps[1:]))
+
+
+def _footprint_free(sim, i: int) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """A mask of the cells away from every robot's footprint (adoption clears a robot's own
+    footprint in the map it takes)."""
+    fleet = sim.fleet
+    mask = np.ones(fleet.shape, dtype=bool)
+    for r in fleet.robots:
+        row, col = fleet.cell(r.ex, r.ey)
+        mask[max(0, row - 3) : row + 4, max(0, col - 3) : col + 4] = False
+    return mask
+
+
+def test_the_probabilistic_merger_counts_every_robots_evidence_once(tmp_path: Path) -> None:
+    # Two robots in two rooms that hear each other: after an exchange each one's map is its
+    # own scans plus the other's own scans, clamped; exchanging again with no new scan
+    # changes nothing. Summing the maps as received (which already hold the other's
+    # evidence) would double every value at each exchange.
+    from mrscore.sim import SimOptions, build_simulation
+
+    setup = _two_rooms(tmp_path, {"model": "disc", "range_m": 50.0})
+    sim = build_simulation(setup, SimOptions(merger="probabilistic", seed=1))
+    try:
+        while sim.t < 3.0:
+            sim.step()
+        sim.observe()  # t = 3.0 s: scans, then the exchange
+        own = sim.fleet.own_maps
+        assert own is not None
+        assert sim.exchange.next_exchange_s == pytest.approx(4.0)
+        away = _footprint_free(sim, 0)
+        both = np.clip(own[0] + own[1], -L_CLAMP, L_CLAMP)
+        for r in sim.robots:
+            np.testing.assert_allclose(r.logodds[away], both[away], atol=1e-5)
+        # Both robots have seen their own room: the other room's cells come from the other.
+        assert known_mask(own[1])[:, 60:].any() and not known_mask(own[0])[:, 60:].any()
+        assert known_mask(sim.robots[0].logodds)[:, 60:].any()
+        before = [r.logodds.copy() for r in sim.robots]
+        for _ in range(3):  # three more exchanges, no scan in between
+            sim.exchange.next_exchange_s = sim.t
+            sim.exchange.step(sim.world.occupied)
+        for r, b in zip(sim.robots, before, strict=True):
+            np.testing.assert_allclose(r.logodds[away], b[away], atol=1e-5)
+    finally:
+        sim.world.close()
+
+
+def test_a_robots_own_scans_still_change_what_the_fleet_agreed_on() -> None:
+    # The cell is FREE in the other robot's own evidence (-6, the clamp) and the robot
+    # sees it OCCUPIED once (+0.9): its map gets -5.1, and as it keeps seeing it the evidence
+    # adds up, however many exchanges happen in between.
+    merger = ProbabilisticMerger()
+    assert merger.own_evidence
+    other = np.full((1, 1), -L_CLAMP, dtype=np.float32)
+    own = np.zeros((1, 1), dtype=np.float32)
+    values = []
+    for _ in range(20):
+        own = np.clip(own + np.float32(0.9), -L_CLAMP, L_CLAMP)
+        values.append(float(merger.fuse(own, other)[0, 0]))
+    assert values[0] == pytest.approx(-5.1, abs=1e-6)
+    assert values[-1] == pytest.approx(0.0, abs=1e-6)  # own at +6 against the other's -6
+    assert all(b >= a for a, b in itertools.pairwise(values))
