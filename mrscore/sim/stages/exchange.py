@@ -26,7 +26,7 @@ import numpy.typing as npt
 
 from mrscore.sim.comms import link_matrix, transfer_delay_s
 from mrscore.sim.mapping import CHANGE_LOG_CELLS, adopt, adopt_merge, clear_disc, merge_group
-from mrscore.sim.mergers import GreedyMerger, Merger
+from mrscore.sim.mergers import GreedyMerger, Merger, ProbabilisticMerger
 from mrscore.sim.mergers.base import is_idempotent, others_combiner, uses_own_evidence
 from mrscore.sim.stages.state import FleetState
 
@@ -108,6 +108,8 @@ class ExchangeStage:
         # A merger that adds evidence is sent the robots' own evidence; every robot keeps the
         # last own-evidence map it received from each teammate, by fleet index.
         self._own_evidence = uses_own_evidence(merger)
+        # The built-in probabilistic merger: its combination of the others is a subtraction.
+        self._additive = type(merger) is ProbabilisticMerger
         self.heard: list[dict[int, npt.NDArray[np.float32]]] = [{} for _ in fleet.robots]
         if self._own_evidence:
             fleet.own_maps = np.zeros_like(fleet.maps)
@@ -216,13 +218,22 @@ class ExchangeStage:
             # Everyone hears everyone at once: every member's combination of the others from
             # one pass (a member that still remembers a robot outside the group combines
             # that in too).
-            others = combine_others([snapshots[j] for j in members])
+            maps = [snapshots[j] for j in members]
+            # The built-in merger's combination of the others is the total minus one's own,
+            # made one member at a time (combine_others would hold all of them at once).
+            total = self.merger.combine(maps) if self._additive else None
+            others = None if total is not None else combine_others(maps)
             for q, i in enumerate(members):
                 src = tuple(robots[j].rid for j in members if j != i)
                 evidence = {j: snapshots[j] for j in members if j != i}
                 alone = set(self.heard[i]) <= set(evidence)
-                p = Pending(t, t, i, others[q], src, evidence)
-                self._apply(p, others[q] if alone else None)
+                if total is not None:
+                    received = total - maps[q]
+                else:
+                    assert others is not None
+                    received = others[q]
+                p = Pending(t, t, i, received, src, evidence)
+                self._apply(p, received if alone else None)
             return
         for i in members:
             nb = [j for j in members if j != i and links[i, j]]

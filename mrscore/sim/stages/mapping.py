@@ -92,8 +92,13 @@ class MappingStage:
         own = fleet.own_maps
         if own is not None:
             if self._own_aux is None:
+                # First-known times of the own-evidence maps are never read: one raster
+                # stands for every robot's (a zero stride over the robot axis).
+                one = np.full(fleet.shape, np.nan, dtype=np.float32)
                 self._own_aux = (
-                    np.full(own.shape, np.nan, dtype=np.float32),
+                    np.lib.stride_tricks.as_strided(
+                        one, shape=own.shape, strides=(0, *one.strides), writeable=True
+                    ),
                     np.zeros(fleet.shape, dtype=np.int32),
                     *new_change_log(own.shape[0]),
                 )
