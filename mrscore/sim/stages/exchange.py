@@ -252,29 +252,24 @@ class ExchangeStage:
         every map the robot then remembers when the caller has it already."""
         fleet = self.fleet
         r = fleet.robots[p.robot]
-        if p.evidence is not None:
-            assert fleet.own_maps is not None
-            heard = self.heard[p.robot]
-            heard.update(p.evidence)
-            if received is None:
-                maps = list(heard.values())
-                received = maps[0] if len(maps) == 1 else self.merger.combine(maps)
-            fused = self.merger.fuse(fleet.own_maps[p.robot], received)
-            delta_e, newly_all = adopt(
-                r.logodds, r.first_known, fleet.explorable, fused.astype(np.float32), fleet.t
-            )
-        elif self._builtin:
-            # The built-in mergers, fused with the adoption in one compiled pass.
+        if self._builtin:
+            # The greedy merger, fused with the adoption in one compiled pass.
             delta_e, newly_all = adopt_merge(
-                r.logodds,
-                r.first_known,
-                fleet.explorable,
-                p.payload,
-                fleet.t,
-                False,
+                r.logodds, r.first_known, fleet.explorable, p.payload, fleet.t, False
             )
         else:
-            fused = self.merger.fuse(r.logodds, p.payload)
+            own, payload = r.logodds, p.payload
+            if p.evidence is not None:
+                # Own evidence: the robot's scans and every teammate's last map as received.
+                assert fleet.own_maps is not None
+                own = fleet.own_maps[p.robot]
+                heard = self.heard[p.robot]
+                heard.update(p.evidence)
+                if received is None:
+                    maps = list(heard.values())
+                    received = maps[0] if len(maps) == 1 else self.merger.combine(maps)
+                payload = received
+            fused = self.merger.fuse(own, payload)
             delta_e, newly_all = adopt(
                 r.logodds, r.first_known, fleet.explorable, fused.astype(np.float32), fleet.t
             )
