@@ -91,13 +91,12 @@ def _walk(
     log: npt.NDArray[np.int32],
     count: npt.NDArray[np.int64],
     who: int,
-    log_values: bool,
 ) -> int:
     """Add ``delta`` to the cells of the segment (grid coordinates) and ``last_delta`` to the
     cell it ends in (Amanatides-Woo traversal); returns the change in the number of known
     explorable cells (a cell can also fall back to unknown on conflicting evidence). Cells
-    that become known or unknown (with ``log_values``, every cell whose value changes) are
-    logged in robot ``who``'s change log (``log``, ``count``: :func:`new_change_log`).
+    that become known or unknown are logged in robot ``who``'s change log (``log``,
+    ``count``: :func:`new_change_log`).
 
     A negative (free-space) update is applied to a cell at most once per scan: near the robot
     many beams cross the same cell, and one scan is one observation of it. ``stamp`` holds
@@ -135,9 +134,8 @@ def _walk(
                 logodds[cy, cx] = v
                 was = 1 if (old <= free_max or old >= occ_min) else 0
                 now = 1 if (v <= free_max or v >= occ_min) else 0
-                if now != was or (log_values and v != old):
-                    note_change(log, count, who, cy * cols + cx)
                 if now != was:
+                    note_change(log, count, who, cy * cols + cx)
                     change += (now - was) * int(explorable[cy, cx])
                     if now == 1 and math.isnan(first_known[cy, cx]):
                         first_known[cy, cx] = t32
@@ -168,7 +166,6 @@ def integrate_scan(
     log: npt.NDArray[np.int32],
     count: npt.NDArray[np.int64],
     who: int,
-    log_values: bool,
 ) -> int:
     """Update a map with one scan, in place; returns the change in the number of known cells
     of the explorable region (cells can also fall back to unknown on conflicting evidence).
@@ -193,7 +190,7 @@ def integrate_scan(
         end_delta = L_HIT if hit[i] else L_MISS
         newly += _walk(
             logodds, first_known, explorable, x0, y0, x1, y1,
-            L_MISS, end_delta, False, t_s, stamp, scan_id, log, count, who, log_values,
+            L_MISS, end_delta, False, t_s, stamp, scan_id, log, count, who,
         )  # fmt: skip
         length = math.hypot(x1 - x0, y1 - y0)
         if hit[i] and length > 0:
@@ -202,7 +199,7 @@ def integrate_scan(
             y2 = y1 + f * (y1 - y0)
             newly += _walk(
                 logodds, first_known, explorable, x1, y1, x2, y2,
-                L_HIT, L_HIT, True, t_s, stamp, scan_id, log, count, who, log_values,
+                L_HIT, L_HIT, True, t_s, stamp, scan_id, log, count, who,
             )  # fmt: skip
     return newly
 
@@ -220,7 +217,6 @@ def clear_disc(
     log: npt.NDArray[np.int32],
     count: npt.NDArray[np.int64],
     who: int,
-    log_values: bool,
 ) -> int:
     """Mark the cells under a robot's footprint (offsets around the cell of grid point
     (x0, y0)) firmly FREE: the robot stands there, whatever others saw of its body. Returns
@@ -273,7 +269,6 @@ def map_scans(
     t_s: float,
     log: npt.NDArray[np.int32],
     count: npt.NDArray[np.int64],
-    log_values: bool,
 ) -> npt.NDArray[np.int64]:
     """Several robots' scans mapped at once, in place: for scan ``q`` of robot
     ``robots[q]`` (beams ``beam_start[q]:beam_start[q + 1]``), the measured ranges from the
@@ -283,8 +278,8 @@ def map_scans(
     grid point (``x0``, ``y0``) along the mapping directions (``cos_a``, ``sin_a``: the
     robot's estimated heading plus the beam angles) with scan ids from ``scan_id + 1``, and
     :func:`clear_disc` of the robot's footprint (offsets ``footprint_start[q]:...[q + 1]``),
-    logging changed cells in the robots' change logs (``log``, ``count``, ``log_values``: see
-    :func:`_walk`). Returns every scan's change in known explorable cells."""
+    logging changed cells in the robots' change logs (``log``, ``count``: see :func:`_walk`).
+    Returns every scan's change in known explorable cells."""
     k = robots.shape[0]
     out = np.zeros(k, dtype=np.int64)
     for q in range(k):
@@ -312,13 +307,13 @@ def map_scans(
         fk = first_known[i]
         out[q] += integrate_scan(
             own, fk, explorable, x0[q], y0[q], end_x, end_y, hit, t_s, stamp, scan_id + q + 1,
-            log, count, i, log_values,
+            log, count, i,
         )  # fmt: skip
         c = footprint_start[q]
         d = footprint_start[q + 1]
         out[q] += clear_disc(
             own, fk, explorable, x0[q], y0[q], footprint_r[c:d], footprint_c[c:d], t_s,
-            log, count, i, log_values,
+            log, count, i,
         )  # fmt: skip
     return out
 
@@ -359,16 +354,12 @@ def adopt_merge(
     explorable: npt.NDArray[np.uint8],
     received: LogOdds,
     t_s: float,
-    additive: bool,
 ) -> tuple[int, int]:
-    """:func:`adopt` fused with a built-in merge, in one pass and without a temporary map:
-    ``additive`` False is the greedy merge (unknown cells take the received known value),
-    True the clamped log-odds sum. Same return values as :func:`adopt`."""
+    """:func:`adopt` fused with the greedy merge (unknown cells take the received known
+    value), in one pass and without a temporary map. Same return values as :func:`adopt`."""
     rows, cols = logodds.shape
     free_max = np.float32(L_FREE_MAX)
     occ_min = np.float32(L_OCC_MIN)
-    lo = np.float32(-L_CLAMP)
-    hi = np.float32(L_CLAMP)
     t32 = np.float32(t_s)
     delta = 0
     first = 0
@@ -376,22 +367,13 @@ def adopt_merge(
         for c in range(cols):
             old = logodds[r, c]
             w = received[r, c]
-            was_known = old <= free_max or old >= occ_min
-            if additive:
-                v = min(hi, max(lo, old + w))
-            elif not was_known and (w <= free_max or w >= occ_min):
-                v = w
-            else:
+            if (old <= free_max or old >= occ_min) or not (w <= free_max or w >= occ_min):
                 continue
-            logodds[r, c] = v
-            now_known = v <= free_max or v >= occ_min
-            if now_known and not was_known:
-                delta += int(explorable[r, c])
-                if math.isnan(first_known[r, c]):
-                    first_known[r, c] = t32
-                    first += 1
-            elif was_known and not now_known:
-                delta -= int(explorable[r, c])
+            logodds[r, c] = w
+            delta += int(explorable[r, c])
+            if math.isnan(first_known[r, c]):
+                first_known[r, c] = t32
+                first += 1
     return delta, first
 
 
@@ -431,30 +413,25 @@ def merge_group(
     explorable: npt.NDArray[np.uint8],
     members: npt.NDArray[np.int64],
     t_s: float,
-    additive: bool,
     log: npt.NDArray[np.int32],
     count: npt.NDArray[np.int64],
     since_last: bool,
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
-    """A whole group of robots that all reach each other exchanges maps at once, in place:
-    the same result as every member receiving the combination of the others' maps with a
-    built-in merger and :func:`adopt_merge` (bit for bit).
+    """A whole group of robots that all reach each other exchanges maps with the greedy
+    merger at once, in place: the same result as every member receiving the combination of
+    the others' maps and :func:`adopt_merge` (bit for bit).
 
     ``maps`` and ``first_known`` are (robots, rows, cols); ``members`` the robots of the group
-    in fleet order. Greedy (``additive`` False): the combination is, cell by cell, the first
-    known value in member order, and a member's unknown cells take it (its known cells come
-    back unchanged). Probabilistic: the float32 sum of the members' log-odds in member order;
-    a member receives the sum minus its own map and adds it, clamped.
+    in fleet order. The combination is, cell by cell, the first known value in member order,
+    and a member's unknown cells take it (its known cells come back unchanged).
 
     ``log`` and ``count`` are the fleet's change logs (:func:`new_change_log`). With
     ``since_last`` (this group, the same members in the same order, exchanged here last time)
     and no member's log overflowed, only the logged cells are merged: every other cell is
     as the last exchange left it, and that is a fixed point. A greedy exchange leaves every
     cell known to all members or to none, and only a cell becoming known or unknown breaks
-    that (greedy writers log those); a probabilistic exchange changes a cell again only if
-    it changed it last time or a writer changed its value since (probabilistic writers log
-    every change of value, and the exchange logs the cells it changed). Otherwise the whole
-    maps are merged, in one pass of chunks. The members' logs are emptied either way.
+    that (the map's writers log those). Otherwise the whole maps are merged, in one pass of
+    chunks. The members' logs are emptied either way.
 
     Returns, per member, the change in known explorable cells and the number of cells known
     for the first time.
@@ -469,13 +446,8 @@ def merge_group(
     first = np.zeros(m, dtype=np.int64)
     free_max = np.float32(L_FREE_MAX)
     occ_min = np.float32(L_OCC_MIN)
-    lo = np.float32(-L_CLAMP)
-    hi = np.float32(L_CLAMP)
     t32 = np.float32(t_s)
     cap = log.shape[1]
-    # The cells a probabilistic exchange changed (logged for the next one).
-    changed = np.empty(cap if additive else 0, dtype=np.int64)
-    n_changed = 0
     total = 0
     use_log = since_last
     for q in range(m):
@@ -501,30 +473,18 @@ def merge_group(
             v = flat[members[0], cell]
             for q in range(1, m):
                 w = flat[members[q], cell]
-                if additive:
-                    v = v + w
-                elif (v > free_max) and (v < occ_min) and ((w <= free_max) or (w >= occ_min)):
+                if (v > free_max) and (v < occ_min) and ((w <= free_max) or (w >= occ_min)):
                     v = w
-            moved = False
+            if not (v <= free_max or v >= occ_min):
+                continue
             for q in range(m):
                 i = members[q]
                 old = flat[i, cell]
-                if additive:
-                    nv = min(hi, max(lo, old + (v - old)))
-                elif (old <= free_max or old >= occ_min) or not (v <= free_max or v >= occ_min):
+                if old <= free_max or old >= occ_min:
                     continue
-                else:
-                    nv = v
-                if nv == old:
-                    continue
-                moved = True
-                d, f = _set_cell(flat[i], flat_fk[i], cell, old, nv, expl[cell], t32)
+                d, f = _set_cell(flat[i], flat_fk[i], cell, old, v, expl[cell], t32)
                 delta[q] += d
                 first[q] += f
-            if moved and additive:
-                if n_changed < cap:
-                    changed[n_changed] = cell
-                n_changed += 1
     else:
         # Chunks small enough for the combination to stay in cache. The combination and the
         # check of each run of SUB cells are written without branches and with fixed trip
@@ -533,25 +493,18 @@ def merge_group(
         chunk = 4096
         sub = 64
         comb = np.empty(chunk, dtype=np.float32)
-        seen = np.zeros(chunk, dtype=np.uint8)
         for a in range(0, cells, chunk):
             b = min(cells, a + chunk)
             size = b - a
             c = comb[:size]
             c[:] = flat[members[0], a:b]
-            if additive:
-                seen[:] = 0
             for q in range(1, m):
                 src = flat[members[q], a:b]
-                if additive:
-                    for p in range(size):
-                        c[p] = c[p] + src[p]
-                else:
-                    for p in range(size):
-                        v = c[p]
-                        w = src[p]
-                        take = (v > free_max) & (v < occ_min) & ((w <= free_max) | (w >= occ_min))
-                        c[p] = w if take else v
+                for p in range(size):
+                    v = c[p]
+                    w = src[p]
+                    take = (v > free_max) & (v < occ_min) & ((w <= free_max) | (w >= occ_min))
+                    c[p] = w if take else v
             ex = expl[a:b]
             for q in range(m):
                 own = flat[members[q], a:b]
@@ -561,48 +514,26 @@ def merge_group(
                         o = own[s0 : s0 + sub]
                         w_run = c[s0 : s0 + sub]
                         need = np.int32(0)
-                        if additive:
-                            for p in range(sub):
-                                old = o[p]
-                                need += np.int32(min(hi, max(lo, old + (w_run[p] - old))) != old)
-                        else:
-                            for p in range(sub):
-                                old = o[p]
-                                w = w_run[p]
-                                unknown = (old > free_max) & (old < occ_min)
-                                need += np.int32(unknown & ((w <= free_max) | (w >= occ_min)))
+                        for p in range(sub):
+                            old = o[p]
+                            w = w_run[p]
+                            unknown = (old > free_max) & (old < occ_min)
+                            need += np.int32(unknown & ((w <= free_max) | (w >= occ_min)))
                         if need == 0:
                             continue
                     for p in range(s0, min(size, s0 + sub)):
                         old = own[p]
                         w = c[p]
-                        if additive:
-                            v = min(hi, max(lo, old + (w - old)))
-                            if v == old:
-                                continue
-                            if not seen[p]:
-                                seen[p] = 1
-                                if n_changed < cap:
-                                    changed[n_changed] = a + p
-                                n_changed += 1
-                        elif (old <= free_max or old >= occ_min) or not (
+                        if (old <= free_max or old >= occ_min) or not (
                             w <= free_max or w >= occ_min
                         ):
                             continue
-                        else:
-                            # Greedy: the unknown cells take the combination's known value.
-                            v = w
-                        d, f = _set_cell(own, fk, p, old, v, ex[p], t32)
+                        # The unknown cells take the combination's known value.
+                        d, f = _set_cell(own, fk, p, old, w, ex[p], t32)
                         delta[q] += d
                         first[q] += f
     for q in range(m):
         count[members[q]] = 0
-    if additive:
-        # Logged on the first member (duplicates across members are merged once).
-        i = members[0]
-        for k in range(min(n_changed, cap)):
-            log[i, k] = changed[k]
-        count[i] = n_changed
     return delta, first
 
 

@@ -130,8 +130,7 @@ def test_combine_is_associative(name: str) -> None:
     assert np.allclose(left, right)
 
 
-@pytest.mark.parametrize("name", ["greedy", "probabilistic"])
-def test_compiled_merge_equals_the_merger(name: str) -> None:
+def test_compiled_merge_equals_the_merger() -> None:
     from mrscore.sim.mapping import adopt, adopt_merge
 
     rng = np.random.default_rng(1)
@@ -142,10 +141,10 @@ def test_compiled_merge_equals_the_merger(name: str) -> None:
     fa = np.full((6, 7), np.nan, dtype=np.float32)
     fb = fa.copy()
     fa[known_mask(own)] = fb[known_mask(own)] = 0.0
-    merger = create_merger(name)
+    merger = create_merger("greedy")
     expected = adopt(a, fa, region, merger.fuse(own, recv).astype(np.float32), 2.0)
-    got = adopt_merge(b, fb, region, recv, 2.0, name == "probabilistic")
-    assert got == expected
+    got = adopt_merge(b, fb, region, recv, 2.0)
+    assert got == expected and got[0] > 0
     assert np.array_equal(a, b) and np.array_equal(fa, fb, equal_nan=True)
 
 

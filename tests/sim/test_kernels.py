@@ -55,8 +55,7 @@ def test_planning_state_follows_the_map_exactly(shape: tuple[int, int]) -> None:
         assert np.array_equal(counts, frontier_counts(lo, 2)), step
 
 
-@pytest.mark.parametrize("name", ["greedy", "probabilistic"])
-def test_group_merge_equals_every_member_adopting_the_others(name: str) -> None:
+def test_group_merge_equals_every_member_adopting_the_others() -> None:
     rng = np.random.default_rng(3)
     n, shape = 5, (70, 90)  # more cells than one chunk of the kernel, not a multiple of it
     maps = rng.choice(VALUES, size=(n, *shape)).astype(np.float32)
@@ -65,22 +64,13 @@ def test_group_merge_equals_every_member_adopting_the_others(name: str) -> None:
     first = np.where(known_mask(maps), np.float32(1.0), np.float32(np.nan)).astype(np.float32)
     region = rng.integers(0, 2, size=shape).astype(np.uint8)
     members = np.array([0, 2, 3, 4], dtype=np.int64)
-    merger = create_merger(name)
-    additive = name == "probabilistic"
+    merger = create_merger("greedy")
     want_maps, want_first = maps.copy(), first.copy()
-    originals = [maps[i].copy() for i in members]
-    if additive:
-        payloads = merger.combine_others(originals)  # type: ignore[attr-defined]
-    else:
-        payloads = [merger.combine(originals)] * len(members)
-    want = [
-        adopt_merge(want_maps[i], want_first[i], region, payload, 7.0, additive)
-        for i, payload in zip(members, payloads, strict=True)
-    ]
-    deltas, firsts = merge_group(
-        maps, first, region, members, 7.0, additive, *new_change_log(n), False
-    )
+    payload = merger.combine([maps[i].copy() for i in members])
+    want = [adopt_merge(want_maps[i], want_first[i], region, payload, 7.0) for i in members]
+    deltas, firsts = merge_group(maps, first, region, members, 7.0, *new_change_log(n), False)
     assert [(int(d), int(f)) for d, f in zip(deltas, firsts, strict=True)] == want
+    assert any(d > 0 for d, _ in want)  # the members learnt cells from each other
     assert np.array_equal(maps, want_maps)
     assert np.array_equal(first, want_first, equal_nan=True)
     assert np.array_equal(maps[1], want_maps[1])  # not a member: untouched
@@ -119,11 +109,9 @@ def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
         ex, ey = x0 + ranges * np.cos(ang) / 0.2, y0 + ranges * np.sin(ang) / 0.2
         d = integrate_scan(
             want_maps[i], want_first[i], region, x0, y0, ex, ey, hit, 1.5, want_stamp, 11 + q,
-            *want_log, i, True,
+            *want_log, i,
         )  # fmt: skip
-        d += clear_disc(
-            want_maps[i], want_first[i], region, x0, y0, fp_r, fp_c, 1.5, *want_log, i, True
-        )
+        d += clear_disc(want_maps[i], want_first[i], region, x0, y0, fp_r, fp_c, 1.5, *want_log, i)
         want.append(d)
     ang = np.concatenate([yaw + laser.angles_rad for _, _, yaw in poses])
     got = map_scans(
@@ -150,7 +138,6 @@ def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
         np.array([0, fp_r.shape[0], 2 * fp_r.shape[0]], dtype=np.int64),
         1.5,
         *log,
-        True,
     )
     assert got.tolist() == want
     assert np.array_equal(maps, want_maps) and np.array_equal(stamp, want_stamp)
@@ -168,14 +155,12 @@ def _empty_logs(robots: int) -> tuple[np.ndarray, np.ndarray]:
     return log, count
 
 
-@pytest.mark.parametrize("name", ["greedy", "probabilistic"])
-def test_group_merge_of_the_logged_cells_equals_the_full_pass(name: str) -> None:
+def test_group_merge_of_the_logged_cells_equals_the_full_pass() -> None:
     # A group exchanging every second while its members scan between exchanges (through the
     # real writers, which log what they change): merging only the logged cells gives the
     # maps, first-known times and counts of merging the whole maps, bit for bit.
     rng = np.random.default_rng(12)
     n, shape = 4, (80, 110)  # more than one chunk of the full pass
-    additive = name == "probabilistic"
     maps = np.zeros((n, *shape), dtype=np.float32)
     first = np.full((n, *shape), np.nan, dtype=np.float32)
     region = rng.integers(0, 2, size=shape).astype(np.uint8)
@@ -198,16 +183,15 @@ def test_group_merge_of_the_logged_cells_equals_the_full_pass(name: str) -> None
             for k, (m, f, lg) in enumerate(copies):
                 integrate_scan(
                     m[i], f[i], region, x0, y0, ex, ey, hit, float(step), stamps[k], scan_id,
-                    *lg, i, additive,
+                    *lg, i,
                 )  # fmt: skip
-                clear_disc(m[i], f[i], region, x0, y0, fp_r, fp_c, float(step), *lg, i, additive)
+                clear_disc(m[i], f[i], region, x0, y0, fp_r, fp_c, float(step), *lg, i)
         # The logged pass needs every member's log within its capacity.
         logged_passes += int(step > 0 and count[members].max() <= CHANGE_LOG_CELLS)
-        got = merge_group(maps, first, region, members, float(step), additive, log, count, step > 0)
+        got = merge_group(maps, first, region, members, float(step), log, count, step > 0)
         want = merge_group(
-            full_maps, full_first, region, members, float(step), additive, *new_change_log(n),
-            False,
-        )  # fmt: skip
+            full_maps, full_first, region, members, float(step), *new_change_log(n), False
+        )
         assert [a.tolist() for a in got] == [b.tolist() for b in want], step
         assert np.array_equal(maps, full_maps), step
         assert np.array_equal(first, full_first, equal_nan=True), step

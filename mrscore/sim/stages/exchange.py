@@ -113,9 +113,6 @@ class ExchangeStage:
         self.heard: list[dict[int, npt.NDArray[np.float32]]] = [{} for _ in fleet.robots]
         if self._own_evidence:
             fleet.own_maps = np.zeros_like(fleet.maps)
-        # What the maps' writers log for the group exchange (see merge_group): the greedy
-        # merger needs only the cells that become known or unknown.
-        fleet.log_values = False
         # The groups merged in one compiled pass at the last exchange (their members in
         # fleet order): the same group's next pass merges only the logged cells.
         self._merged: set[tuple[int, ...]] = set()
@@ -165,7 +162,6 @@ class ExchangeStage:
                         fleet.explorable,
                         np.asarray(members, dtype=np.int64),
                         t,
-                        False,
                         fleet.change_log,
                         fleet.change_count,
                         group in merged_before,
@@ -255,7 +251,7 @@ class ExchangeStage:
         if self._builtin:
             # The greedy merger, fused with the adoption in one compiled pass.
             delta_e, newly_all = adopt_merge(
-                r.logodds, r.first_known, fleet.explorable, p.payload, fleet.t, False
+                r.logodds, r.first_known, fleet.explorable, p.payload, fleet.t
             )
         else:
             own, payload = r.logodds, p.payload
@@ -297,7 +293,6 @@ class ExchangeStage:
             fleet.change_log,
             fleet.change_count,
             i,
-            fleet.log_values,
         )
         r.map_changed = True
         if newly_all:

@@ -87,7 +87,6 @@ class MappingStage:
             fleet.t,
             fleet.change_log,
             fleet.change_count,
-            fleet.log_values,
         )
         own = fleet.own_maps
         if own is not None:
@@ -108,7 +107,7 @@ class MappingStage:
                 scans.beam_start, (est[:, 0] - ox) / fleet.res, (est[:, 1] - oy) / fleet.res,
                 np.cos(ea), np.sin(ea), scans.fractions, scans.noise, scans.teammate,
                 sc.start_m[d], sc.min_m[d], sc.max_m[d], fleet.res, fp_r, fp_c, fp_start,
-                fleet.t, own_log, own_count, False,
+                fleet.t, own_log, own_count,
             )  # fmt: skip
             own_count[:] = 0  # nobody reads this log
         self.scan_id += len(due)

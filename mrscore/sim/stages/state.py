@@ -252,10 +252,9 @@ class FleetState:
         self.maps = np.zeros((n, *self.shape), dtype=np.float32)
         self.first_known = np.full((n, *self.shape), np.nan, dtype=np.float32)
         #: Every robot's change log (:func:`mrscore.sim.mapping.new_change_log`): the cells
-        #: of its map changed since its group's last exchange; every writer of a map logs
-        #: them, changes of value too when :attr:`log_values` (the probabilistic merger).
+        #: of its map that became known or unknown since its group's last exchange; every
+        #: writer of a map logs them.
         self.change_log, self.change_count = new_change_log(n)
-        self.log_values = False
         #: Every robot's own evidence, its scans and bumps only, for a merger with
         #: ``own_evidence`` (None otherwise; the exchange stage allocates it).
         self.own_maps: npt.NDArray[np.float32] | None = None
