@@ -348,6 +348,76 @@ def adopt(
 
 
 @numba.njit(cache=True)
+def adopt_evidence_sum(
+    maps: npt.NDArray[np.float32],
+    first_known: npt.NDArray[np.float32],
+    explorable: npt.NDArray[np.uint8],
+    own: npt.NDArray[np.float32],
+    members: npt.NDArray[np.int64],
+    targets: npt.NDArray[np.int64],
+    t_s: float,
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """The probabilistic exchange of a group that hears itself at once, in one pass and
+    without temporary maps: every robot of ``targets`` adopts ``fuse(own, total - own)``,
+    its own evidence ``own[i]`` plus the float32 sum ``total`` of the ``members``' own
+    evidence (in member order) less its own, clamped to ±:data:`L_CLAMP`. The same result,
+    bit for bit, as :func:`adopt` of the probabilistic merger's ``fuse`` of its
+    ``combine_others`` (``maps``, ``first_known`` and ``own`` are (robots, rows, cols)).
+
+    Returns, per target, the change in known explorable cells and the number of cells known
+    for the first time (as :func:`adopt`)."""
+    n, rows, cols = maps.shape
+    cells = rows * cols
+    flat = maps.reshape(n, cells)
+    flat_fk = first_known.reshape(n, cells)
+    flat_own = own.reshape(n, cells)
+    expl = explorable.ravel()
+    m = members.shape[0]
+    k = targets.shape[0]
+    delta = np.zeros(k, dtype=np.int64)
+    first = np.zeros(k, dtype=np.int64)
+    lo = np.float32(-L_CLAMP)
+    hi = np.float32(L_CLAMP)
+    chunk = 4096
+    total = np.empty(chunk, dtype=np.float32)
+    for a in range(0, cells, chunk):
+        b = min(cells, a + chunk)
+        size = b - a
+        tot = total[:size]
+        tot[:] = flat_own[members[0], a:b]
+        for q in range(1, m):
+            src = flat_own[members[q], a:b]
+            for p in range(size):
+                tot[p] = tot[p] + src[p]
+        ex = expl[a:b]
+        for j in range(k):
+            i = targets[j]
+            mine = flat_own[i, a:b]
+            dst = flat[i, a:b]
+            fk = flat_fk[i, a:b]
+            d = 0
+            f = 0
+            for p in range(size):
+                x = mine[p]
+                v = x + (tot[p] - x)
+                if v < lo:
+                    v = lo
+                elif v > hi:
+                    v = hi
+                old = dst[p]
+                dst[p] = v
+                was = 1 if (old <= L_FREE_MAX or old >= L_OCC_MIN) else 0
+                now = 1 if (v <= L_FREE_MAX or v >= L_OCC_MIN) else 0
+                if now == 1 and math.isnan(fk[p]):
+                    fk[p] = t_s
+                    f += 1
+                d += (now - was) * int(ex[p])
+            delta[j] += d
+            first[j] += f
+    return delta, first
+
+
+@numba.njit(cache=True)
 def adopt_merge(
     logodds: LogOdds,
     first_known: npt.NDArray[np.float32],
@@ -563,6 +633,7 @@ __all__ = [
     "L_OCC_MIN",
     "LogOdds",
     "adopt",
+    "adopt_evidence_sum",
     "adopt_merge",
     "clear_disc",
     "integrate_scan",

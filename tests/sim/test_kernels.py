@@ -12,6 +12,9 @@ from mrscore.sim.frontiers import frontier_counts
 from mrscore.sim.lidar import LaserModel
 from mrscore.sim.mapping import (
     CHANGE_LOG_CELLS,
+    L_MISS,
+    adopt,
+    adopt_evidence_sum,
     adopt_merge,
     clear_disc,
     integrate_scan,
@@ -74,6 +77,36 @@ def test_group_merge_equals_every_member_adopting_the_others() -> None:
     assert np.array_equal(maps, want_maps)
     assert np.array_equal(first, want_first, equal_nan=True)
     assert np.array_equal(maps[1], want_maps[1])  # not a member: untouched
+
+
+def test_evidence_sum_equals_every_target_adopting_the_fused_others() -> None:
+    rng = np.random.default_rng(5)
+    n, shape = 6, (70, 90)  # more cells than one chunk of the kernel, not a multiple of it
+    # Own evidence of several scans' worth: sums that reach the clamp, and cells on the
+    # thresholds of FREE and OCCUPIED.
+    own = rng.choice(VALUES, size=(n, *shape)).astype(np.float32)
+    own[:, :10] = np.float32(2.0 * L_MISS)
+    maps = rng.choice(VALUES, size=(n, *shape)).astype(np.float32)
+    first = np.where(known_mask(maps), np.float32(1.0), np.float32(np.nan)).astype(np.float32)
+    region = rng.integers(0, 2, size=shape).astype(np.uint8)
+    members = np.array([0, 2, 3, 5], dtype=np.int64)
+    targets = np.array([2, 5], dtype=np.int64)  # 0 and 3 remember a robot outside the group
+    merger = create_merger("probabilistic")
+    others = merger.combine_others([own[i].copy() for i in members])  # type: ignore[attr-defined]
+    want_maps, want_first = maps.copy(), first.copy()
+    want = []
+    for i in targets:
+        received = others[int(np.flatnonzero(members == i)[0])]
+        fused = merger.fuse(own[i], received).astype(np.float32)
+        want.append(adopt(want_maps[i], want_first[i], region, fused, 7.5))
+    before = own.copy()
+    deltas, firsts = adopt_evidence_sum(maps, first, region, own, members, targets, 7.5)
+    assert [(int(d), int(f)) for d, f in zip(deltas, firsts, strict=True)] == want
+    assert any(f > 0 for _, f in want) and any(d != 0 for d, _ in want)
+    assert np.array_equal(maps, want_maps)  # members 0 and 3 and the others untouched
+    assert np.array_equal(first, want_first, equal_nan=True)
+    assert np.array_equal(own, before)
+    assert (np.abs(maps[targets]) == np.float32(6.0)).any()  # the clamp was reached
 
 
 def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:

@@ -25,7 +25,14 @@ import numpy as np
 import numpy.typing as npt
 
 from mrscore.sim.comms import link_matrix, transfer_delay_s
-from mrscore.sim.mapping import CHANGE_LOG_CELLS, adopt, adopt_merge, clear_disc, merge_group
+from mrscore.sim.mapping import (
+    CHANGE_LOG_CELLS,
+    adopt,
+    adopt_evidence_sum,
+    adopt_merge,
+    clear_disc,
+    merge_group,
+)
 from mrscore.sim.mergers import GreedyMerger, Merger, ProbabilisticMerger
 from mrscore.sim.mergers.base import is_idempotent, others_combiner, uses_own_evidence
 from mrscore.sim.stages.state import FleetState
@@ -214,22 +221,40 @@ class ExchangeStage:
             # Everyone hears everyone at once: every member's combination of the others from
             # one pass (a member that still remembers a robot outside the group combines
             # that in too).
-            maps = [snapshots[j] for j in members]
-            # The built-in merger's combination of the others is the total minus one's own,
-            # made one member at a time (combine_others would hold all of them at once).
-            total = self.merger.combine(maps) if self._additive else None
-            others = None if total is not None else combine_others(maps)
+            evidence = [{j: snapshots[j] for j in members if j != i} for i in members]
+            alone = [set(self.heard[i]) <= set(evidence[q]) for q, i in enumerate(members)]
+            fast: dict[int, tuple[int, int]] = {}
+            others = None
+            if self._additive:
+                # The built-in merger: one compiled pass over the group's own evidence for
+                # every member that hears nobody else.
+                targets = [i for q, i in enumerate(members) if alone[q]]
+                if targets:
+                    deltas, firsts = adopt_evidence_sum(
+                        fleet.maps,
+                        fleet.first_known,
+                        fleet.explorable,
+                        own,
+                        np.asarray(members, dtype=np.int64),
+                        np.asarray(targets, dtype=np.int64),
+                        t,
+                    )
+                    fast = {
+                        i: (int(d), int(f)) for i, d, f in zip(targets, deltas, firsts, strict=True)
+                    }
+            else:
+                others = combine_others([snapshots[j] for j in members])
             for q, i in enumerate(members):
                 src = tuple(robots[j].rid for j in members if j != i)
-                evidence = {j: snapshots[j] for j in members if j != i}
-                alone = set(self.heard[i]) <= set(evidence)
-                if total is not None:
-                    received = total - maps[q]
-                else:
-                    assert others is not None
-                    received = others[q]
-                p = Pending(t, t, i, received, src, evidence)
-                self._apply(p, received if alone else None)
+                if i in fast:
+                    self.heard[i].update(evidence[q])
+                    fleet.change_count[i] = CHANGE_LOG_CELLS + 1
+                    self._adopted(i, *fast[i], src, t)
+                    continue
+                received = others[q] if (others is not None and alone[q]) else None
+                placeholder = snapshots[members[0]]
+                p = Pending(t, t, i, placeholder, src, evidence[q])
+                self._apply(p, received)
             return
         for i in members:
             nb = [j for j in members if j != i and links[i, j]]
