@@ -91,6 +91,8 @@ def _walk(
     log: npt.NDArray[np.int32],
     count: npt.NDArray[np.int64],
     who: int,
+    own: LogOdds,
+    with_own: bool,
 ) -> int:
     """Add ``delta`` to the cells of the segment (grid coordinates) and ``last_delta`` to the
     cell it ends in (Amanatides-Woo traversal); returns the change in the number of known
@@ -100,7 +102,8 @@ def _walk(
 
     A negative (free-space) update is applied to a cell at most once per scan: near the robot
     many beams cross the same cell, and one scan is one observation of it. ``stamp`` holds
-    the id of the last scan that did so."""
+    the id of the last scan that did so. With ``with_own`` the same updates go to ``own`` too
+    (the robot's own-evidence map, clamped alike; nothing of it is logged)."""
     rows, cols = logodds.shape
     change = 0
     cx = math.floor(x0)
@@ -132,6 +135,13 @@ def _walk(
                 elif v < lo:
                     v = lo
                 logodds[cy, cx] = v
+                if with_own:
+                    w = own[cy, cx] + d
+                    if w > hi:
+                        w = hi
+                    elif w < lo:
+                        w = lo
+                    own[cy, cx] = w
                 was = 1 if (old <= free_max or old >= occ_min) else 0
                 now = 1 if (v <= free_max or v >= occ_min) else 0
                 if now != was:
@@ -166,6 +176,8 @@ def integrate_scan(
     log: npt.NDArray[np.int32],
     count: npt.NDArray[np.int64],
     who: int,
+    own: LogOdds,
+    with_own: bool,
 ) -> int:
     """Update a map with one scan, in place; returns the change in the number of known cells
     of the explorable region (cells can also fall back to unknown on conflicting evidence).
@@ -180,7 +192,8 @@ def integrate_scan(
     ``t_s`` is stored in ``first_known`` for newly known cells. ``stamp`` (int32, map shape,
     kept between scans) and a ``scan_id`` that differs from every earlier one let each cell
     take at most one :data:`L_MISS` per scan. The map is robot ``who``'s: the cells it
-    changes are logged as :func:`_walk` says.
+    changes are logged as :func:`_walk` says; with ``with_own`` its own-evidence map ``own``
+    takes the same scan.
     """
     newly = 0
     for i in range(end_x.shape[0]):
@@ -190,7 +203,7 @@ def integrate_scan(
         end_delta = L_HIT if hit[i] else L_MISS
         newly += _walk(
             logodds, first_known, explorable, x0, y0, x1, y1,
-            L_MISS, end_delta, False, t_s, stamp, scan_id, log, count, who,
+            L_MISS, end_delta, False, t_s, stamp, scan_id, log, count, who, own, with_own,
         )  # fmt: skip
         length = math.hypot(x1 - x0, y1 - y0)
         if hit[i] and length > 0:
@@ -199,7 +212,7 @@ def integrate_scan(
             y2 = y1 + f * (y1 - y0)
             newly += _walk(
                 logodds, first_known, explorable, x1, y1, x2, y2,
-                L_HIT, L_HIT, True, t_s, stamp, scan_id, log, count, who,
+                L_HIT, L_HIT, True, t_s, stamp, scan_id, log, count, who, own, with_own,
             )  # fmt: skip
     return newly
 
@@ -217,12 +230,14 @@ def clear_disc(
     log: npt.NDArray[np.int32],
     count: npt.NDArray[np.int64],
     who: int,
+    own: LogOdds,
+    with_own: bool,
 ) -> int:
     """Mark the cells under a robot's footprint (offsets around the cell of grid point
     (x0, y0)) firmly FREE: the robot stands there, whatever others saw of its body. Returns
     the change in known explorable cells; every cell it changes is logged in robot ``who``'s
     change log (more than :func:`_walk` logs; a cell logged without need is merged to the
-    same value)."""
+    same value). With ``with_own`` the cells are FREE in ``own`` too."""
     rows, cols = logodds.shape
     r0 = math.floor(y0)
     c0 = math.floor(x0)
@@ -235,6 +250,8 @@ def clear_disc(
             old = logodds[r, c]
             was = 1 if (old <= L_FREE_MAX or old >= L_OCC_MIN) else 0
             logodds[r, c] = lo
+            if with_own:
+                own[r, c] = lo
             if old != lo:
                 note_change(log, count, who, r * cols + c)
             change += (1 - was) * int(explorable[r, c])
@@ -269,6 +286,8 @@ def map_scans(
     t_s: float,
     log: npt.NDArray[np.int32],
     count: npt.NDArray[np.int64],
+    own_maps: npt.NDArray[np.float32],
+    with_own: bool,
 ) -> npt.NDArray[np.int64]:
     """Several robots' scans mapped at once, in place: for scan ``q`` of robot
     ``robots[q]`` (beams ``beam_start[q]:beam_start[q + 1]``), the measured ranges from the
@@ -279,7 +298,9 @@ def map_scans(
     robot's estimated heading plus the beam angles) with scan ids from ``scan_id + 1``, and
     :func:`clear_disc` of the robot's footprint (offsets ``footprint_start[q]:...[q + 1]``),
     logging changed cells in the robots' change logs (``log``, ``count``: see :func:`_walk`).
-    Returns every scan's change in known explorable cells."""
+    With ``with_own`` every scan and footprint goes to the robot's map in ``own_maps`` too
+    (its own evidence; ``own_maps`` is not read otherwise and may be ``maps``). Returns every
+    scan's change in known explorable cells."""
     k = robots.shape[0]
     out = np.zeros(k, dtype=np.int64)
     for q in range(k):
@@ -303,17 +324,18 @@ def map_scans(
             hit[j] = h
             end_x[j] = x0[q] + rng_m * cos_a[a + j] / resolution_m
             end_y[j] = y0[q] + rng_m * sin_a[a + j] / resolution_m
-        own = maps[i]
+        mine = maps[i]
         fk = first_known[i]
+        evidence = own_maps[i]
         out[q] += integrate_scan(
-            own, fk, explorable, x0[q], y0[q], end_x, end_y, hit, t_s, stamp, scan_id + q + 1,
-            log, count, i,
+            mine, fk, explorable, x0[q], y0[q], end_x, end_y, hit, t_s, stamp, scan_id + q + 1,
+            log, count, i, evidence, with_own,
         )  # fmt: skip
         c = footprint_start[q]
         d = footprint_start[q + 1]
         out[q] += clear_disc(
-            own, fk, explorable, x0[q], y0[q], footprint_r[c:d], footprint_c[c:d], t_s,
-            log, count, i,
+            mine, fk, explorable, x0[q], y0[q], footprint_r[c:d], footprint_c[c:d], t_s,
+            log, count, i, evidence, with_own,
         )  # fmt: skip
     return out
 

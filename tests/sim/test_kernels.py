@@ -109,7 +109,9 @@ def test_evidence_sum_equals_every_target_adopting_the_fused_others() -> None:
     assert (np.abs(maps[targets]) == np.float32(6.0)).any()  # the clamp was reached
 
 
-def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
+@pytest.mark.parametrize("with_own", [False, True])
+def test_fleet_scan_mapping_equals_one_scan_at_a_time(with_own: bool) -> None:
+    # With own-evidence maps, they take the same scans as a pass of their own would give.
     rng = np.random.default_rng(4)
     shape = (60, 60)
     laser = LaserModel.from_spec(
@@ -130,6 +132,11 @@ def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
     want_maps, want_first = maps.copy(), first.copy()
     stamp, want_stamp = np.zeros(shape, np.int32), np.zeros(shape, np.int32)
     log, want_log = _empty_logs(3), _empty_logs(3)
+    # Own evidence unlike the maps (near the clamp in places), mapped apart for the reference.
+    own = rng.choice(VALUES, size=(3, *shape)).astype(np.float32)
+    want_own, own_first, own_stamp = own.copy(), first.copy(), np.zeros(shape, np.int32)
+    own_before = own.copy()
+    own_log = _empty_logs(3)
     robots = np.array([2, 0], dtype=np.int64)
     want = []
     for q, (i, (x, y, yaw)) in enumerate(zip(robots, poses, strict=True)):
@@ -142,10 +149,22 @@ def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
         ex, ey = x0 + ranges * np.cos(ang) / 0.2, y0 + ranges * np.sin(ang) / 0.2
         d = integrate_scan(
             want_maps[i], want_first[i], region, x0, y0, ex, ey, hit, 1.5, want_stamp, 11 + q,
-            *want_log, i,
+            *want_log, i, own[i], False,
         )  # fmt: skip
-        d += clear_disc(want_maps[i], want_first[i], region, x0, y0, fp_r, fp_c, 1.5, *want_log, i)
+        d += clear_disc(
+            want_maps[i], want_first[i], region, x0, y0, fp_r, fp_c, 1.5, *want_log, i,
+            own[i], False,
+        )  # fmt: skip
         want.append(d)
+        if with_own:
+            integrate_scan(
+                want_own[i], own_first[i], region, x0, y0, ex, ey, hit, 1.5, own_stamp, 11 + q,
+                *own_log, i, own[i], False,
+            )  # fmt: skip
+            clear_disc(
+                want_own[i], own_first[i], region, x0, y0, fp_r, fp_c, 1.5, *own_log, i,
+                own[i], False,
+            )  # fmt: skip
     ang = np.concatenate([yaw + laser.angles_rad for _, _, yaw in poses])
     got = map_scans(
         maps,
@@ -171,8 +190,12 @@ def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
         np.array([0, fp_r.shape[0], 2 * fp_r.shape[0]], dtype=np.int64),
         1.5,
         *log,
+        own,
+        with_own,
     )
     assert got.tolist() == want
+    assert np.array_equal(own, want_own)
+    assert np.array_equal(own, own_before) == (not with_own)
     assert np.array_equal(maps, want_maps) and np.array_equal(stamp, want_stamp)
     assert np.array_equal(first, want_first, equal_nan=True)
     assert maps[0].any() and maps[2].any() and not maps[1].any()
@@ -216,9 +239,9 @@ def test_group_merge_of_the_logged_cells_equals_the_full_pass() -> None:
             for k, (m, f, lg) in enumerate(copies):
                 integrate_scan(
                     m[i], f[i], region, x0, y0, ex, ey, hit, float(step), stamps[k], scan_id,
-                    *lg, i,
+                    *lg, i, m[i], False,
                 )  # fmt: skip
-                clear_disc(m[i], f[i], region, x0, y0, fp_r, fp_c, float(step), *lg, i)
+                clear_disc(m[i], f[i], region, x0, y0, fp_r, fp_c, float(step), *lg, i, m[i], False)
         # The logged pass needs every member's log within its capacity.
         logged_passes += int(step > 0 and count[members].max() <= CHANGE_LOG_CELLS)
         got = merge_group(maps, first, region, members, float(step), log, count, step > 0)

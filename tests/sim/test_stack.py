@@ -37,7 +37,7 @@ def test_scan_marks_free_cells_and_the_hit_with_depth() -> None:
     # One beam along row 2 from x = 0.5 to a return at x = 6.5 cells.
     args = (np.array([6.5]), np.array([2.5]), np.array([True]))
     stamp = np.zeros((5, 10), dtype=np.int32)
-    log = (*new_change_log(1), 0)
+    log = (*new_change_log(1), 0, lo, False)
     delta = integrate_scan(lo, first, region, 0.5, 2.5, *args, 3.0, stamp, 1, *log)
     assert np.allclose(lo[2, :6], L_MISS) and lo[2, 6] == pytest.approx(L_HIT)
     assert lo[2, 7] == pytest.approx(L_HIT)  # one cell of depth behind the surface

@@ -318,6 +318,8 @@ class ExchangeStage:
             fleet.change_log,
             fleet.change_count,
             i,
+            r.logodds,  # the received map's footprint: not the robot's own evidence
+            False,
         )
         r.map_changed = True
         if newly_all:

@@ -13,14 +13,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import numpy.typing as npt
 
 from mrscore.sim.mapping import (
     L_CLAMP,
     L_FREE_MAX,
     L_OCC_MIN,
     map_scans,
-    new_change_log,
     note_change,
 )
 from mrscore.sim.stages.sensing import ScanConstants, Scans
@@ -36,17 +34,6 @@ class MappingStage:
         # Scan stamps shared by all robots: scan ids are unique across the fleet.
         self.stamp = np.zeros(fleet.shape, dtype=np.int32)
         self.scan_id = 0
-        # The own-evidence maps' first-known times, scan stamps and change log: kept apart
-        # from the robots' maps', which they must not touch (allocated on first use).
-        self._own_aux: (
-            tuple[
-                npt.NDArray[np.float32],
-                npt.NDArray[np.int32],
-                npt.NDArray[np.int32],
-                npt.NDArray[np.int64],
-            ]
-            | None
-        ) = None
 
     def integrate(self, scans: Scans) -> None:
         """Map ``scans`` at the scanning robots' estimated poses and note the processed scan
@@ -87,29 +74,10 @@ class MappingStage:
             fleet.t,
             fleet.change_log,
             fleet.change_count,
+            # A merger that is sent own evidence: the scans go to the own-evidence maps too.
+            fleet.maps if fleet.own_maps is None else fleet.own_maps,
+            fleet.own_maps is not None,
         )
-        own = fleet.own_maps
-        if own is not None:
-            if self._own_aux is None:
-                # First-known times of the own-evidence maps are never read: one raster
-                # stands for every robot's (a zero stride over the robot axis).
-                one = np.full(fleet.shape, np.nan, dtype=np.float32)
-                self._own_aux = (
-                    np.lib.stride_tricks.as_strided(
-                        one, shape=own.shape, strides=(0, *one.strides), writeable=True
-                    ),
-                    np.zeros(fleet.shape, dtype=np.int32),
-                    *new_change_log(own.shape[0]),
-                )
-            own_first, own_stamp, own_log, own_count = self._own_aux
-            map_scans(
-                own, own_first, fleet.explorable, own_stamp, self.scan_id, d,
-                scans.beam_start, (est[:, 0] - ox) / fleet.res, (est[:, 1] - oy) / fleet.res,
-                np.cos(ea), np.sin(ea), scans.fractions, scans.noise, scans.teammate,
-                sc.start_m[d], sc.min_m[d], sc.max_m[d], fleet.res, fp_r, fp_c, fp_start,
-                fleet.t, own_log, own_count,
-            )  # fmt: skip
-            own_count[:] = 0  # nobody reads this log
         self.scan_id += len(due)
         for q, i in enumerate(due):
             r = robots[i]
