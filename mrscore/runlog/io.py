@@ -240,32 +240,31 @@ class RunLogWriter:
             )
             self._events: Any = (self._tmp / EVENTS_FILE).open("w", encoding="utf-8")
             return
+        encoding: dict[str, Any]
         if self.layout == 2:
-            # Layout 2: floats split into byte streams (their exponents compress), names as
-            # dictionaries, everything zstd-compressed.
-            self._traj_writer = pq.ParquetWriter(
-                self._tmp / TRAJECTORIES_FILE,
-                TRAJECTORY_SCHEMA,
-                compression="zstd",
-                compression_level=ZSTD_LEVEL,
-                use_dictionary=["robot", "source"],
-                use_byte_stream_split=["t_s", "x_m", "y_m", "yaw_rad"],
-            )
+            # Layout 2: floats split into byte streams (their exponents compress).
+            schema = TRAJECTORY_SCHEMA
+            encoding = {"use_byte_stream_split": ["t_s", "x_m", "y_m", "yaw_rad"]}
         else:
             # Layout 3: poses as whole steps, each stored as its difference from the one
             # before (a robot moves a few centimetres a sample: a byte or two a value).
-            self._traj_writer = pq.ParquetWriter(
-                self._tmp / TRAJECTORIES_FILE,
-                TRAJECTORY_SCHEMA_V3,
-                compression="zstd",
-                compression_level=ZSTD_LEVEL,
-                use_dictionary=["robot", "source"],
-                column_encoding={
+            schema = TRAJECTORY_SCHEMA_V3
+            encoding = {
+                "column_encoding": {
                     "t_s": "BYTE_STREAM_SPLIT",
                     **{steps: "DELTA_BINARY_PACKED" for steps, _, _, _ in _STEP_COLUMNS},
                     **{rest: "BYTE_STREAM_SPLIT" for _, rest, _, _ in _STEP_COLUMNS},
-                },
-            )
+                }
+            }
+        # Names as dictionaries, everything zstd-compressed.
+        self._traj_writer = pq.ParquetWriter(
+            self._tmp / TRAJECTORIES_FILE,
+            schema,
+            compression="zstd",
+            compression_level=ZSTD_LEVEL,
+            use_dictionary=["robot", "source"],
+            **encoding,
+        )
         # Raw rasters in pages as large as a row group: the compressor sees the rasters of
         # a group together and stores once what the robots' maps share.
         self._map_writer = pq.ParquetWriter(
