@@ -12,6 +12,9 @@ from mrscore.sim.frontiers import frontier_counts
 from mrscore.sim.lidar import LaserModel
 from mrscore.sim.mapping import (
     CHANGE_LOG_CELLS,
+    L_MISS,
+    adopt,
+    adopt_evidence_sum,
     adopt_merge,
     clear_disc,
     integrate_scan,
@@ -55,8 +58,7 @@ def test_planning_state_follows_the_map_exactly(shape: tuple[int, int]) -> None:
         assert np.array_equal(counts, frontier_counts(lo, 2)), step
 
 
-@pytest.mark.parametrize("name", ["greedy", "probabilistic"])
-def test_group_merge_equals_every_member_adopting_the_others(name: str) -> None:
+def test_group_merge_equals_every_member_adopting_the_others() -> None:
     rng = np.random.default_rng(3)
     n, shape = 5, (70, 90)  # more cells than one chunk of the kernel, not a multiple of it
     maps = rng.choice(VALUES, size=(n, *shape)).astype(np.float32)
@@ -65,28 +67,51 @@ def test_group_merge_equals_every_member_adopting_the_others(name: str) -> None:
     first = np.where(known_mask(maps), np.float32(1.0), np.float32(np.nan)).astype(np.float32)
     region = rng.integers(0, 2, size=shape).astype(np.uint8)
     members = np.array([0, 2, 3, 4], dtype=np.int64)
-    merger = create_merger(name)
-    additive = name == "probabilistic"
+    merger = create_merger("greedy")
     want_maps, want_first = maps.copy(), first.copy()
-    originals = [maps[i].copy() for i in members]
-    if additive:
-        payloads = merger.combine_others(originals)  # type: ignore[attr-defined]
-    else:
-        payloads = [merger.combine(originals)] * len(members)
-    want = [
-        adopt_merge(want_maps[i], want_first[i], region, payload, 7.0, additive)
-        for i, payload in zip(members, payloads, strict=True)
-    ]
-    deltas, firsts = merge_group(
-        maps, first, region, members, 7.0, additive, *new_change_log(n), False
-    )
+    payload = merger.combine([maps[i].copy() for i in members])
+    want = [adopt_merge(want_maps[i], want_first[i], region, payload, 7.0) for i in members]
+    deltas, firsts = merge_group(maps, first, region, members, 7.0, *new_change_log(n), False)
     assert [(int(d), int(f)) for d, f in zip(deltas, firsts, strict=True)] == want
+    assert any(d > 0 for d, _ in want)  # the members learnt cells from each other
     assert np.array_equal(maps, want_maps)
     assert np.array_equal(first, want_first, equal_nan=True)
     assert np.array_equal(maps[1], want_maps[1])  # not a member: untouched
 
 
-def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
+def test_evidence_sum_equals_every_target_adopting_the_fused_others() -> None:
+    rng = np.random.default_rng(5)
+    n, shape = 6, (70, 90)  # more cells than one chunk of the kernel, not a multiple of it
+    # Own evidence of several scans' worth: sums that reach the clamp, and cells on the
+    # thresholds of FREE and OCCUPIED.
+    own = rng.choice(VALUES, size=(n, *shape)).astype(np.float32)
+    own[:, :10] = np.float32(2.0 * L_MISS)
+    maps = rng.choice(VALUES, size=(n, *shape)).astype(np.float32)
+    first = np.where(known_mask(maps), np.float32(1.0), np.float32(np.nan)).astype(np.float32)
+    region = rng.integers(0, 2, size=shape).astype(np.uint8)
+    members = np.array([0, 2, 3, 5], dtype=np.int64)
+    targets = np.array([2, 5], dtype=np.int64)  # 0 and 3 remember a robot outside the group
+    merger = create_merger("probabilistic")
+    others = merger.combine_others([own[i].copy() for i in members])  # type: ignore[attr-defined]
+    want_maps, want_first = maps.copy(), first.copy()
+    want = []
+    for i in targets:
+        received = others[int(np.flatnonzero(members == i)[0])]
+        fused = merger.fuse(own[i], received).astype(np.float32)
+        want.append(adopt(want_maps[i], want_first[i], region, fused, 7.5))
+    before = own.copy()
+    deltas, firsts = adopt_evidence_sum(maps, first, region, own, members, targets, 7.5)
+    assert [(int(d), int(f)) for d, f in zip(deltas, firsts, strict=True)] == want
+    assert any(f > 0 for _, f in want) and any(d != 0 for d, _ in want)
+    assert np.array_equal(maps, want_maps)  # members 0 and 3 and the others untouched
+    assert np.array_equal(first, want_first, equal_nan=True)
+    assert np.array_equal(own, before)
+    assert (np.abs(maps[targets]) == np.float32(6.0)).any()  # the clamp was reached
+
+
+@pytest.mark.parametrize("with_own", [False, True])
+def test_fleet_scan_mapping_equals_one_scan_at_a_time(with_own: bool) -> None:
+    # With own-evidence maps, they take the same scans as a pass of their own would give.
     rng = np.random.default_rng(4)
     shape = (60, 60)
     laser = LaserModel.from_spec(
@@ -107,6 +132,11 @@ def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
     want_maps, want_first = maps.copy(), first.copy()
     stamp, want_stamp = np.zeros(shape, np.int32), np.zeros(shape, np.int32)
     log, want_log = _empty_logs(3), _empty_logs(3)
+    # Own evidence unlike the maps (near the clamp in places), mapped apart for the reference.
+    own = rng.choice(VALUES, size=(3, *shape)).astype(np.float32)
+    want_own, own_first, own_stamp = own.copy(), first.copy(), np.zeros(shape, np.int32)
+    own_before = own.copy()
+    own_log = _empty_logs(3)
     robots = np.array([2, 0], dtype=np.int64)
     want = []
     for q, (i, (x, y, yaw)) in enumerate(zip(robots, poses, strict=True)):
@@ -119,12 +149,22 @@ def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
         ex, ey = x0 + ranges * np.cos(ang) / 0.2, y0 + ranges * np.sin(ang) / 0.2
         d = integrate_scan(
             want_maps[i], want_first[i], region, x0, y0, ex, ey, hit, 1.5, want_stamp, 11 + q,
-            *want_log, i, True,
+            *want_log, i, own[i], False,
         )  # fmt: skip
         d += clear_disc(
-            want_maps[i], want_first[i], region, x0, y0, fp_r, fp_c, 1.5, *want_log, i, True
-        )
+            want_maps[i], want_first[i], region, x0, y0, fp_r, fp_c, 1.5, *want_log, i,
+            own[i], False,
+        )  # fmt: skip
         want.append(d)
+        if with_own:
+            integrate_scan(
+                want_own[i], own_first[i], region, x0, y0, ex, ey, hit, 1.5, own_stamp, 11 + q,
+                *own_log, i, own[i], False,
+            )  # fmt: skip
+            clear_disc(
+                want_own[i], own_first[i], region, x0, y0, fp_r, fp_c, 1.5, *own_log, i,
+                own[i], False,
+            )  # fmt: skip
     ang = np.concatenate([yaw + laser.angles_rad for _, _, yaw in poses])
     got = map_scans(
         maps,
@@ -150,9 +190,12 @@ def test_fleet_scan_mapping_equals_one_scan_at_a_time() -> None:
         np.array([0, fp_r.shape[0], 2 * fp_r.shape[0]], dtype=np.int64),
         1.5,
         *log,
-        True,
+        own,
+        with_own,
     )
     assert got.tolist() == want
+    assert np.array_equal(own, want_own)
+    assert np.array_equal(own, own_before) == (not with_own)
     assert np.array_equal(maps, want_maps) and np.array_equal(stamp, want_stamp)
     assert np.array_equal(first, want_first, equal_nan=True)
     assert maps[0].any() and maps[2].any() and not maps[1].any()
@@ -168,14 +211,12 @@ def _empty_logs(robots: int) -> tuple[np.ndarray, np.ndarray]:
     return log, count
 
 
-@pytest.mark.parametrize("name", ["greedy", "probabilistic"])
-def test_group_merge_of_the_logged_cells_equals_the_full_pass(name: str) -> None:
+def test_group_merge_of_the_logged_cells_equals_the_full_pass() -> None:
     # A group exchanging every second while its members scan between exchanges (through the
     # real writers, which log what they change): merging only the logged cells gives the
     # maps, first-known times and counts of merging the whole maps, bit for bit.
     rng = np.random.default_rng(12)
     n, shape = 4, (80, 110)  # more than one chunk of the full pass
-    additive = name == "probabilistic"
     maps = np.zeros((n, *shape), dtype=np.float32)
     first = np.full((n, *shape), np.nan, dtype=np.float32)
     region = rng.integers(0, 2, size=shape).astype(np.uint8)
@@ -198,16 +239,15 @@ def test_group_merge_of_the_logged_cells_equals_the_full_pass(name: str) -> None
             for k, (m, f, lg) in enumerate(copies):
                 integrate_scan(
                     m[i], f[i], region, x0, y0, ex, ey, hit, float(step), stamps[k], scan_id,
-                    *lg, i, additive,
+                    *lg, i, m[i], False,
                 )  # fmt: skip
-                clear_disc(m[i], f[i], region, x0, y0, fp_r, fp_c, float(step), *lg, i, additive)
+                clear_disc(m[i], f[i], region, x0, y0, fp_r, fp_c, float(step), *lg, i, m[i], False)
         # The logged pass needs every member's log within its capacity.
         logged_passes += int(step > 0 and count[members].max() <= CHANGE_LOG_CELLS)
-        got = merge_group(maps, first, region, members, float(step), additive, log, count, step > 0)
+        got = merge_group(maps, first, region, members, float(step), log, count, step > 0)
         want = merge_group(
-            full_maps, full_first, region, members, float(step), additive, *new_change_log(n),
-            False,
-        )  # fmt: skip
+            full_maps, full_first, region, members, float(step), *new_change_log(n), False
+        )
         assert [a.tolist() for a in got] == [b.tolist() for b in want], step
         assert np.array_equal(maps, full_maps), step
         assert np.array_equal(first, full_first, equal_nan=True), step

@@ -3,7 +3,9 @@
 Scans are mapped at the robot's *estimated* pose, so odometry drift shows in its map, with the
 compiled kernel :func:`mrscore.sim.mapping.map_scans` (all the step's scans in one pass); a wall
 contact marks the cells in front of the bumper OCCUPIED (:meth:`MappingStage.bump`). Every cell
-of E a robot comes to know counts towards its coverage and gets its first-known time.
+of E a robot comes to know counts towards its coverage and gets its first-known time. With a
+merger that adds evidence (``own_evidence``) the scans and contacts also go into the robot's
+map of its own evidence (:attr:`FleetState.own_maps`), which is what it sends.
 """
 
 from __future__ import annotations
@@ -12,7 +14,13 @@ import math
 
 import numpy as np
 
-from mrscore.sim.mapping import L_CLAMP, L_FREE_MAX, L_OCC_MIN, map_scans, note_change
+from mrscore.sim.mapping import (
+    L_CLAMP,
+    L_FREE_MAX,
+    L_OCC_MIN,
+    map_scans,
+    note_change,
+)
 from mrscore.sim.stages.sensing import ScanConstants, Scans
 from mrscore.sim.stages.state import FleetState
 
@@ -66,7 +74,9 @@ class MappingStage:
             fleet.t,
             fleet.change_log,
             fleet.change_count,
-            fleet.log_values,
+            # A merger that is sent own evidence: the scans go to the own-evidence maps too.
+            fleet.maps if fleet.own_maps is None else fleet.own_maps,
+            fleet.own_maps is not None,
         )
         self.scan_id += len(due)
         for q, i in enumerate(due):
@@ -97,6 +107,8 @@ class MappingStage:
                     if math.isnan(r.first_known[row, col]):
                         r.first_known[row, col] = fleet.t
                 r.logodds[row, col] = L_CLAMP
+                if fleet.own_maps is not None:
+                    fleet.own_maps[i, row, col] = L_CLAMP
                 if old != L_CLAMP:  # logged for the group exchange (see clear_disc)
                     cell = row * fleet.shape[1] + col
                     note_change(fleet.change_log, fleet.change_count, i, cell)
