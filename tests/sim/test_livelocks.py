@@ -109,7 +109,7 @@ def test_a_robot_boxed_in_by_the_inflation_leaves_by_the_nearest_open_block() ->
     # went idle beside 220 frontier targets, and the run ended at the timeout with 96.8 %.
     sim = _simulation("paper2015/maze-n1-v1", "greedy", 2018)
     _run_until(sim, 1300.0)
-    assert sim.status == "completed"  # at 841 s
+    assert sim.status == "completed"  # at 806 s in the sweep
     assert not [e for e in sim.fleet.events if e.kind == "idle"]
 
 

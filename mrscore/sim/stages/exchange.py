@@ -48,10 +48,10 @@ class Pending:
     apply_s: float
     sent_s: float
     robot: int
-    payload: npt.NDArray[np.float32]
+    #: The combination of the senders' maps (None with ``evidence``).
+    payload: npt.NDArray[np.float32] | None
     senders: tuple[str, ...]
-    #: With an ``own_evidence`` merger: the senders' own-evidence maps by fleet index (the
-    #: payload is then unused).
+    #: With an ``own_evidence`` merger: the senders' own-evidence maps by fleet index.
     evidence: dict[int, npt.NDArray[np.float32]] | None = None
 
 
@@ -252,9 +252,7 @@ class ExchangeStage:
                     self._adopted(i, *fast[i], src, t)
                     continue
                 received = others[q] if (others is not None and alone[q]) else None
-                placeholder = snapshots[members[0]]
-                p = Pending(t, t, i, placeholder, src, evidence[q])
-                self._apply(p, received)
+                self._apply(Pending(t, t, i, None, src, evidence[q]), received)
             return
         for i in members:
             nb = [j for j in members if j != i and links[i, j]]
@@ -262,7 +260,7 @@ class ExchangeStage:
                 continue
             src = tuple(robots[j].rid for j in nb)
             delay = transfer_delay_s(comm, len(src), cells)
-            p = Pending(t + delay, t, i, snapshots[nb[0]], src, {j: snapshots[j] for j in nb})
+            p = Pending(t + delay, t, i, None, src, {j: snapshots[j] for j in nb})
             if delay <= 1e-9:
                 self._apply(p)
             else:
@@ -275,6 +273,7 @@ class ExchangeStage:
         r = fleet.robots[p.robot]
         if self._builtin:
             # The greedy merger, fused with the adoption in one compiled pass.
+            assert p.payload is not None
             delta_e, newly_all = adopt_merge(
                 r.logodds, r.first_known, fleet.explorable, p.payload, fleet.t
             )
@@ -290,6 +289,7 @@ class ExchangeStage:
                     maps = list(heard.values())
                     received = maps[0] if len(maps) == 1 else self.merger.combine(maps)
                 payload = received
+            assert payload is not None
             fused = self.merger.fuse(own, payload)
             delta_e, newly_all = adopt(
                 r.logodds, r.first_known, fleet.explorable, fused.astype(np.float32), fleet.t

@@ -14,13 +14,7 @@ import math
 
 import numpy as np
 
-from mrscore.sim.mapping import (
-    L_CLAMP,
-    L_FREE_MAX,
-    L_OCC_MIN,
-    map_scans,
-    note_change,
-)
+from mrscore.sim.mapping import L_CLAMP, L_FREE_MAX, L_OCC_MIN, map_scans, note_change
 from mrscore.sim.stages.sensing import ScanConstants, Scans
 from mrscore.sim.stages.state import FleetState
 
