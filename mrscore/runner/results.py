@@ -12,7 +12,6 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import pyarrow as pa
-import pyarrow.compute as pc
 
 from mrscore.runner.plan import RunSpec
 from mrscore.runner.store import RunStore
@@ -113,11 +112,17 @@ def summary_rows(
         if spec.run_id in cards:
             groups.setdefault((spec.setup_id, spec.explorer, spec.merger), []).append(spec.run_id)
 
-    run_ids = table.column("run_id")
+    # Grouped in Python: the table holds a few rows per run, and pyarrow.compute would cost a
+    # single run's command more to import than all its groups take here.
+    records = table.to_pylist()
+    rows_of: dict[str, list[int]] = {}
+    for index, record in enumerate(records):
+        rows_of.setdefault(str(record["run_id"]), []).append(index)
     rows: list[SummaryRow] = []
     for (setup_id, explorer, merger), ids in groups.items():
         confidence = setups[setup_id].protocol.confidence_level
-        subset = table.filter(pc.is_in(run_ids, value_set=pa.array(ids, pa.string())))
+        picked = sorted(index for i in ids for index in rows_of.get(i, []))
+        subset = pa.Table.from_pylist([records[k] for k in picked], schema=table.schema)
         by_metric: dict[str, dict[str, Any]] = {}
         if subset.num_rows:
             for entry in summarize_table(subset, confidence).to_pylist():

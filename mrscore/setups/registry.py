@@ -86,9 +86,9 @@ _KIND_LINE = re.compile(rb"^kind:[ \t]*([A-Za-z_]+)[ \t]*(?:#.*)?\r?$", re.MULTI
 
 def _sniff_kind(path: Path) -> str | None:
     """The ``kind`` of a YAML file of the database, read from its one top-level ``kind:``
-    line without parsing the document, when it names something other than a setup or a sweep
-    (geometry files are large and are read when a setup needs them); None otherwise, and the
-    file is parsed."""
+    line without parsing the document (geometry files are large and are read when a setup
+    needs them, and a setup or sweep file is parsed once, by its loader); None when the line
+    does not tell, and the file is parsed to learn it."""
     try:
         with path.open("rb") as fh:
             head = fh.read(MAX_SNIFF_BYTES)
@@ -97,8 +97,7 @@ def _sniff_kind(path: Path) -> str | None:
     found = _KIND_LINE.findall(head)
     if len(found) != 1 or len(head) == MAX_SNIFF_BYTES:
         return None
-    kind = found[0].decode()
-    return None if kind in ("setup", "sweep") else kind
+    return str(found[0].decode())
 
 
 class SetupDatabase:
@@ -111,6 +110,8 @@ class SetupDatabase:
     def __init__(self, root: Path | None = None) -> None:
         self.root = root if root is not None else data_dir("reference_setups")
         self._setups: dict[str, Setup] | None = None
+        self._scanned: dict[str, Setup | Sweep] | None = None
+        self._built: dict[str, Setup] = {}
         self._sweeps: dict[str, Sweep] = {}
         self._files: dict[str, Path] = {}
         self._errors: list[str] = []
@@ -122,12 +123,15 @@ class SetupDatabase:
             return iter(())
         return iter(sorted(p for p in self.root.rglob("*.yaml") if p.is_file()))
 
-    def _load(self) -> dict[str, Setup]:
-        if self._setups is not None:
-            return self._setups
-        from mrscore.spec.sweep import Sweep, expand
+    def _scan(self) -> dict[str, Setup | Sweep]:
+        """Every id of the database → the setup or sweep that defines it, without expanding
+        the sweeps: a sweep's ids come from its id template, so that looking up one id builds
+        one setup, not the hundreds of the whole database."""
+        if self._scanned is not None:
+            return self._scanned
+        from mrscore.spec.sweep import Sweep, expand, expanded_ids
 
-        setups: dict[str, Setup] = {}
+        scanned: dict[str, Setup | Sweep] = {}
         for path in self._files_to_scan():
             try:
                 sniffed = _sniff_kind(path)
@@ -135,19 +139,71 @@ class SetupDatabase:
                 if kind not in ("setup", "sweep"):
                     continue  # geometry, map_server YAML and other data the setups reference
                 model = load_setup_or_sweep(path)
-                found = [model] if isinstance(model, Setup) else expand(model)
+                if isinstance(model, Sweep):
+                    ids = expanded_ids(model)
+                    if len(set(ids)) != len(ids):
+                        expand(model)  # raises the error that names the two colliding setups
+                else:
+                    ids = []
             except MrscoreError as exc:
                 self._errors.append(str(exc))
                 continue
+            if not self._claim(model.id, path):
+                continue
+            scanned[model.id] = model
             if isinstance(model, Sweep):
-                if not self._claim(model.id, path):
-                    continue
                 self._sweeps[model.id] = model
+            for setup_id in ids:
+                if self._claim(setup_id, path):
+                    scanned[setup_id] = model
+        self._scanned = scanned
+        return scanned
+
+    def _load(self) -> dict[str, Setup]:
+        """Every concrete setup, built (the sweeps expanded); a sweep that does not expand
+        contributes none, and its error goes to :attr:`load_errors`."""
+        if self._setups is not None:
+            return self._setups
+        from mrscore.spec.sweep import expand
+
+        setups: dict[str, Setup] = {}
+        for entry_id, model in self._scan().items():
+            if isinstance(model, Setup):
+                setups[entry_id] = model
+                continue
+            if entry_id != model.id:
+                continue
+            try:
+                found = expand(model)
+            except MrscoreError as exc:
+                self._errors.append(str(exc))
+                continue
             for setup in found:
-                if self._claim(setup.id, path):
+                if self._scanned is not None and self._scanned.get(setup.id) is model:
                     setups[setup.id] = setup
         self._setups = setups
         return setups
+
+    def _build(self, setup_id: str) -> Setup | None:
+        """The concrete setup ``setup_id``, built alone; None for an unknown id or a sweep's.
+
+        Raises:
+            DocumentError: the sweep that defines it does not give a valid setup for it.
+        """
+        model = self._scan().get(setup_id)
+        if model is None:
+            return None
+        if isinstance(model, Setup):
+            return model
+        if setup_id == model.id:
+            return None
+        if self._setups is not None and setup_id in self._setups:
+            return self._setups[setup_id]
+        if setup_id not in self._built:
+            from mrscore.spec.sweep import expand
+
+            (self._built[setup_id],) = expand(model, only={setup_id})
+        return self._built[setup_id]
 
     def _claim(self, entry_id: str, path: Path) -> bool:
         other = self._files.get(entry_id)
@@ -173,12 +229,12 @@ class SetupDatabase:
 
     def sweep_ids(self) -> list[str]:
         """Ids of every sweep, sorted."""
-        self._load()
+        self._scan()
         return sorted(self._sweeps)
 
     def sweeps(self) -> list[Sweep]:
         """Every sweep, sorted by id."""
-        self._load()
+        self._scan()
         return [self._sweeps[i] for i in sorted(self._sweeps)]
 
     def file_of(self, entry_id: str) -> Path:
@@ -187,7 +243,7 @@ class SetupDatabase:
         Raises:
             RegistryError: unknown id.
         """
-        self._load()
+        self._scan()
         if entry_id not in self._files:
             raise self._miss(entry_id)
         return self._files[entry_id]
@@ -200,7 +256,7 @@ class SetupDatabase:
 
     def history(self, name: str) -> list[str]:
         """Every existing version of ``name`` (an id without ``-vN``), oldest first."""
-        self._load()
+        self._scan()
         found: list[tuple[int, str]] = []
         for known in self._files:
             base, version = split_version(known)
@@ -215,8 +271,7 @@ class SetupDatabase:
             RegistryError: the id is unknown; the message names the closest ids, or the
                 versions of the same name that exist.
         """
-        setups = self._load()
-        setup = setups.get(setup_id)
+        setup = self._build(setup_id)
         if setup is None:
             if setup_id in self._sweeps:
                 msg = problem(
@@ -236,7 +291,7 @@ class SetupDatabase:
         Raises:
             RegistryError: the id is not a sweep of the database.
         """
-        self._load()
+        self._scan()
         sweep = self._sweeps.get(sweep_id)
         if sweep is None:
             raise self._miss(sweep_id, among=list(self._sweeps))
@@ -260,7 +315,7 @@ class SetupDatabase:
             from mrscore.spec.sweep import expand
 
             return expand(model)
-        self._load()
+        self._scan()
         if ref in self._sweeps:
             from mrscore.spec.sweep import expand
 

@@ -14,7 +14,7 @@ import copy
 import itertools
 import math
 import re
-from collections.abc import Iterator, Mapping
+from collections.abc import Collection, Iterator, Mapping
 from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -337,13 +337,30 @@ def origin(sweep: Sweep, combo: tuple[tuple[Axis, str, Any], ...], field: str | 
     return field
 
 
-def expand(sweep: Sweep, base_dir: Path | None = None, *, source: str | None = None) -> list[Setup]:
+def expanded_ids(sweep: Sweep) -> list[str]:
+    """The ids of the concrete setups of ``sweep``, in :func:`expand`'s order, made from the id
+    template alone (nothing is built or validated)."""
+    return [
+        substitute(sweep.id_template, {axis.name: name for axis, name, _ in combo})
+        for combo in sweep.combinations()
+    ]
+
+
+def expand(
+    sweep: Sweep,
+    base_dir: Path | None = None,
+    *,
+    source: str | None = None,
+    only: Collection[str] | None = None,
+) -> list[Setup]:
     """The concrete setups of ``sweep``, in a stable order (last axis fastest).
 
     Args:
         sweep: the sweep.
         base_dir: folder that relative ground-truth paths resolve against; default the sweep's.
         source: how errors name the sweep; default its file, else its id.
+        only: build just the setups with these ids (the others are neither built nor
+            validated); default all.
 
     Raises:
         DocumentError: an axis does not fit the base, two concrete ids collide, or a concrete
@@ -359,6 +376,21 @@ def expand(sweep: Sweep, base_dir: Path | None = None, *, source: str | None = N
         labels = {axis.name: name for axis, name, _ in combo}
         context = ", ".join(f"{k}={v}" for k, v in labels.items())
         setup_id = substitute(sweep.id_template, labels)
+        if setup_id in seen:
+            raise DocumentError(
+                [
+                    Problem(
+                        where,
+                        "id_template",
+                        sweep.id_template,
+                        f"gives the id {setup_id!r} to both ({seen[setup_id]}) and ({context})",
+                        "use value names that differ",
+                    )
+                ]
+            )
+        seen[setup_id] = context
+        if only is not None and setup_id not in only:
+            continue
         body: dict[str, Any] = dict(sweep.base)
         for axis, name, value in combo:
             try:
@@ -376,19 +408,6 @@ def expand(sweep: Sweep, base_dir: Path | None = None, *, source: str | None = N
                         )
                     ]
                 ) from None
-        if setup_id in seen:
-            raise DocumentError(
-                [
-                    Problem(
-                        where,
-                        "id_template",
-                        sweep.id_template,
-                        f"gives the id {setup_id!r} to both ({seen[setup_id]}) and ({context})",
-                        "use value names that differ",
-                    )
-                ]
-            )
-        seen[setup_id] = context
         doc = {"kind": "setup", "spec_version": 1, "id": setup_id, "labels": labels, **body}
         if sweep.title_template is not None:
             doc["title"] = substitute(sweep.title_template, labels)

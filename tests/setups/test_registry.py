@@ -207,3 +207,35 @@ def test_every_database_setup_names_its_terrain_portably(
         for role, path in found.items():
             assert path.resolve() == original[role].resolve()
             assert path.resolve().is_relative_to(database)
+
+
+def test_a_setup_looked_up_alone_is_the_one_the_whole_database_builds() -> None:
+    """get() builds one setup of a sweep without expanding the database; the shipped database's
+    every id must come out equal to its setup in the full expansion, content hash included."""
+    from mrscore.spec.hashing import setup_hash
+
+    whole, one_by_one = SetupDatabase(), SetupDatabase()
+    ids = whole.ids()
+    assert len(ids) > 200
+    for setup_id in ids:
+        alone = one_by_one.get(setup_id)  # built alone: this database never expands a sweep
+        built = whole.get(setup_id)
+        assert alone == built, setup_id
+        assert setup_hash(alone) == setup_hash(built), setup_id
+
+
+def test_one_sweep_with_a_bad_setup_does_not_stop_looking_up_the_others(root: Path) -> None:
+    sweep = yaml.safe_load((CORPUS / "room.sweep.yaml").read_text())
+    sweep["id"] = "lab/big-sweep-v1"
+    sweep["id_template"] = "lab/big-n{n}-v1"
+    sweep["axes"] = [{"name": "n", "path": "protocol.timeout_s", "values": {"1": 600, "2": -5}}]
+    (root / "lab" / "big.yaml").write_text(yaml.safe_dump(sweep))
+    reg = SetupDatabase(root)
+    assert reg.get("test/room-n2-v1").fleet.size == 2
+    assert reg.get("lab/big-n1-v1").protocol.timeout_s == 600
+    with pytest.raises(SpecError, match=r"big\.yaml: axes\.0\.values\.2.*lab/big-n2-v1"):
+        reg.get("lab/big-n2-v1")
+    assert reg.sweep_ids() == ["lab/big-sweep-v1", "test/room-sweep-v1"]
+    # The whole database expands every sweep: the bad one gives its error and none of its ids.
+    assert [e for e in reg.load_errors if "big.yaml" in e] != []
+    assert not any(i.startswith("lab/big-n") for i in reg.ids())
