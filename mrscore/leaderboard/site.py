@@ -233,6 +233,14 @@ def build_site(
             out_dir, None, None, f"has nothing to show: no bundle passed the check ({detail})",
             "fix the bundles ('mrscore leaderboard check') or give --baselines"))
     rows = [r for s in submissions for r in s.rows] + baseline_rows
+    if len({_family(r) for r in rows}) > 1:
+        # Two families share terrain names (paper2015/loop, paper2015-testbed/loop) but not
+        # setups: each terrain is ranked within its family, and the baselines of each family
+        # are entries of their own.
+        for r in rows:
+            r["terrain"] = f"{_family(r)}/{r['terrain']}"
+        for r in baseline_rows:
+            r["algorithm"] = f"{r['algorithm']} ({_family(r)})"
     labels = [s.label for s in submissions] + list(dict.fromkeys(
         str(r["algorithm"]) for r in baseline_rows))
     confidence = 0.95
@@ -245,6 +253,11 @@ def build_site(
                      min_runs, board)
         replace_directory(staged, out_dir)
     return out_dir / "index.html"
+
+
+def _family(row: Mapping[str, Any]) -> str:
+    """The family (namespace) of a results row's setup."""
+    return str(row["setup_id"]).split("/", 1)[0]
 
 
 def _summary_view(board: Mapping[str, Any], slugs: Mapping[str, str]) -> dict[str, Any]:

@@ -327,3 +327,44 @@ def test_the_summary_is_the_first_table_and_is_in_site_json(site: Path) -> None:
     shown = re.findall(r'<tr data-terrain="([^"]+)" data-fleet="([^"]+)">', html)
     assert shown == [("all", "all")] * 4
     assert html.count(' hidden><td class="num"') == 4 * (len(board["views"]) - 1)
+
+
+def test_baselines_of_two_families_are_ranked_each_in_its_family(
+    sweep: Sweep, tmp_path: Path
+) -> None:
+    """Two families share terrain names but not setups (paper2015/loop and
+    paper2015-testbed/loop): a site showing both ranks each terrain within its family and
+    gives each family's baselines entries of their own."""
+    import pyarrow as pa
+
+    from mrscore.scoring.results import read_results, write_results
+
+    table = read_results(sweep.out / "results.parquet")
+    ids = [f"other/{s.split('/', 1)[1]}" for s in table.column("setup_id").to_pylist()]
+    other = table.set_column(
+        table.schema.get_field_index("setup_id"), "setup_id", pa.array(ids, pa.string())
+    )
+    write_results(other, tmp_path / "other.parquet")
+    site = build_site(
+        [],
+        tmp_path / "out",
+        baselines=[sweep.out / "results.parquet", tmp_path / "other.parquet"],
+        registry=sweep.registry,
+    )
+    rows = _rows(site)
+    families = {str(r["setup_id"]).split("/")[0] for r in rows}
+    assert len(families) == 2
+    assert {str(r["terrain"]).split("/")[0] for r in rows} == families
+    for r in rows:
+        family = str(r["setup_id"]).split("/")[0]
+        assert str(r["algorithm"]).endswith(f" ({family})")
+    cells = {(r["terrain"], r["fleet_size"]) for r in ranking_rows(rows)}
+    for terrain, fleet in cells:
+        entries = {
+            str(r["entry"])
+            for r in ranking_rows(rows)
+            if r["terrain"] == terrain and r["fleet_size"] == fleet
+        }
+        assert {e.rsplit(" (", 1)[1] for e in entries} == {f"{str(terrain).split('/')[0]})"}
+    html = site.read_text()
+    assert "baseline: frontier+greedy (other)" in html
