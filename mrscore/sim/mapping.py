@@ -421,11 +421,16 @@ def adopt_evidence_sum(
             f = 0
             for p in range(size):
                 x = mine[p]
-                v = x + (tot[p] - x)
+                r = tot[p] - x
+                v = x + r
                 if v < lo:
                     v = lo
                 elif v > hi:
                     v = hi
+                if L_FREE_MAX < v < L_OCC_MIN and (
+                    (x >= L_OCC_MIN and r <= L_FREE_MAX) or (x <= L_FREE_MAX and r >= L_OCC_MIN)
+                ):
+                    v = x  # as the probabilistic merger's fuse decides a conflict
                 old = dst[p]
                 dst[p] = v
                 was = 1 if (old <= L_FREE_MAX or old >= L_OCC_MIN) else 0

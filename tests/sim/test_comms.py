@@ -209,7 +209,8 @@ def test_the_probabilistic_merger_counts_every_robots_evidence_once(tmp_path: Pa
 def test_a_robots_own_scans_still_change_what_the_fleet_agreed_on() -> None:
     # The cell is FREE in the other robot's own evidence (-6, the clamp) and the robot
     # sees it OCCUPIED once (+0.9): its map gets -5.1, and as it keeps seeing it the evidence
-    # adds up, however many exchanges happen in between.
+    # adds up, however many exchanges happen in between; once the sum is in the unknown band
+    # while its own evidence is OCCUPIED, the conflict takes the robot's own reading.
     merger = ProbabilisticMerger()
     assert merger.own_evidence
     other = np.full((1, 1), -L_CLAMP, dtype=np.float32)
@@ -219,5 +220,7 @@ def test_a_robots_own_scans_still_change_what_the_fleet_agreed_on() -> None:
         own = np.clip(own + np.float32(0.9), -L_CLAMP, L_CLAMP)
         values.append(float(merger.fuse(own, other)[0, 0]))
     assert values[0] == pytest.approx(-5.1, abs=1e-6)
-    assert values[-1] == pytest.approx(0.0, abs=1e-6)  # own at +6 against the other's -6
+    assert values[4] == pytest.approx(-1.5, abs=1e-5)  # still FREE: no conflict to decide
+    assert values[5] == pytest.approx(5.4, abs=1e-5)  # -0.6 is unknown: its own +5.4 decides
+    assert values[-1] == pytest.approx(L_CLAMP, abs=1e-6)  # own at +6 against the other's -6
     assert all(b >= a for a, b in itertools.pairwise(values))

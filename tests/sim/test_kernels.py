@@ -12,6 +12,7 @@ from mrscore.sim.frontiers import frontier_counts
 from mrscore.sim.lidar import LaserModel
 from mrscore.sim.mapping import (
     CHANGE_LOG_CELLS,
+    L_CLAMP,
     L_MISS,
     adopt,
     adopt_evidence_sum,
@@ -98,6 +99,8 @@ def test_evidence_sum_equals_every_target_adopting_the_fused_others() -> None:
     for i in targets:
         received = others[int(np.flatnonzero(members == i)[0])]
         fused = merger.fuse(own[i], received).astype(np.float32)
+        # Conflicts the sum would leave unknown are decided by the own reading, in both.
+        assert (fused != np.clip(own[i] + received, -L_CLAMP, L_CLAMP)).any()
         want.append(adopt(want_maps[i], want_first[i], region, fused, 7.5))
     before = own.copy()
     deltas, firsts = adopt_evidence_sum(maps, first, region, own, members, targets, 7.5)

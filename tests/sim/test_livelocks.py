@@ -206,3 +206,38 @@ def test_start_exits_leave_other_blocks_alone(exits: int) -> None:
     assert (found == 8) == (exits == ALL_EXITS)
     if exits == 0:
         assert np.isinf(dist[1:]).all()  # the start's exits only: nothing else is reached
+
+
+def test_probabilistic_cells_two_robots_saw_as_opposite_classes_are_not_frontiers() -> None:
+    # A conflict whose evidence sums into the unknown band keeps the robot's own reading; any
+    # other cell is the clamped sum, as before.
+    from mrscore.sim.mapping import L_CLAMP, L_FREE_MAX, L_OCC_MIN
+    from mrscore.sim.mergers.probabilistic import ProbabilisticMerger
+
+    own = np.array([[4.0, -4.0, 4.0, 0.3, -1.2, 5.0]], dtype=np.float32)
+    received = np.array([[-4.5, 3.5, -1.0, -1.2, 6.0, 4.0]], dtype=np.float32)
+    out = ProbabilisticMerger().fuse(own, received)
+    summed = np.clip(own + received, -L_CLAMP, L_CLAMP)
+    np.testing.assert_array_equal(out[0, :2], own[0, :2])  # conflicts: own reading
+    np.testing.assert_array_equal(out[0, 2:], summed[0, 2:])  # the rest: the clamped sum
+    np.testing.assert_allclose(out, [[4.0, -4.0, 3.0, -0.9, 4.8, L_CLAMP]], atol=1e-6)
+    assert L_FREE_MAX < -0.5 < L_OCC_MIN  # the first two sums were unknown
+    assert L_FREE_MAX < -0.9 < L_OCC_MIN  # the fourth stays unknown: its own 0.3 is unknown
+
+
+@pytest.mark.parametrize(
+    ("ref", "seed"),
+    [("paper2015/maze-n2-v1", 2016), ("paper2015/maze-n2-v1", 2018),
+     ("paper2015-testbed/maze-n2-v1", 2015)],
+)  # fmt: skip
+def test_a_wall_two_robots_saw_differently_no_longer_holds_them(ref: str, seed: int) -> None:
+    # maze-n2, probabilistic merger: runs 1 and 3 of the idealised family and run 0 of the
+    # testbed family ended at 2000 s with no progress (93.7 %, 98.9 % and 98.6 % known), the
+    # two robots taking goals along one wall face whose cells robot_0's scans held OCCUPIED
+    # and robot_1's FREE: summed, they sat in the unknown band, and a frontier that no visit
+    # could close came back after every scan. With the conflict rule each finishes in 518 s,
+    # 547 s and 541 s.
+    sim = _simulation(ref, "probabilistic", seed)
+    _run_until(sim, 2000.0)
+    assert sim.coverage() >= 0.99
+    assert sim.t < 800.0
