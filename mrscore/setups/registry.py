@@ -167,7 +167,8 @@ class SetupDatabase:
         from mrscore.spec.sweep import expand
 
         setups: dict[str, Setup] = {}
-        for entry_id, model in self._scan().items():
+        scanned = self._scan()
+        for entry_id, model in scanned.items():
             if isinstance(model, Setup):
                 setups[entry_id] = model
                 continue
@@ -179,7 +180,7 @@ class SetupDatabase:
                 self._errors.append(str(exc))
                 continue
             for setup in found:
-                if self._scanned is not None and self._scanned.get(setup.id) is model:
+                if scanned.get(setup.id) is model:  # not an id another file claimed first
                     setups[setup.id] = setup
         self._setups = setups
         return setups

@@ -358,11 +358,12 @@ def test_baselines_of_two_families_are_ranked_each_in_its_family(
     for r in rows:
         family = str(r["setup_id"]).split("/")[0]
         assert str(r["algorithm"]).endswith(f" ({family})")
-    cells = {(r["terrain"], r["fleet_size"]) for r in ranking_rows(rows)}
+    rankings = ranking_rows(rows)
+    cells = {(r["terrain"], r["fleet_size"]) for r in rankings}
     for terrain, fleet in cells:
         entries = {
             str(r["entry"])
-            for r in ranking_rows(rows)
+            for r in rankings
             if r["terrain"] == terrain and r["fleet_size"] == fleet
         }
         assert {e.rsplit(" (", 1)[1] for e in entries} == {f"{str(terrain).split('/')[0]})"}
