@@ -755,7 +755,8 @@ def _read_trajectories(
 ) -> dict[str, dict[PoseSource, Trajectory]]:
     path = directory / TRAJECTORIES_FILE
     try:
-        table = pq.read_table(path)
+        with pq.ParquetFile(path) as file:  # read_table imports pyarrow.dataset (0.05 s)
+            table = file.read()
     except (OSError, pa.ArrowException):
         raise SpecError(
             problem(path, None, None, "is not a readable Parquet file", "rewrite the RunLog")

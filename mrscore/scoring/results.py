@@ -155,6 +155,8 @@ def _conform(table: pa.Table, where: str) -> pa.Table:
         raise SpecError(
             problem(where, "columns", None, what, f"results v1 columns: {', '.join(COLUMNS)}")
         )
+    if table.schema.equals(RESULTS_SCHEMA):
+        return table  # a cast, even to the same schema, imports pyarrow.compute (about 0.05 s)
     try:
         return table.cast(RESULTS_SCHEMA)
     except (pa.ArrowInvalid, pa.ArrowNotImplementedError, ValueError) as exc:
@@ -175,7 +177,8 @@ def read_results(path: Path) -> pa.Table:
             problem(path, None, None, "does not exist", "give the path of a results.parquet")
         )
     try:
-        table = pq.read_table(path)
+        with pq.ParquetFile(path) as file:  # read_table imports pyarrow.dataset (0.05 s)
+            table = file.read()
     except (OSError, pa.ArrowException):
         raise SpecError(problem(path, None, None, "is not a readable Parquet file")) from None
     if "results_version" in table.schema.names and table.num_rows:

@@ -170,3 +170,19 @@ def test_main_registers_its_exit_hook_once(monkeypatch: pytest.MonkeyPatch) -> N
     cli.main()
     cli.main()
     assert hooks == [cli._skip_last_collection]
+
+
+def test_results_tables_are_written_and_read_without_compute_or_datasets(tmp_path: Path) -> None:
+    """Every run writes and its report reads a results table; pyarrow's compute and dataset
+    modules (about 0.1 s of imports) are needed for neither."""
+    path = tmp_path / "results.parquet"
+    probe = (
+        "import sys, pyarrow as pa\n"
+        "from mrscore.scoring.results import RESULTS_SCHEMA, read_results, write_results\n"
+        f"write_results(RESULTS_SCHEMA.empty_table(), {str(path)!r})\n"
+        f"assert read_results({str(path)!r}).schema.equals(RESULTS_SCHEMA)\n"
+        "print(sorted(m for m in ('pyarrow.compute', 'pyarrow.dataset') if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+    assert path.is_file()
