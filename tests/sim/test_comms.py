@@ -12,7 +12,7 @@ from sim_setups import build_setup
 
 from mrscore.sim import DT_S, GreedyMerger, ProbabilisticMerger, create_merger, mergers, simulate
 from mrscore.sim.comms import link_matrix, transfer_delay_s, walls_crossed
-from mrscore.sim.mapping import L_CLAMP, known_mask
+from mrscore.sim.mapping import L_CLAMP, L_FREE_MAX, L_OCC_MIN, known_mask
 from mrscore.spec.setup import Communication
 
 # A 20 m x 10 m room cut in two by a full wall at x = 10: each robot stays on its side.
@@ -128,6 +128,20 @@ def test_combine_is_associative(name: str) -> None:
     left = m.combine([m.combine([a, b]), c])
     right = m.combine([a, m.combine([b, c])])
     assert np.allclose(left, right)
+
+
+def test_probabilistic_cells_two_robots_saw_as_opposite_classes_are_not_frontiers() -> None:
+    # A conflict whose evidence sums into the unknown band keeps the robot's own reading; any
+    # other cell is the clamped sum, as before.
+    own = np.array([[4.0, -4.0, 4.0, 0.3, -1.2, 5.0]], dtype=np.float32)
+    received = np.array([[-4.5, 3.5, -1.0, -1.2, 6.0, 4.0]], dtype=np.float32)
+    out = ProbabilisticMerger().fuse(own, received)
+    summed = np.clip(own + received, -L_CLAMP, L_CLAMP)
+    np.testing.assert_array_equal(out[0, :2], own[0, :2])  # conflicts: own reading
+    np.testing.assert_array_equal(out[0, 2:], summed[0, 2:])  # the rest: the clamped sum
+    np.testing.assert_allclose(out, [[4.0, -4.0, 3.0, -0.9, 4.8, L_CLAMP]], atol=1e-6)
+    assert L_FREE_MAX < -0.5 < L_OCC_MIN  # the first two sums were unknown
+    assert L_FREE_MAX < -0.9 < L_OCC_MIN  # the fourth stays unknown: its own 0.3 is unknown
 
 
 def test_compiled_merge_equals_the_merger() -> None:

@@ -208,23 +208,6 @@ def test_start_exits_leave_other_blocks_alone(exits: int) -> None:
         assert np.isinf(dist[1:]).all()  # the start's exits only: nothing else is reached
 
 
-def test_probabilistic_cells_two_robots_saw_as_opposite_classes_are_not_frontiers() -> None:
-    # A conflict whose evidence sums into the unknown band keeps the robot's own reading; any
-    # other cell is the clamped sum, as before.
-    from mrscore.sim.mapping import L_CLAMP, L_FREE_MAX, L_OCC_MIN
-    from mrscore.sim.mergers.probabilistic import ProbabilisticMerger
-
-    own = np.array([[4.0, -4.0, 4.0, 0.3, -1.2, 5.0]], dtype=np.float32)
-    received = np.array([[-4.5, 3.5, -1.0, -1.2, 6.0, 4.0]], dtype=np.float32)
-    out = ProbabilisticMerger().fuse(own, received)
-    summed = np.clip(own + received, -L_CLAMP, L_CLAMP)
-    np.testing.assert_array_equal(out[0, :2], own[0, :2])  # conflicts: own reading
-    np.testing.assert_array_equal(out[0, 2:], summed[0, 2:])  # the rest: the clamped sum
-    np.testing.assert_allclose(out, [[4.0, -4.0, 3.0, -0.9, 4.8, L_CLAMP]], atol=1e-6)
-    assert L_FREE_MAX < -0.5 < L_OCC_MIN  # the first two sums were unknown
-    assert L_FREE_MAX < -0.9 < L_OCC_MIN  # the fourth stays unknown: its own 0.3 is unknown
-
-
 @pytest.mark.parametrize(
     ("ref", "seed"),
     [("paper2015/maze-n2-v1", 2016), ("paper2015/maze-n2-v1", 2018),
