@@ -31,6 +31,8 @@ def read_parquet(
     import pyarrow as pa
     import pyarrow.parquet as pq
 
+    from mrscore import _arrow
+
     p = Path(path)
     if not p.is_file():
         raise AdapterError(f"{p}: no such file; give the path of an existing Parquet file")
@@ -45,7 +47,7 @@ def read_parquet(
     for role, i in roles.items():
         col = table.column(i)
         try:
-            get[role] = np.asarray(col.to_numpy(zero_copy_only=False), dtype=np.float64)
+            get[role] = np.asarray(_arrow.to_numpy(col), dtype=np.float64)
         except (TypeError, ValueError, pa.ArrowException):
             raise AdapterError(
                 f"{p}: column {header[i]!r} ({col.type}) holds no numbers; "

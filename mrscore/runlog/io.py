@@ -41,6 +41,7 @@ import numpy.typing as npt
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from mrscore import _arrow
 from mrscore._atomic import fsync_dir, fsync_file, replace_directory, temporary_dir
 from mrscore.errors import MrscoreError, SpecError, problem
 from mrscore.maps.grid import OccupancyGrid
@@ -306,10 +307,10 @@ class RunLogWriter:
     def _add_trajectory(self, robot: str, trajectory: Trajectory, source: str) -> None:
         self._flush_poses()
         n = len(trajectory)
-        table = pa.table(
+        table = _arrow.table(
             {
-                "robot": pa.repeat(pa.scalar(robot, pa.string()), n),
-                "source": pa.repeat(pa.scalar(source, pa.string()), n),
+                "robot": _arrow.repeat(robot, n),
+                "source": _arrow.repeat(source, n),
                 "t_s": trajectory.t_s.astype(np.float64),
                 "x_m": trajectory.xy_m[:, 0].astype(np.float64),
                 "y_m": trajectory.xy_m[:, 1].astype(np.float64),
@@ -389,7 +390,7 @@ class RunLogWriter:
 
     def _flush_poses(self) -> None:
         if self._poses["t_s"]:
-            table = pa.table(self._poses, schema=TRAJECTORY_SCHEMA)
+            table = _arrow.table(self._poses, TRAJECTORY_SCHEMA)
             self._poses = {f.name: [] for f in TRAJECTORY_SCHEMA}
             if self.layout == 1:
                 self._writer("traj").write_table(table)
@@ -412,7 +413,7 @@ class RunLogWriter:
             self._flush_raw_maps()
             return
         if self._maps["t_s"]:
-            table = pa.table(self._maps, schema=MAP_SCHEMA)
+            table = _arrow.table(self._maps, MAP_SCHEMA)
             self._writer("maps").write_table(table)
             self._maps = {f.name: [] for f in MAP_SCHEMA}
             self._map_bytes = 0
@@ -435,9 +436,7 @@ class RunLogWriter:
             else:
                 m["first_known_times"].append(times)
                 m["first_known"].append(encode_first_known(snap.first_known_s, table))
-        self._writer("maps").write_table(
-            pa.table(m, schema=MAP_SCHEMA_V2), row_group_size=len(snaps)
-        )
+        self._writer("maps").write_table(_arrow.table(m, MAP_SCHEMA_V2), row_group_size=len(snaps))
 
     def _close_files(self) -> None:
         for w in (self._traj_writer, self._map_writer):
@@ -509,10 +508,12 @@ def _in_steps(table: pa.Table) -> pa.Table:
     columns: dict[str, Any] = {c: table.column(c) for c in ("robot", "source", "t_s")}
     for steps, rest, name, per_unit in _STEP_COLUMNS:
         try:
-            columns[steps], columns[rest] = split_steps(table.column(name).to_numpy(), per_unit)
+            columns[steps], columns[rest] = split_steps(
+                _arrow.to_numpy(table.column(name)), per_unit
+            )
         except ValueError as exc:
             raise ValueError(f"{name}: {exc}") from None
-    return pa.table(columns, schema=TRAJECTORY_SCHEMA_V3)
+    return _arrow.table(columns, TRAJECTORY_SCHEMA_V3)
 
 
 def _append_index(m: dict[str, list[Any]], snap: MapSnapshot) -> None:
@@ -669,7 +670,7 @@ class ParquetMaps:
                 table_bits = (
                     np.zeros(0, np.uint32)
                     if times is None
-                    else times.to_numpy(zero_copy_only=False).astype("<f4").view(np.uint32)
+                    else _arrow.to_numpy(times).astype("<f4").view(np.uint32)
                 )
                 try:
                     first_known = decode_first_known(fk_blob, table_bits, (rows, cols))
@@ -785,21 +786,21 @@ def _read_trajectories(
     if None in robot_names:
         raise SpecError(problem(path, "robot", None, "is null", "name the robot of every pose"))
     if layout == 3:
-        cols = {"t_s": table.column("t_s").to_numpy()}
+        cols = {"t_s": _arrow.to_numpy(table.column("t_s"))}
         for steps, rest, name, per_unit in _STEP_COLUMNS:
             a, b = table.column(steps), table.column(rest)
             if a.null_count == 0:
-                cols[name] = join_steps(a.to_numpy(), b.to_numpy(), per_unit)
+                cols[name] = join_steps(_arrow.to_numpy(a), _arrow.to_numpy(b), per_unit)
             else:
                 # A null reads as NaN (as a null rest does): refused below as a non-finite pose.
-                whole = a.to_numpy()
+                whole = _arrow.to_numpy(a)
                 known = np.nan_to_num(whole).astype(np.int64)
-                cols[name] = join_steps(known, b.to_numpy(), per_unit)
+                cols[name] = join_steps(known, _arrow.to_numpy(b), per_unit)
                 cols[name][np.isnan(whole)] = np.nan
     else:
-        cols = {c: table.column(c).to_numpy() for c in ("t_s", "x_m", "y_m", "yaw_rad")}
-    key = robot_codes.indices.to_numpy().astype(np.int64) * len(source_names)
-    key += source_codes.indices.to_numpy().astype(np.int64)
+        cols = {c: _arrow.to_numpy(table.column(c)) for c in ("t_s", "x_m", "y_m", "yaw_rad")}
+    key = _arrow.to_numpy(robot_codes.indices).astype(np.int64) * len(source_names)
+    key += _arrow.to_numpy(source_codes.indices).astype(np.int64)
     # One sort by (robot/source, time) groups every trajectory into a contiguous run.
     by_key_time = np.lexsort((cols["t_s"], key))
     sorted_keys = key[by_key_time]

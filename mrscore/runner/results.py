@@ -13,6 +13,7 @@ from typing import Any
 
 import pyarrow as pa
 
+from mrscore import _arrow
 from mrscore.runner.plan import RunSpec
 from mrscore.runner.store import RunStore
 from mrscore.runner.summary import SUMMARY_METRICS, MetricSummary, SummaryRow, write_summary_csv
@@ -122,7 +123,10 @@ def summary_rows(
     for (setup_id, explorer, merger), ids in groups.items():
         confidence = setups[setup_id].protocol.confidence_level
         picked = sorted(index for i in ids for index in rows_of.get(i, []))
-        subset = pa.Table.from_pylist([records[k] for k in picked], schema=table.schema)
+        subset = _arrow.table(
+            {name: [records[k][name] for k in picked] for name in table.schema.names},
+            table.schema,
+        )
         by_metric: dict[str, dict[str, Any]] = {}
         if subset.num_rows:
             for entry in summarize_table(subset, confidence).to_pylist():

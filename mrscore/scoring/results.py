@@ -15,6 +15,7 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from mrscore import _arrow
 from mrscore._atomic import atomic_file
 from mrscore.errors import ScoringError, SpecError, SpecVersionError, problem
 from mrscore.spec.scorecard import ScoreCard
@@ -121,7 +122,7 @@ def scorecards_to_table(
             cols["value"].append(mv.value)
             cols["unit"].append(mv.unit)
             cols["censored"].append(bool(mv.provenance.get("censored", False)))
-    return pa.table(cols, schema=RESULTS_SCHEMA)
+    return _arrow.table(cols, RESULTS_SCHEMA)
 
 
 def _atomic_write(table: pa.Table, path: Path) -> None:
@@ -216,6 +217,6 @@ def append_results(
         old = read_results(path)
         replaced = set(new.column("run_id").to_pylist())
         keep = [r not in replaced for r in old.column("run_id").to_pylist()]
-        new = pa.concat_tables([old.filter(pa.array(keep, pa.bool_())), new])
+        new = pa.concat_tables([old.filter(_arrow.array(keep, pa.bool_())), new])
     write_results(new, path)
     return new

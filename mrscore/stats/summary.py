@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
+from mrscore import _arrow
 from mrscore.stats._binomial_table import COVERAGE, MAX_N
 
 
@@ -259,4 +260,4 @@ def summarize_table(results: pa.Table, confidence: float = 0.95) -> pa.Table:
         record.update(s.as_dict())
         for name in SUMMARY_SCHEMA.names:
             out[name].append(record[name])
-    return pa.table(out, schema=SUMMARY_SCHEMA)
+    return _arrow.table(out, SUMMARY_SCHEMA)

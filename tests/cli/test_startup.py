@@ -178,11 +178,35 @@ def test_results_tables_are_written_and_read_without_compute_or_datasets(tmp_pat
     path = tmp_path / "results.parquet"
     probe = (
         "import sys, pyarrow as pa\n"
+        "from mrscore import _arrow\n"
         "from mrscore.scoring.results import RESULTS_SCHEMA, read_results, write_results\n"
-        f"write_results(RESULTS_SCHEMA.empty_table(), {str(path)!r})\n"
+        "empty = _arrow.table({name: [] for name in RESULTS_SCHEMA.names}, RESULTS_SCHEMA)\n"
+        f"write_results(empty, {str(path)!r})\n"
         f"assert read_results({str(path)!r}).schema.equals(RESULTS_SCHEMA)\n"
         "print(sorted(m for m in ('pyarrow.compute', 'pyarrow.dataset') if m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
     assert path.is_file()
+
+
+def test_a_single_run_never_imports_pandas(tmp_path: Path) -> None:
+    """pyarrow's converters import pandas wherever it is installed (about half a second);
+    the tables of a run (RunLog, results, summary) are built without them."""
+    pytest.importorskip("pandas")
+    out = tmp_path / "out"
+    code = (
+        "import sys\n"
+        "from mrscore.cli import main\n"
+        "sys.argv = ['mrscore', 'run', 'paper2015/loop-n2-v1', '--runs', '1',"
+        f" '--out', {str(out)!r}, '--no-progress']\n"
+        "try:\n"
+        "    main()\n"
+        "except SystemExit as done:\n"
+        "    assert done.code in (0, None), done.code\n"
+        "import pyarrow.parquet as pq\n"
+        f"assert pq.ParquetFile({str(out / 'results.parquet')!r}).read().num_rows > 0\n"
+    )
+    loaded = imported_after(code)
+    assert {"pyarrow", "numba", "pybullet"} <= loaded  # the run did run
+    assert "pandas" not in loaded
