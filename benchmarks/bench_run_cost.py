@@ -5,9 +5,11 @@ times, the median printed), then, in fresh processes again, the parts of the sam
 by one: the imports the command needs, the simulation (:func:`mrscore.sim.simulate`, same seed),
 writing the RunLog, scoring it and building the report of the run's folder (as ``mrscore run``
 writes it, and with the figures that ``mrscore report`` draws), each in a process that has
-imported everything already. Prints seconds::
+imported everything already. The simulation is timed twice in the same process: the first call
+loads the compiled kernels from numba's on-disk cache (numba's typing and target context
+start then), the second is the simulation alone. Prints seconds::
 
-    python benchmarks/bench_run_cost.py [--setup paper2015/loop-n2-v1] [--repeat 5]
+    python benchmarks/bench_run_cost.py [--setup paper2015/loop-n2-v1] [--repeat 5] [--bytecode]
 """
 
 from __future__ import annotations
@@ -40,6 +42,11 @@ t = time.perf_counter()
 log = mrscore.sim.simulate(setup, explorer="nearest_frontier", merger="greedy",
                            seed=setup.protocol.seed_for(0), run_index=0)
 t_sim = time.perf_counter() - t
+# The same run again in this process: the kernels are loaded, numba's context is up.
+t = time.perf_counter()
+mrscore.sim.simulate(setup, explorer="nearest_frontier", merger="greedy",
+                     seed=setup.protocol.seed_for(0), run_index=0)
+t_warm = time.perf_counter() - t
 t = time.perf_counter(); write_runlog(log, out / "runlog"); t_write = time.perf_counter() - t
 t = time.perf_counter(); score_run(log, setup); t_score = time.perf_counter() - t
 from mrscore.report import build_report
@@ -49,7 +56,7 @@ t_quick = time.perf_counter() - t
 t = time.perf_counter()
 build_report(Path(sys.argv[3]), out / "full", run_pages=True, figures=True)
 t_full = time.perf_counter() - t
-print(json.dumps({"imports": t_imports, "setup": t_setup, "simulation": t_sim,
+print(json.dumps({"imports": t_imports, "setup": t_setup, "simulation": t_sim, "warm": t_warm,
                   "write RunLog": t_write, "scoring": t_score, "report": t_quick,
                   "report with figures": t_full}))
 """
@@ -69,7 +76,17 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--setup", default="paper2015/loop-n2-v1")
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument(
+        "--bytecode",
+        action="store_true",
+        help="compile mrscore's modules to bytecode first (as a first run does wherever Python "
+        "writes bytecode), so that every process reads it instead of compiling the sources",
+    )
     args = parser.parse_args()
+    if args.bytecode:
+        import compileall
+
+        compileall.compile_dir(Path(__file__).resolve().parents[1] / "mrscore", quiet=1)
     work = Path(tempfile.mkdtemp(prefix="mrscore-bench-"))
     try:
         walls: list[float] = []
@@ -118,8 +135,12 @@ def main() -> int:
         f"  whole command `mrscore run {args.setup} --runs 1`: {whole:.2f}"
         f"  (range {min(walls):.2f}-{max(walls):.2f})"
     )
+    warm = med([p["warm"] for p in parts])
     print(f"  simulation (simulate(), same seed):            {sim:.2f}")
+    print(f"    the same simulation again, warm:             {warm:.2f}")
+    print(f"    so loading the compiled kernels:             {sim - warm:.2f}")
     print(f"  the rest:                                      {whole - sim:.2f}")
+    print(f"  the rest with the kernels' loading:            {whole - warm:.2f}")
     rows = [
         ("python start-up", med(python)),
         ("imports (cli, runner, sim, scoring, report)", med([p["imports"] for p in parts])),
