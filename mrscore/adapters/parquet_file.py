@@ -71,10 +71,11 @@ def write_parquet(traj: Trajectory, path: str | Path) -> None:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    table = pa.table(
-        {"t": traj.t_s, "x": traj.xy_m[:, 0], "y": traj.xy_m[:, 1], "yaw": traj.yaw_rad}
-    )
-    pq.write_table(table, Path(path))
+    from mrscore import _arrow
+
+    columns = {"t": traj.t_s, "x": traj.xy_m[:, 0], "y": traj.xy_m[:, 1], "yaw": traj.yaw_rad}
+    schema = pa.schema([(name, pa.float64()) for name in columns])
+    pq.write_table(_arrow.table(columns, schema), Path(path))
 
 
 def _read(path: Path, options: ReadOptions) -> Trajectory:
