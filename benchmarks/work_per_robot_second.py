@@ -58,7 +58,7 @@ class Counters:
 
     def install(self) -> None:
         cast = World.cast
-        map_scans = mapping_stage.map_scans
+        map_scans = mapping_stage.map_scans  # type: ignore[attr-defined]
 
         def counted_cast(world: World, ray_from: Any, ray_to: Any) -> Any:
             t = time.process_time()
@@ -85,8 +85,8 @@ class Counters:
             self.cells += int(walked.sum())
             return out
 
-        World.cast = counted_cast  # type: ignore[method-assign]
-        mapping_stage.map_scans = counted_map  # type: ignore[assignment]
+        World.cast = counted_cast  # type: ignore[method-assign,assignment]
+        mapping_stage.map_scans = counted_map  # type: ignore[attr-defined,assignment]
 
 
 def measure(setup_id: str, merger: str, sim_s: float) -> dict[str, float]:
