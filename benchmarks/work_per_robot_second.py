@@ -15,7 +15,12 @@ cost the sweep at these rates, against the budget of the 30-minute goal on two c
 figures, asserts nothing::
 
     taskset -c 1 python benchmarks/work_per_robot_second.py [--setups maze-n10,zigzag-n30]
-        [--merger greedy] [--sim-s 2000]
+        [--merger greedy] [--sim-s 2000] [--map-update 1.0,0.5]
+
+``--map-update M,RAD`` is a what-if: the runs process a scan after M metres or RAD radians of
+motion instead of the simulator's 0.3 m and 0.3 rad (``mrscore.sim.stages.sensing``), so
+they are no longer the runs of the sweep; the exploration time of each run is printed to
+show how they differ.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ from typing import Any
 import numpy as np
 
 import mrscore.sim.stages.mapping as mapping_stage
+import mrscore.sim.stages.sensing as sensing_stage
 from mrscore.setups.registry import load_setup
 from mrscore.sim import SimOptions, build_simulation
 from mrscore.sim.world import World
@@ -107,6 +113,7 @@ def measure(setup_id: str, merger: str, sim_s: float) -> dict[str, float]:
     sim.world.close()
     robot_s = len(sim.fleet.robots) * sim.fleet.t
     return {
+        "time_s": sim.fleet.t,
         "robot_s": robot_s,
         "cpu_us": cpu / robot_s * 1e6,
         "rays": counters.rays / robot_s,
@@ -123,9 +130,17 @@ def main() -> int:
     parser.add_argument("--setups", default="loop-n10,cross-n20,maze-n10,zigzag-n30")
     parser.add_argument("--merger", default="greedy")
     parser.add_argument("--sim-s", type=float, default=2000.0)
+    parser.add_argument("--map-update", help="what-if: M,RAD of motion between processed scans")
     args = parser.parse_args()
+    if args.map_update:
+        metres, radians = (float(v) for v in args.map_update.split(","))
+        sensing_stage.MAP_UPDATE_M, sensing_stage.MAP_UPDATE_RAD = metres, radians
     print(
-        f"{'setup':<24}{'robot-s':>9}{'CPU us/robot-s':>16}{'rays/robot-s':>14}"
+        f"a scan processed after {sensing_stage.MAP_UPDATE_M} m or "
+        f"{sensing_stage.MAP_UPDATE_RAD} rad of motion"
+    )
+    print(
+        f"{'setup':<24}{'time s':>8}{'robot-s':>9}{'CPU us/robot-s':>16}{'rays/robot-s':>14}"
         f"{'us/ray':>8}{'cells/robot-s':>15}{'ns/cell':>9}{'cast':>7}{'map':>7}"
     )
     results = []
@@ -133,7 +148,7 @@ def main() -> int:
         r = measure(f"paper2015/{name}-v1", args.merger, args.sim_s)
         results.append(r)
         print(
-            f"{name:<24}{r['robot_s']:>9.0f}{r['cpu_us']:>16.0f}{r['rays']:>14.0f}"
+            f"{name:<24}{r['time_s']:>8.1f}{r['robot_s']:>9.0f}{r['cpu_us']:>16.0f}{r['rays']:>14.0f}"
             f"{r['ray_us']:>8.2f}{r['cells']:>15.0f}{r['cell_ns']:>9.1f}"
             f"{r['cast_share']:>7.0%}{r['map_share']:>7.0%}"
         )
