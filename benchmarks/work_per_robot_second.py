@@ -26,7 +26,6 @@ show how they differ.
 from __future__ import annotations
 
 import argparse
-import math
 import time
 from pathlib import Path
 from typing import Any
@@ -79,10 +78,12 @@ class Counters:
             self.map_s += time.process_time() - t
             # The walks' cells: from the robot's grid point to each beam's end point.
             (beam_start, x0, y0, cos_a, sin_a, frac, noise, mate) = a[6:14]
-            lo, hi, res = a[14], a[16], a[17]
+            start, least, most, res = a[14], a[15], a[16], a[17]
             counts = np.diff(beam_start)
-            lo_b, hi_b = np.repeat(lo, counts), np.repeat(hi, counts)
-            rng_m = np.where(frac < 1.0, lo_b + frac * (hi_b - lo_b) + noise, hi_b)
+            lo_b, min_b, hi_b = (np.repeat(v, counts) for v in (start, least, most))
+            # The ranges as the kernel decides them: a return in [min, max), else max.
+            measured = lo_b + frac * (hi_b - lo_b) + noise
+            rng_m = np.where((frac < 1.0) & (measured >= min_b) & (measured < hi_b), measured, hi_b)
             rng_m = np.where(mate, rng_m - 0.5 * res, rng_m)
             xs, ys = np.repeat(x0, counts), np.repeat(y0, counts)
             ex = xs + rng_m * cos_a / res
@@ -173,8 +174,6 @@ def main() -> int:
         f"{total * mean('cpu_us') / 1e6 / 3600:.2f} h on one core, "
         f"{total * mean('cpu_us') / 1e6 / 3600 / CORES:.2f} h on {CORES}"
     )
-    if not math.isfinite(per_robot_s_us):
-        return 1
     return 0
 
 

@@ -1,17 +1,17 @@
 """Arrow arrays and tables built from Python lists and numpy arrays through their buffers.
 
 pyarrow's converters (``pa.array``, ``pa.scalar``, ``pa.table`` of lists or numpy columns,
-``Table.from_pylist``) import pandas the first time they run wherever pandas is installed,
-to learn whether a value is a pandas object: about half a second of a single ``mrscore run``
-(docs/performance.md, "A single run"). The tables mrscore writes (RunLogs, results, summaries)
-hold a few column types only, so they are built here from their buffers instead, which no
-pandas check precedes. The result equals what ``pa.array`` gives for the same values and
-type (tests compare the two on every type below).
+``Table.from_pylist``, and ``Array.to_numpy`` the other way) import pandas the first time they
+run wherever pandas is installed, to learn whether a value is a pandas object: about half a
+second of a single ``mrscore run`` (docs/performance.md, "A single run"). The tables mrscore
+writes (RunLogs, results, summaries) hold a few column types only, so they are built here
+from their buffers instead, which no pandas check precedes. The result equals what
+``pa.array`` gives for the same values and type (tests compare the two on every type below).
 
 Supported types: the fixed-width integers and floats, ``bool``, ``string``, ``binary``,
 ``large_string``, ``large_binary`` and ``list<float32 | float64 | int…>``, each nullable (a
-``None`` in a list, or a masked entry). ``pa.Array`` and ``pa.ChunkedArray`` values of the
-right type pass through.
+``None`` in a list). ``pa.Array`` and ``pa.ChunkedArray`` values of the right type pass
+through.
 """
 
 from __future__ import annotations
@@ -138,16 +138,14 @@ def array(values: Any, type: pa.DataType, *, what: str = "column") -> pa.Array:
     raise TypeError(msg)
 
 
-def repeat(value: str, n: int, type: pa.DataType | None = None) -> pa.Array:
-    """``n`` copies of the string ``value`` as an array of ``type`` (``string``, the default,
-    or ``large_string``), as ``pa.repeat(pa.scalar(value, type), n)`` gives them."""
-    type = pa.string() if type is None else type
-    if str(type) not in ("string", "large_string"):
-        msg = f"repeat builds string columns, not {type}"
-        raise TypeError(msg)
+def repeat(value: str, n: int) -> pa.Array:
+    """``n`` copies of the string ``value`` as a ``string`` array, as
+    ``pa.repeat(pa.scalar(value, pa.string()), n)`` gives them."""
     raw = value.encode("utf-8")
-    offsets = np.arange(n + 1, dtype=_BYTES[str(type)]) * len(raw)
-    return pa.Array.from_buffers(type, n, [None, pa.py_buffer(offsets), pa.py_buffer(raw * n)])
+    offsets = np.arange(n + 1, dtype=np.int32) * len(raw)
+    return pa.Array.from_buffers(
+        pa.string(), n, [None, pa.py_buffer(offsets), pa.py_buffer(raw * n)]
+    )
 
 
 def table(columns: Mapping[str, Any], schema: pa.Schema) -> pa.Table:

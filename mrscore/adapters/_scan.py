@@ -263,6 +263,8 @@ def regular_batches(
     import pyarrow as pa
     import pyarrow.csv as pacsv
 
+    from mrscore import _arrow
+
     names = [f"f{i}" for i in range(ncols)]
     try:
         reader = pacsv.open_csv(
@@ -281,13 +283,14 @@ def regular_batches(
         for batch in reader:
             columns = []
             for column in batch.columns:
-                # (A column's ``to_numpy`` would import pandas, which takes longer than the
-                # whole parse.)
-                data = column.buffers()[1]
-                values = np.frombuffer(data, np.float64, len(column), 8 * column.offset)
+                if column.null_count:
+                    raise NotRegularError
+                # (A column's own ``to_numpy`` would import pandas, which takes longer than
+                # the whole parse.)
+                values = _arrow.to_numpy(column)
                 # NaN, infinities (and "nan(...)", which Python's float refuses) are left to
                 # the other readers, which also name the line of a bad one.
-                if column.null_count or not bool(np.isfinite(values).all()):
+                if not bool(np.isfinite(values).all()):
                     raise NotRegularError
                 columns.append(values)
             yield columns
