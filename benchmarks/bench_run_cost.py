@@ -7,7 +7,9 @@ writing the RunLog, scoring it and building the report of the run's folder (as `
 writes it, and with the figures that ``mrscore report`` draws), each in a process that has
 imported everything already. The simulation is timed twice in the same process: the first call
 loads the compiled kernels from numba's on-disk cache (numba's typing and target context
-start then), the second is the simulation alone. Prints seconds::
+start then), the second is the simulation alone; ``import numba`` is timed on its own first,
+so that numba's start (its import and the kernels' loading) is printed apart from the rest.
+Prints seconds::
 
     python benchmarks/bench_run_cost.py [--setup paper2015/loop-n2-v1] [--repeat 5] [--bytecode]
 """
@@ -30,6 +32,8 @@ PARTS = """
 import json, sys, time
 from pathlib import Path
 t0 = time.perf_counter()
+import numba
+t_numba = time.perf_counter() - t0
 import mrscore.cli.run, mrscore.sim, mrscore.scoring.score, mrscore.runlog.io, mrscore.report.build
 from mrscore.runner import RunOptions
 t_imports = time.perf_counter() - t0
@@ -56,9 +60,9 @@ t_quick = time.perf_counter() - t
 t = time.perf_counter()
 build_report(Path(sys.argv[3]), out / "full", run_pages=True, figures=True)
 t_full = time.perf_counter() - t
-print(json.dumps({"imports": t_imports, "setup": t_setup, "simulation": t_sim, "warm": t_warm,
-                  "write RunLog": t_write, "scoring": t_score, "report": t_quick,
-                  "report with figures": t_full}))
+print(json.dumps({"imports": t_imports, "import numba": t_numba, "setup": t_setup,
+                  "simulation": t_sim, "warm": t_warm, "write RunLog": t_write,
+                  "scoring": t_score, "report": t_quick, "report with figures": t_full}))
 """
 
 
@@ -141,9 +145,14 @@ def main() -> int:
     print(f"    so loading the compiled kernels:             {sim - warm:.2f}")
     print(f"  the rest:                                      {whole - sim:.2f}")
     print(f"  the rest with the kernels' loading:            {whole - warm:.2f}")
+    numba_import = med([p["import numba"] for p in parts])
+    numba_start = numba_import + sim - warm
+    print(f"    of which numba's start (import, kernels):    {numba_start:.2f}")
+    print(f"    so the rest without numba's start:           {whole - warm - numba_start:.2f}")
     rows = [
         ("python start-up", med(python)),
         ("imports (cli, runner, sim, scoring, report)", med([p["imports"] for p in parts])),
+        ("  of which import numba", numba_import),
         ("setup from the database", med([p["setup"] for p in parts])),
         ("writing the RunLog", med([p["write RunLog"] for p in parts])),
         ("scoring", med([p["scoring"] for p in parts])),
