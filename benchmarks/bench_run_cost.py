@@ -142,11 +142,12 @@ def main() -> int:
     warm = med([p["warm"] for p in parts])
     print(f"  simulation (simulate(), same seed):            {sim:.2f}")
     print(f"    the same simulation again, warm:             {warm:.2f}")
-    print(f"    so loading the compiled kernels:             {sim - warm:.2f}")
+    loading = sim - warm
+    print(f"    so loading the compiled kernels:             {loading:.2f}")
     print(f"  the rest:                                      {whole - sim:.2f}")
     print(f"  the rest with the kernels' loading:            {whole - warm:.2f}")
     numba_import = med([p["import numba"] for p in parts])
-    numba_start = numba_import + sim - warm
+    numba_start = numba_import + loading
     print(f"    of which numba's start (import, kernels):    {numba_start:.2f}")
     print(f"    so the rest without numba's start:           {whole - warm - numba_start:.2f}")
     rows = [

@@ -29,18 +29,20 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
+from mrscore.scoring.score import score_run
+from mrscore.setups.registry import load_setup
+from mrscore.sim import simulate
+from mrscore.sim.stages import sensing
 from mrscore.spec.scorecard import PAPER_METRICS
 
 Task = tuple[str, int, str, tuple[float, float] | None]
 
+#: The simulator's own rule, kept before any worker changes the module's constants.
+TODAY_M, TODAY_RAD = sensing.MAP_UPDATE_M, sensing.MAP_UPDATE_RAD
+
 
 def run_one(task: Task) -> tuple[Task, float, dict[str, float | None]]:
     """Simulate and score one run; returns its CPU seconds and the five metrics."""
-    from mrscore.scoring.score import score_run
-    from mrscore.setups.registry import load_setup
-    from mrscore.sim import simulate
-    from mrscore.sim.stages import sensing
-
     setup_id, index, merger, rule = task
     sensing.MAP_UPDATE_M, sensing.MAP_UPDATE_RAD = rule or (TODAY_M, TODAY_RAD)
     setup = load_setup(setup_id)
@@ -49,15 +51,6 @@ def run_one(task: Task) -> tuple[Task, float, dict[str, float | None]]:
     cpu = time.process_time() - t0
     card = score_run(log, setup)
     return task, cpu, {m: card.metrics[m].value for m in PAPER_METRICS if m in card.metrics}
-
-
-def _today() -> tuple[float, float]:
-    from mrscore.sim.stages import sensing
-
-    return sensing.MAP_UPDATE_M, sensing.MAP_UPDATE_RAD
-
-
-TODAY_M, TODAY_RAD = _today()
 
 
 def main() -> int:
@@ -71,14 +64,17 @@ def main() -> int:
     args = parser.parse_args()
     metres, radians = (float(v) for v in args.map_update.split(","))
     rule = (metres, radians)
-    setups = [
-        f"paper2015/{t}-n{n}-v1" for t in args.terrains.split(",") for n in args.sizes.split(",")
-    ]
+    terrains, sizes = args.terrains.split(","), [int(n) for n in args.sizes.split(",")]
+    setups = [f"paper2015/{t}-n{n}-v1" for t in terrains for n in sizes]
+    # The largest fleets (the longest runs) first, so that the pool's last minutes are not one
+    # run alone.
     tasks: list[Task] = [
-        (s, i, args.merger, r) for s in setups for i in range(args.runs) for r in (None, rule)
+        (f"paper2015/{t}-n{n}-v1", i, args.merger, r)
+        for n in sorted(sizes, reverse=True)
+        for t in terrains
+        for i in range(args.runs)
+        for r in (None, rule)
     ]
-    # The longest runs first, so that the pool's last minutes are not one run alone.
-    tasks.sort(key=lambda t: -int(t[0].split("-n")[1].split("-")[0]))
     print(
         f"{len(tasks)} runs: today's rule {TODAY_M} m / {TODAY_RAD} rad against "
         f"{metres} m / {radians} rad, {args.merger} merger",
